@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.20)
+project(omniplan VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(OMNIPLAN_WERROR "Treat warnings as errors" OFF)
+option(OMNIPLAN_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(OMNIPLAN_BUILD_TESTS "Build the tests" ON)
+option(OMNIPLAN_BUILD_BENCHMARKS "Build the benchmarks" ON)
+
+add_library(omniplan_warnings INTERFACE)
+target_compile_options(omniplan_warnings INTERFACE -Wall -Wextra -Wpedantic
+                       $<$<BOOL:${OMNIPLAN_WERROR}>:-Werror>)
+if(OMNIPLAN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Boost 1.71 REQUIRED)
+find_package(ompl REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+
+include(GNUInstallDirs)
+add_subdirectory(dynamics)
+add_subdirectory(constraints)
+add_subdirectory(planner)
+
+if(OMNIPLAN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(OMNIPLAN_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# Installation with an exported CMake package: find_package(omniplan) gives omniplan::dynamics,
+# omniplan::constraints.
+include(CMakePackageConfigHelpers)
+install(TARGETS omniplan_dynamics omniplan_constraints omniplan_warnings EXPORT omniplanTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY dynamics/include/ constraints/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT omniplanTargets NAMESPACE omniplan:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/omniplan)
+configure_package_config_file(cmake/omniplanConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/omniplanConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/omniplan)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/omniplanConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/omniplanConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/omniplanConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/omniplan)
+install(DIRECTORY maps/ DESTINATION ${CMAKE_INSTALL_DATADIR}/omniplan/maps)

@@ -1,0 +1,41 @@
+#pragma once
+// Checked access to JSON fields: every failure throws InputError naming the full field path.
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "omniplan/dynamics/error.hpp"
+
+namespace omniplan::json_fields {
+
+using nlohmann::json;
+
+// Path of a member: join("vehicle", "mass") == "vehicle.mass".
+std::string join(const std::string& path, const std::string& key);
+std::string index(const std::string& path, std::size_t i);
+
+const json& member(const json& object, const std::string& path, const std::string& key);
+bool has(const json& object, const std::string& key);
+void requireObject(const json& value, const std::string& path);
+void requireArray(const json& value, const std::string& path, std::size_t size);  // size 0: any
+
+double number(const json& value, const std::string& path);  // finite number
+double positive(const json& value, const std::string& path);
+double nonNegative(const json& value, const std::string& path);
+std::string string(const json& value, const std::string& path);
+bool boolean(const json& value, const std::string& path);
+
+double memberNumber(const json& object, const std::string& path, const std::string& key);
+
+// Reads and parses a JSON file; the path in errors is `what` (e.g. "vehicle").
+json readFile(const std::string& filename, const std::string& what);
+
+}  // namespace omniplan::json_fields
+
+#include "omniplan/dynamics/types.hpp"
+
+namespace omniplan::json_fields {
+// A 3-vector from a JSON array of 3 finite numbers.
+Vec3 vec3(const json& value, const std::string& path);
+json toJson(const Vec3& v);
+json toJson(const Mat3& m);  // rows
+}  // namespace omniplan::json_fields

@@ -1,0 +1,106 @@
+#include "omniplan/dynamics/json_fields.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace omniplan::json_fields {
+
+std::string join(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+std::string index(const std::string& path, std::size_t i) {
+  return path + "[" + std::to_string(i) + "]";
+}
+
+bool has(const json& object, const std::string& key) {
+  return object.is_object() && object.contains(key);
+}
+
+void requireObject(const json& value, const std::string& path) {
+  if (!value.is_object()) throw InputError(path, "must be an object");
+}
+
+void requireArray(const json& value, const std::string& path, std::size_t size) {
+  if (!value.is_array()) throw InputError(path, "must be an array");
+  if (size != 0 && value.size() != size)
+    throw InputError(path, "must have exactly " + std::to_string(size) + " elements, has " +
+                               std::to_string(value.size()));
+}
+
+const json& member(const json& object, const std::string& path, const std::string& key) {
+  requireObject(object, path);
+  auto it = object.find(key);
+  if (it == object.end()) throw InputError(join(path, key), "missing");
+  return *it;
+}
+
+double number(const json& value, const std::string& path) {
+  if (!value.is_number()) throw InputError(path, "must be a number");
+  const double x = value.get<double>();
+  if (!std::isfinite(x)) throw InputError(path, "must be finite");
+  return x;
+}
+
+double positive(const json& value, const std::string& path) {
+  const double x = number(value, path);
+  if (!(x > 0)) throw InputError(path, "must be positive");
+  return x;
+}
+
+double nonNegative(const json& value, const std::string& path) {
+  const double x = number(value, path);
+  if (x < 0) throw InputError(path, "must not be negative");
+  return x;
+}
+
+std::string string(const json& value, const std::string& path) {
+  if (!value.is_string()) throw InputError(path, "must be a string");
+  return value.get<std::string>();
+}
+
+bool boolean(const json& value, const std::string& path) {
+  if (!value.is_boolean()) throw InputError(path, "must be true or false");
+  return value.get<bool>();
+}
+
+double memberNumber(const json& object, const std::string& path, const std::string& key) {
+  return number(member(object, path, key), join(path, key));
+}
+
+json readFile(const std::string& filename, const std::string& what) {
+  std::ifstream in(filename);
+  if (!in) throw InputError(what, "cannot read file '" + filename + "'");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  try {
+    return json::parse(buffer.str());
+  } catch (const json::parse_error& e) {
+    std::string msg = e.what();
+    // nlohmann's message is "[json.exception.parse_error.101] parse error at line 1, ...".
+    const auto pos = msg.find("] ");
+    if (pos != std::string::npos) msg = msg.substr(pos + 2);
+    throw InputError(what, "malformed JSON in '" + filename + "': " + msg);
+  }
+}
+
+}  // namespace omniplan::json_fields
+
+namespace omniplan::json_fields {
+
+Vec3 vec3(const json& value, const std::string& path) {
+  requireArray(value, path, 3);
+  return {number(value[0], index(path, 0)), number(value[1], index(path, 1)),
+          number(value[2], index(path, 2))};
+}
+
+json toJson(const Vec3& v) { return json::array({v(0), v(1), v(2)}); }
+
+json toJson(const Mat3& m) {
+  json rows = json::array();
+  for (int i = 0; i < 3; ++i) rows.push_back(json::array({m(i, 0), m(i, 1), m(i, 2)}));
+  return rows;
+}
+
+}  // namespace omniplan::json_fields

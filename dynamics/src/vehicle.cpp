@@ -1,0 +1,142 @@
+#include "omniplan/dynamics/vehicle.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "omniplan/dynamics/error.hpp"
+
+namespace omniplan {
+namespace {
+
+void requirePositive(double x, const std::string& field) {
+  if (!std::isfinite(x)) throw InputError("vehicle." + field, "must be finite");
+  if (!(x > 0)) throw InputError("vehicle." + field, "must be positive");
+}
+
+void requireNonNegative(double x, const std::string& field) {
+  if (!std::isfinite(x)) throw InputError("vehicle." + field, "must be finite");
+  if (x < 0) throw InputError("vehicle." + field, "must not be negative");
+}
+
+void requireFinite(double x, const std::string& field) {
+  if (!std::isfinite(x)) throw InputError("vehicle." + field, "must be finite");
+}
+
+void validate(const VehicleParams& p) {
+  requirePositive(p.mass, "mass");
+  requirePositive(p.com_height, "com_height");
+  requireNonNegative(p.com_offset, "com_offset");
+  requirePositive(p.wheel_radius, "wheel_radius");
+  requirePositive(p.yaw_inertia, "yaw_inertia");
+  requirePositive(p.wheel_spin_inertia, "wheel_spin_inertia");
+  requirePositive(p.motor_c1, "motor_c1");
+  requireNonNegative(p.motor_c2, "motor_c2");
+  requirePositive(p.gravity, "gravity");
+  requireNonNegative(p.footprint_radius, "footprint_radius");
+  for (int i = 0; i < 3; ++i) {
+    const std::string w = "wheels[" + std::to_string(i) + "].";
+    const WheelParams& wp = p.wheels[i];
+    requireNonNegative(wp.distance, w + "distance");
+    requireFinite(wp.position_angle, w + "position_angle");
+    requireFinite(wp.axle_angle, w + "axle_angle");
+    requireFinite(wp.roller_angle, w + "roller_angle");
+    if (std::abs(std::sin(wp.roller_angle)) < 1e-9)
+      throw InputError("vehicle." + w + "roller_angle", "sin(gamma) must not be 0");
+  }
+}
+
+}  // namespace
+
+VehicleParams paperSymmetricParams() {
+  VehicleParams p;
+  p.name = "paper_symmetric";
+  p.mass = 3.0;
+  p.com_height = 0.20;
+  p.com_offset = 0.0;
+  p.wheel_radius = 0.05;
+  p.yaw_inertia = 5e-2;
+  p.wheel_spin_inertia = 5e-4;
+  p.motor_c1 = 1e-2;
+  p.motor_c2 = 2.5e-4;
+  p.gravity = 9.81;
+  p.footprint_radius = 0.2;
+  const double angles[3] = {-M_PI / 6, M_PI / 2, 7 * M_PI / 6};
+  for (int i = 0; i < 3; ++i) p.wheels[i] = {0.15, angles[i], angles[i], M_PI / 2};
+  return p;
+}
+
+Vehicle::Vehicle(const VehicleParams& params) : params_(params) {
+  validate(params_);
+  const VehicleParams& p = params_;
+  lambda_ = std::sqrt(p.yaw_inertia);
+  const double R = p.wheel_radius;
+  const double spin = p.wheel_spin_inertia;  // λ²
+
+  double scale = 0;  // size of the wheel base, for relative singularity tests
+  for (int i = 0; i < 3; ++i) {
+    const WheelParams& w = p.wheels[i];
+    contact_a_(i) = w.distance * std::cos(w.position_angle);
+    contact_b_(i) = w.distance * std::sin(w.position_angle) - p.com_offset;
+    cos_beta_(i) = std::cos(w.axle_angle);
+    sin_beta_(i) = std::sin(w.axle_angle);
+    const double sg = std::sin(w.roller_angle);
+    roller_scale_(i) = 1.0 / (R * sg);
+    const double phi = w.axle_angle + w.roller_angle;  // φ_i: roller axis direction
+    sigma_(i, 0) = std::cos(phi) * roller_scale_(i);
+    sigma_(i, 1) = std::sin(phi) * roller_scale_(i);
+    sigma_(i, 2) = (p.com_offset * std::cos(phi) + w.distance * std::sin(phi - w.position_angle)) *
+                   roller_scale_(i) / lambda_;
+    scale = std::max(scale, std::hypot(contact_a_(i), contact_b_(i)));
+  }
+
+  support_.row(0).setOnes();
+  support_.row(1) = contact_b_.transpose();
+  support_.row(2) = -contact_a_.transpose();
+  support_det_ = support_.determinant();
+  if (!(scale > 0) || std::abs(support_det_) < 1e-9 * scale * scale)
+    throw InputError("vehicle.wheels",
+                     "contact points are collinear (det A = 0): the reactions are undetermined");
+
+  const Eigen::FullPivLU<Mat3> sigma_lu(sigma_);
+  if (sigma_lu.rcond() < 1e-9)
+    throw InputError("vehicle.wheels", "the kinematic matrix Sigma is singular (rollers cannot "
+                                       "move the platform in every direction)");
+  sigma_t_inv_ = sigma_.transpose().inverse();
+
+  sigma_gram_ = sigma_.transpose() * sigma_;
+  kinetic_ = Vec3(p.mass, p.mass, 1.0).asDiagonal();
+  kinetic_ += spin * sigma_gram_;
+  kinetic_inv_ = kinetic_.inverse();
+  kinetic_l_ = kinetic_.llt().matrixL();
+
+  Mat3 J;
+  J << 0, 1, 0, -1, 0, 0, 0, 0, 0;
+  Av_ = p.mass * kinetic_inv_ * J;
+  Bv_ = -p.motor_c2 * kinetic_inv_ * sigma_gram_;
+  Cv_ = p.motor_c1 * kinetic_inv_ * sigma_.transpose();
+
+  // Right-hand side of A N = r (spec §4): r = P v̇ + (Q v) v3/Λ + (m g, 0, 0).
+  const double hm = p.com_height * p.mass;
+  const Eigen::RowVector3d cb_sigma = spin * cos_beta_.transpose() * sigma_;
+  const Eigen::RowVector3d sb_sigma = spin * sin_beta_.transpose() * sigma_;
+  Mat3 P = Mat3::Zero(), Q = Mat3::Zero();
+  P.row(1) = -cb_sigma;
+  P(1, 1) -= hm;
+  P.row(2) = -sb_sigma;
+  P(2, 0) += hm;
+  Q.row(1) = sb_sigma;
+  Q(1, 0) -= hm;
+  Q.row(2) = -cb_sigma;
+  Q(2, 1) -= hm;
+  const Mat3 support_inv = support_.inverse();
+  AN_ = support_inv * (P * Av_ + Q);
+  BN_ = support_inv * P * Bv_;
+  CN_ = support_inv * P * Cv_;
+  DN_ = support_inv * Vec3(p.mass, 0, 0);
+  cn_row_norms_ = CN_.rowwise().norm();
+}
+
+}  // namespace omniplan

@@ -1,0 +1,86 @@
+#include "omniplan/dynamics/vehicle_io.hpp"
+
+#include "omniplan/dynamics/json_fields.hpp"
+
+namespace omniplan {
+
+using nlohmann::json;
+namespace jf = json_fields;
+
+VehicleParams vehicleParamsFromJson(const json& j, const std::string& path) {
+  jf::requireObject(j, path);
+  VehicleParams p;
+  p.name = jf::string(jf::member(j, path, "name"), jf::join(path, "name"));
+  auto num = [&](const char* key, double& out) { out = jf::memberNumber(j, path, key); };
+  num("mass", p.mass);
+  num("com_height", p.com_height);
+  num("com_offset", p.com_offset);
+  num("wheel_radius", p.wheel_radius);
+  num("yaw_inertia", p.yaw_inertia);
+  num("wheel_spin_inertia", p.wheel_spin_inertia);
+  num("motor_c1", p.motor_c1);
+  num("motor_c2", p.motor_c2);
+  num("gravity", p.gravity);
+  num("footprint_radius", p.footprint_radius);
+  const std::string wheels_path = jf::join(path, "wheels");
+  const json& wheels = jf::member(j, path, "wheels");
+  if (!wheels.is_array()) throw InputError(wheels_path, "must be an array");
+  if (wheels.size() != 3)
+    throw InputError(wheels_path,
+                     "must list exactly 3 wheels, has " + std::to_string(wheels.size()));
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::string wp = jf::index(wheels_path, i);
+    const json& w = wheels[i];
+    jf::requireObject(w, wp);
+    p.wheels[i].distance = jf::memberNumber(w, wp, "distance");
+    p.wheels[i].position_angle = jf::memberNumber(w, wp, "position_angle");
+    p.wheels[i].axle_angle = jf::memberNumber(w, wp, "axle_angle");
+    p.wheels[i].roller_angle = jf::memberNumber(w, wp, "roller_angle");
+  }
+  return p;
+}
+
+json vehicleParamsToJson(const VehicleParams& p) {
+  json wheels = json::array();
+  for (const WheelParams& w : p.wheels)
+    wheels.push_back({{"distance", w.distance},
+                      {"position_angle", w.position_angle},
+                      {"axle_angle", w.axle_angle},
+                      {"roller_angle", w.roller_angle}});
+  return {{"name", p.name},
+          {"mass", p.mass},
+          {"com_height", p.com_height},
+          {"com_offset", p.com_offset},
+          {"wheel_radius", p.wheel_radius},
+          {"yaw_inertia", p.yaw_inertia},
+          {"wheel_spin_inertia", p.wheel_spin_inertia},
+          {"motor_c1", p.motor_c1},
+          {"motor_c2", p.motor_c2},
+          {"gravity", p.gravity},
+          {"footprint_radius", p.footprint_radius},
+          {"wheels", wheels}};
+}
+
+namespace {
+// Vehicle's own validation names fields "vehicle.<x>"; re-root them under `path`.
+Vehicle buildUnder(const VehicleParams& p, const std::string& path) {
+  try {
+    return Vehicle(p);
+  } catch (const InputError& e) {
+    std::string field = e.field();
+    if (path != "vehicle" && field.rfind("vehicle", 0) == 0) field = path + field.substr(7);
+    const std::string what = e.what();
+    throw InputError(field, what.substr(e.field().size() + 2));
+  }
+}
+}  // namespace
+
+Vehicle vehicleFromJson(const json& j, const std::string& path) {
+  return buildUnder(vehicleParamsFromJson(j, path), path);
+}
+
+Vehicle loadVehicle(const std::string& filename) {
+  return vehicleFromJson(jf::readFile(filename, "vehicle"), "vehicle");
+}
+
+}  // namespace omniplan

@@ -1,0 +1,39 @@
+// Subcommands still under construction. Each is removed from here when its own file lands.
+#include <iostream>
+
+#include "commands.hpp"
+
+namespace omniplan::cli {
+namespace {
+void pending(CLI::App& app, Runner& run, const char* name, const char* what) {
+  CLI::App* sub = app.add_subcommand(name, std::string(what) + " (not available yet)");
+  sub->allow_extras();
+  sub->callback([&run, name] {
+    run = [name] {
+      std::cerr << "omniplan " << name << ": not available in this build yet\n";
+      return 1;
+    };
+  });
+}
+}  // namespace
+
+void addReactionsCommand(CLI::App& app, Runner& run) {
+  pending(app, run, "reactions", "Reactions and no-overturn conditions at one state");
+}
+void addSimulateCommand(CLI::App& app, Runner& run) {
+  pending(app, run, "simulate", "Simulate a scenario with event location");
+}
+void addPlanCommand(CLI::App& app, Runner& run) {
+  pending(app, run, "plan", "Plan a time-optimal trajectory on a map");
+}
+void addCircleCommand(CLI::App& app, Runner& run) {
+  pending(app, run, "circle", "Maximum safe acceleration profile on a circle");
+}
+void addProfileCommand(CLI::App& app, Runner& run) {
+  pending(app, run, "profile", "Time-optimal speed profile along a given path");
+}
+void addBenchCommand(CLI::App& app, Runner& run) {
+  pending(app, run, "bench", "Benchmark planners over maps");
+}
+
+}  // namespace omniplan::cli

@@ -1,0 +1,5 @@
+#pragma once
+
+namespace omniplan {
+const char* version();
+}  // namespace omniplan

@@ -1,0 +1,5 @@
+#include "omniplan/planner/version.hpp"
+
+namespace omniplan {
+const char* version() { return "0.1.0"; }
+}  // namespace omniplan

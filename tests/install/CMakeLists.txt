@@ -1,0 +1,9 @@
+# Installs the project into a scratch prefix and builds a tiny consumer with find_package(omniplan).
+add_test(NAME install.find_package_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
+    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DVEHICLE=${PROJECT_SOURCE_DIR}/maps/vehicles/paper_symmetric.json
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
+set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 900)

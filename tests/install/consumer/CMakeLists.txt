@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.20)
+project(omniplan_consumer LANGUAGES CXX)
+find_package(omniplan REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE omniplan::dynamics)
