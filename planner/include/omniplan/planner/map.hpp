@@ -7,20 +7,10 @@
 
 #include <Eigen/Core>
 
+#include "omniplan/constraints/clearance.hpp"
 #include "omniplan/dynamics/vehicle.hpp"
 
 namespace omniplan {
-
-struct CircleObstacle {
-  Eigen::Vector2d center;
-  double radius = 0;
-};
-struct BoxObstacle {
-  Eigen::Vector2d min, max;
-};
-struct PolygonObstacle {
-  std::vector<Eigen::Vector2d> vertices;  // convex, counterclockwise
-};
 
 struct MapStart {
   double x = 0, y = 0, theta = 0;

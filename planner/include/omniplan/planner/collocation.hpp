@@ -1,0 +1,40 @@
+#pragma once
+// Minimum-time refinement by Hermite–Simpson direct collocation with Ipopt (README "Refinement").
+#include <string>
+
+#include "omniplan/planner/map.hpp"
+#include "omniplan/planner/trajectory.hpp"
+#include "omniplan/planner/verify.hpp"
+
+namespace omniplan {
+
+enum class ReactionConstraintKind { Exact, Ball };  // Theorem 1, or the Theorem 2 ball
+
+struct RefinementOptions {
+  int intervals = 100;                  // K
+  ReactionConstraintKind condition = ReactionConstraintKind::Exact;
+  bool exact_hessian = true;            // false: L-BFGS
+  int max_mesh_rounds = 4;              // verification-driven mesh refinement rounds
+  int max_iterations = 3000;            // Ipopt iterations per solve
+  double max_cpu_time = 60;             // s per solve
+  double control_rate_weight = 1e-6;    // regularisation of control rate (README states effect)
+  bool verbose = false;                 // Ipopt's own output
+  bool finite_difference_jacobian = false;  // for benchmarks: Ipopt's FD Jacobian instead
+  VerificationOptions verification;
+};
+
+struct RefinementResult {
+  bool success = false;           // a refined trajectory that passed verification
+  std::string ipopt_status;       // Ipopt's ApplicationReturnStatus / SolverReturn, as text
+  Trajectory trajectory;          // stage "refined", linear controls (valid when success)
+  VerificationReport verification;
+  int mesh_rounds = 0;
+  int iterations = 0;             // total Ipopt iterations
+  double solve_time = 0;          // s, wall
+  double active_fraction = 0;     // fraction of nodes with min_i N_i − ε < 0.05 N
+};
+
+RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
+                                  const RefinementOptions& options = {});
+
+}  // namespace omniplan
