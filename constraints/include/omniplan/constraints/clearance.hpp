@@ -19,8 +19,8 @@ struct PolygonObstacle {
 };
 
 struct ClearanceValue {
-  double value = 0;                                       // signed distance − footprint radius
-  Eigen::Vector2d gradient = Eigen::Vector2d::Zero();     // ∂value/∂(x, y)
+  double value = 0;                                    // signed distance − footprint radius
+  Eigen::Vector2d gradient = Eigen::Vector2d::Zero();  // ∂value/∂(x, y)
 };
 
 // Signed distance from point p to each shape (negative inside), with gradient.
@@ -38,6 +38,12 @@ class ClearanceCondition {
   // Minimum over all obstacles and the bounds' walls, with the gradient of the active one.
   ClearanceValue value(const Eigen::Vector2d& p) const;
   bool holds(const Eigen::Vector2d& p) const { return value(p).value >= 0; }
+  // The two parts of value(): obstacles only (+∞ when there are none) and the bounds' walls
+  // only (distance inside the bounds rectangle, negative outside), each minus the footprint radius.
+  ClearanceValue obstacleValue(const Eigen::Vector2d& p) const;
+  ClearanceValue boundsValue(const Eigen::Vector2d& p) const;
+  const Eigen::Vector2d& boundsMin() const { return bounds_min_; }
+  const Eigen::Vector2d& boundsMax() const { return bounds_max_; }
   const std::vector<CircleObstacle>& circles() const { return circles_; }
   const std::vector<BoxObstacle>& boxes() const { return boxes_; }
   const std::vector<PolygonObstacle>& polygons() const { return polygons_; }
