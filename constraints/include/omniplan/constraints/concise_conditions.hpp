@@ -12,33 +12,56 @@ double theorem2Radius(const Vehicle& vehicle, const Vec3& v, double margin);
 Vec3 theorem3WheelMinima(const Vehicle& vehicle, double speed, double yaw_rate, double margin);
 // Theorem 3: r_3 = min_i V_i / ‖c_i‖, from the speed v_S = |(v1, v2)| and ω = θ̇ only.
 double theorem3Radius(const Vehicle& vehicle, double speed, double yaw_rate, double margin);
+// A minimiser of f_i on the speed circle { v1² + v2² = v_S², v3 = Λω } (for tests and diagnostics).
+Vec3 theorem3Minimizer(const Vehicle& vehicle, int wheel, double speed, double yaw_rate);
 
 // Theorem 4: r_4(H) = min_i H_i(H) / ‖c_i‖, H_i(H) = min{ f_i^ε(v) : ½ vᵀK v = H }, solved
-// exactly (Proposition 2) for any vehicle, hard case included. The whitened eigen-decompositions
-// depend only on the vehicle and are computed once here; radius() allocates nothing.
+// exactly (Proposition 2) for any vehicle, hard case included.
+//
+// Method: with K = L Lᵀ and w = Lᵀv the ellipsoid becomes the sphere ‖w‖ = ρ = √(2H), and
+// f_i = ½ wᵀ G_i w + (L⁻¹ b_i)ᵀ w + d_i g with G_i = L⁻¹ A^df_i L⁻ᵀ. In the eigenbasis of
+// G_i (eigenvalues λ_1 ≤ λ_2 ≤ λ_3, linear term β) the global minimiser is
+// z_j = −β_j / (λ_j + μ) with μ ≥ −λ_1 and Σ β_j² / (λ_j + μ)² = ρ² (secular equation, solved
+// by safeguarded Newton on 1/‖z‖ − 1/ρ in t = μ + λ_1, Moré–Sorensen); in the hard case
+// (β ≈ 0 on the lowest eigenspace and the remaining components too short) μ = −λ_1 and the
+// lowest eigenvector fills ‖z‖ up to ρ. The eigen-decompositions depend only on the vehicle
+// and are computed once in the constructor; the queries allocate nothing.
 class Theorem4Bound {
  public:
   explicit Theorem4Bound(const Vehicle& vehicle);
-  // H_i(H) − per wheel, for kinetic energy H ≥ 0.
+  const Vehicle& vehicle() const { return *vehicle_; }
+
+  // H_i(H) per wheel, for kinetic energy H ≥ 0 (H = 0: f_i^ε(0) = d_i g − ε).
   Vec3 wheelMinima(double energy, double margin) const;
+  // Also dH_i/dH = −μ_i (envelope theorem with the Lagrangian f + μ(½vᵀKv − H)); H > 0.
+  Vec3 wheelMinima(double energy, double margin, Vec3& d_denergy) const;
   double radius(double energy, double margin) const;
-  // A minimiser v* of f_i on the energy ellipsoid (for tests and diagnostics).
+  // A global minimiser v* of f_i on the energy ellipsoid (in the hard case one of the two).
   Vec3 minimizer(int wheel, double energy) const;
 
  private:
   struct Wheel {
-    Mat3 eigenvectors;  // of the whitened Hessian L⁻¹ H_i L⁻ᵀ, ascending eigenvalues
-    Vec3 eigenvalues;
-    Vec3 gradient;      // Qᵀ L⁻¹ b_i: the linear term in eigen-coordinates
-    double offset;      // d_i g
+    Mat3 eigenvectors;  // Q: of the whitened Hessian G_i = L⁻¹ A^df_i L⁻ᵀ, ascending eigenvalues
+    Vec3 eigenvalues;  // λ_j
+    Vec3 gaps;         // λ_j − λ_1, exactly 0 on the lowest eigenspace
+    Vec3 gradient;     // β = Qᵀ L⁻¹ b_i: the linear term in eigen-coordinates
+    double offset;     // d_i g
+    double scale;      // max_j |λ_j|, for relative tolerances
   };
-  double wheelMinimum(const Wheel& w, double rho, Vec3* w_opt) const;
+  struct Solution {
+    Vec3 z;             // minimiser in eigen-coordinates, ‖z‖ = ρ
+    double value;       // f_i(z) (without the margin)
+    double multiplier;  // μ
+  };
+  static Solution solveWheel(const Wheel& w, double rho);
   const Vehicle* vehicle_;
   Mat3 whiten_back_;  // L⁻ᵀ: v = L⁻ᵀ w
   Wheel wheels_[3];
 };
 
 // ---- Closed forms for the symmetric vehicle (spec §6), kept separate for tests ----
+// They assume the symmetric geometry (Δ = 0, equal δ_i = ρ, α_i = β_i = −π/6, π/2, 7π/6,
+// γ_i = π/2); only the scalar parameters of `p` are used.
 namespace symmetric {
 // Coefficient k = (2mhR + 3λ²) / (ρ(2mR² + 3λ²)) of the symmetric vehicle.
 double reactionGain(const VehicleParams& p);
@@ -50,7 +73,7 @@ double controlRowNorm(const VehicleParams& p);
 double theorem3WheelMinimum(const VehicleParams& p, double speed, double yaw_rate, double margin);
 // Corollary 4: H_i(H) with both regimes, switch at H* (also returned by energySwitch()).
 double theorem4WheelMinimum(const VehicleParams& p, double energy, double margin);
-double energySwitch(const VehicleParams& p);  // H*
+double energySwitch(const VehicleParams& p);  // H* = c2²(Λ²R² + 3λ²ρ²) / (2λ⁴R²)
 }  // namespace symmetric
 
 }  // namespace omniplan
