@@ -33,6 +33,8 @@ struct MapLimits {
 struct Map {
   std::string name;
   std::string source;  // file it was loaded from, if any
+  std::string description;   // what the map is for (optional)
+  std::string vehicle_file;  // the vehicle's file when the map names one (else empty: inline)
   std::shared_ptr<const Vehicle> vehicle;
   Eigen::Vector2d bounds_min, bounds_max;  // bounds.x = [min x, max x], bounds.y = [min y, max y]
   std::vector<CircleObstacle> circles;
