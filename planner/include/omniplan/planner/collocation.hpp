@@ -11,27 +11,31 @@ namespace omniplan {
 enum class ReactionConstraintKind { Exact, Ball };  // Theorem 1, or the Theorem 2 ball
 
 struct RefinementOptions {
-  int intervals = 100;                  // K
+  int intervals = 100;  // K
   ReactionConstraintKind condition = ReactionConstraintKind::Exact;
-  bool exact_hessian = true;            // false: L-BFGS
-  int max_mesh_rounds = 4;              // verification-driven mesh refinement rounds
-  int max_iterations = 3000;            // Ipopt iterations per solve
-  double max_cpu_time = 60;             // s per solve
-  double control_rate_weight = 1e-6;    // regularisation of control rate (README states effect)
-  bool verbose = false;                 // Ipopt's own output
+  bool exact_hessian = true;                // false: L-BFGS
+  int max_mesh_rounds = 4;                  // verification-driven mesh refinement rounds
+  int max_iterations = 3000;                // Ipopt iterations per solve
+  double max_cpu_time = 60;                 // s per solve
+  double control_rate_weight = 1e-6;        // regularisation of control rate (README states effect)
+  bool verbose = false;                     // Ipopt's own output
   bool finite_difference_jacobian = false;  // for benchmarks: Ipopt's FD Jacobian instead
+  double max_duration = 0;                  // s, upper bound on T (0: 10 × the initial duration)
+  double reaction_margin_extra = 0.005;     // N added to ε at the nodes (safety between them)
+  double clearance_margin = 0.001;          // m added to the footprint at the nodes
   VerificationOptions verification;
 };
 
 struct RefinementResult {
-  bool success = false;           // a refined trajectory that passed verification
-  std::string ipopt_status;       // Ipopt's ApplicationReturnStatus / SolverReturn, as text
-  Trajectory trajectory;          // stage "refined", linear controls (valid when success)
+  bool success = false;      // a refined trajectory that passed verification
+  std::string ipopt_status;  // Ipopt's ApplicationReturnStatus of the last solve, as text
+  std::string message;       // why it failed (empty on success)
+  Trajectory trajectory;     // stage "refined", linear controls (valid when success)
   VerificationReport verification;
   int mesh_rounds = 0;
-  int iterations = 0;             // total Ipopt iterations
-  double solve_time = 0;          // s, wall
-  double active_fraction = 0;     // fraction of nodes with min_i N_i − ε < 0.05 N
+  int iterations = 0;          // total Ipopt iterations
+  double solve_time = 0;       // s, wall
+  double active_fraction = 0;  // fraction of nodes with min_i N_i − ε < 0.05 N
 };
 
 RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,

@@ -1,0 +1,316 @@
+// refineTrajectory: resample the initial trajectory, solve the Hermite–Simpson NLP, verify the
+// written knots by dense replay, bisect the mesh where the replay disagrees, repeat.
+#include "omniplan/planner/collocation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+
+#include "omniplan/dynamics/error.hpp"
+#include "omniplan/dynamics/model.hpp"
+#include "omniplan/planner/collocation_problem.hpp"
+
+namespace omniplan {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+using State6 = Eigen::Matrix<double, 6, 1>;
+
+// θ made continuous along the trajectory (no 2π jumps between samples).
+std::vector<PlanarState> unwrapCourse(const std::vector<PlanarState>& states) {
+  std::vector<PlanarState> out = states;
+  for (std::size_t i = 1; i < out.size(); ++i) {
+    const double jump = out[i](2) - out[i - 1](2);
+    out[i](2) -= 2 * kPi * std::round(jump / (2 * kPi));
+  }
+  return out;
+}
+
+// Index k with t[k] ≤ time < t[k+1] (clamped to the table).
+std::size_t segmentOf(const std::vector<double>& t, double time) {
+  if (time <= t.front()) return 0;
+  if (time >= t.back()) return t.size() - 2;
+  const auto it = std::upper_bound(t.begin(), t.end(), time);
+  return static_cast<std::size_t>(it - t.begin()) - 1;
+}
+
+// Normalised time s ∈ [0, 1] of every point (knots and midpoints) of a mesh.
+std::vector<double> pointTimes(const std::vector<double>& fractions) {
+  std::vector<double> s;
+  s.reserve(2 * fractions.size() + 1);
+  double knot = 0;
+  s.push_back(0.0);
+  for (double tau : fractions) {
+    s.push_back(knot + 0.5 * tau);
+    knot += tau;
+    s.push_back(knot);
+  }
+  s.back() = 1.0;
+  return s;
+}
+
+// The initial trajectory sampled at the collocation points of a uniform mesh.
+CollocationGuess resample(const Map& map, const Trajectory& initial, int intervals) {
+  const std::vector<PlanarState> states = unwrapCourse(initial.states);
+  const std::vector<double>& t = initial.t;
+  const double t0 = t.front(), duration = initial.duration();
+  const std::vector<double> s = pointTimes(std::vector<double>(intervals, 1.0 / intervals));
+  const bool hold = initial.control_interpolation == ControlInterpolation::ZeroOrderHold;
+  const double U_max = map.limits.voltage;
+  CollocationGuess guess;
+  guess.duration = duration;
+  guess.points.resize(s.size());
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const double time = t0 + s[p] * duration;
+    const std::size_t k = segmentOf(t, time);
+    const double a = std::clamp((time - t[k]) / (t[k + 1] - t[k]), 0.0, 1.0);
+    CollocationPoint& z = guess.points[p];
+    z.head<6>() = (1 - a) * states[k] + a * states[k + 1];
+    Vec3 U;
+    if (hold)
+      U = initial.controls[std::min(k, initial.controls.size() - 1)];
+    else
+      U = (1 - a) * initial.controls[k] +
+          a * initial.controls[std::min(k + 1, initial.controls.size() - 1)];
+    z.tail<3>() = U.cwiseMax(-U_max).cwiseMin(U_max);
+  }
+  guess.points.front().head<6>() << map.start.x, map.start.y, map.start.theta, map.start.v;
+  return guess;
+}
+
+// Replays one interval's piecewise-linear voltages (knot, midpoint, knot) with classical RK4
+// from the knot state; returns the largest deviation from the collocation states at the
+// midpoint and the next knot, per unit of a state-scaled norm (m, rad, m/s alike).
+double intervalReplayError(const Vehicle& vehicle, const CollocationPoint& z0,
+                           const CollocationPoint& zm, const CollocationPoint& z1, double h) {
+  constexpr int kSubsteps = 16;  // per half interval
+  State6 s = z0.head<6>();
+  double worst = 0;
+  const CollocationPoint* ends[3] = {&z0, &zm, &z1};
+  for (int half = 0; half < 2; ++half) {
+    const Vec3 Ua = ends[half]->tail<3>(), Ub = ends[half + 1]->tail<3>();
+    const double dt = 0.5 * h / kSubsteps;
+    auto rhs = [&](const State6& state, double a) {
+      CollocationPoint z;
+      z << state, (1 - a) * Ua + a * Ub;
+      return State6(collocationDynamics(vehicle, z));
+    };
+    for (int i = 0; i < kSubsteps; ++i) {
+      const double a0 = double(i) / kSubsteps, a1 = double(i + 1) / kSubsteps;
+      const double am = 0.5 * (a0 + a1);
+      const State6 k1 = rhs(s, a0);
+      const State6 k2 = rhs(s + 0.5 * dt * k1, am);
+      const State6 k3 = rhs(s + 0.5 * dt * k2, am);
+      const State6 k4 = rhs(s + dt * k3, a1);
+      s += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    worst = std::max(worst, (s - ends[half + 1]->head<6>()).cwiseAbs().maxCoeff());
+  }
+  return worst;
+}
+
+// HS state interpolant (cubic Hermite through the knots with slopes F) at fraction a of an
+// interval of length h.
+State6 hermiteState(const Vehicle& vehicle, const CollocationPoint& z0, const CollocationPoint& z1,
+                    double h, double a) {
+  const State6 f0 = collocationDynamics(vehicle, z0), f1 = collocationDynamics(vehicle, z1);
+  const double a2 = a * a, a3 = a2 * a;
+  return (2 * a3 - 3 * a2 + 1) * z0.head<6>() + (a3 - 2 * a2 + a) * h * f0 +
+         (-2 * a3 + 3 * a2) * z1.head<6>() + (a3 - a2) * h * f1;
+}
+
+// Splits the marked intervals in two; the old midpoint becomes a knot, the new midpoints come
+// from the HS interpolant (states) and linear interpolation (voltages).
+void bisect(const Vehicle& vehicle, const std::set<int>& marked, std::vector<double>& fractions,
+            CollocationGuess& guess, double duration) {
+  std::vector<double> new_fractions;
+  std::vector<CollocationPoint> points;
+  points.push_back(guess.points[0]);
+  for (int k = 0; k < static_cast<int>(fractions.size()); ++k) {
+    const CollocationPoint& z0 = guess.points[2 * k];
+    const CollocationPoint& zm = guess.points[2 * k + 1];
+    const CollocationPoint& z1 = guess.points[2 * k + 2];
+    if (!marked.count(k)) {
+      new_fractions.push_back(fractions[k]);
+      points.push_back(zm);
+      points.push_back(z1);
+      continue;
+    }
+    const double h = fractions[k] * duration;
+    CollocationPoint q1, q3;
+    q1 << hermiteState(vehicle, z0, z1, h, 0.25), 0.5 * (z0.tail<3>() + zm.tail<3>());
+    q3 << hermiteState(vehicle, z0, z1, h, 0.75), 0.5 * (zm.tail<3>() + z1.tail<3>());
+    new_fractions.push_back(0.5 * fractions[k]);
+    new_fractions.push_back(0.5 * fractions[k]);
+    points.push_back(q1);
+    points.push_back(zm);
+    points.push_back(q3);
+    points.push_back(z1);
+  }
+  fractions = std::move(new_fractions);
+  guess.points = std::move(points);
+  guess.separation_angles.clear();
+}
+
+// The refined trajectory as written: every knot and midpoint, voltages linear between them.
+Trajectory candidateTrajectory(const Map& map, const Trajectory& initial,
+                               const std::vector<double>& fractions,
+                               const CollocationSolution& solution) {
+  const Vehicle& vehicle = *map.vehicle;
+  const double U_max = map.limits.voltage;
+  Trajectory out;
+  out.map = initial.map.empty() ? map.name : initial.map;
+  out.vehicle = vehicle.params();
+  out.stage = "refined";
+  out.control_interpolation = ControlInterpolation::Linear;
+  out.reaction_margin = map.limits.reaction_margin;
+  out.voltage_limit = U_max;
+  out.planner = initial.planner.empty() ? "hermite-simpson" : initial.planner + "+hermite-simpson";
+  out.seed = initial.seed;
+  const std::vector<double> s = pointTimes(fractions);
+  const double t0 = initial.t.empty() ? 0.0 : initial.t.front();
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const CollocationPoint& z = solution.points[p];
+    // Ipopt may relax bounds by ~1e-8 relative: the written voltages respect U_max exactly.
+    const Vec3 U = Vec3(z.tail<3>()).cwiseMax(-U_max).cwiseMin(U_max);
+    out.t.push_back(t0 + s[p] * solution.duration);
+    out.states.push_back(z.head<6>());
+    out.controls.push_back(U);
+    out.reactions.push_back(reactions(vehicle, Vec3(z.segment<3>(3)), U));
+  }
+  return out;
+}
+
+double activeFraction(const Trajectory& trajectory, double margin) {
+  if (trajectory.reactions.empty()) return 0;
+  std::size_t active = 0;
+  for (const Vec3& N : trajectory.reactions)
+    if (N.minCoeff() - margin < 0.05) ++active;
+  return double(active) / double(trajectory.reactions.size());
+}
+
+const char* conditionName(ReactionConstraintKind kind) {
+  return kind == ReactionConstraintKind::Exact ? "exact" : "ball";
+}
+
+}  // namespace
+
+RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
+                                  const RefinementOptions& options) {
+  if (!map.vehicle) throw InputError("map.vehicle", "missing");
+  if (options.intervals < 1) throw InputError("refinement.intervals", "must be at least 1");
+  if (options.max_mesh_rounds < 0)
+    throw InputError("refinement.max_mesh_rounds", "must be at least 0");
+  if (initial.t.size() < 2 || initial.states.size() != initial.t.size() || initial.controls.empty())
+    throw InputError("trajectory", "needs at least two knots with states and controls");
+  if (!(initial.duration() > 0)) throw InputError("trajectory.t", "duration must be > 0");
+  const auto wall_start = std::chrono::steady_clock::now();
+  const Vehicle& vehicle = *map.vehicle;
+
+  std::vector<double> fractions(options.intervals, 1.0 / options.intervals);
+  CollocationGuess guess = resample(map, initial, options.intervals);
+
+  CollocationSetup setup;
+  setup.interval_fractions = fractions;
+  setup.condition = options.condition;
+  setup.reaction_margin_extra = options.reaction_margin_extra;
+  setup.clearance_margin = options.clearance_margin;
+  // The replay drifts slightly from the nodes: aim at the inner half of the goal region.
+  setup.goal_position_tolerance = 0.5 * map.goal.position_tolerance;
+  setup.goal_theta_tolerance = 0.5 * map.goal.theta_tolerance;
+  const double final_course = guess.points.back()(2);
+  setup.goal_theta =
+      map.goal.theta + 2 * kPi * std::round((final_course - map.goal.theta) / (2 * kPi));
+  setup.control_rate_weight = options.control_rate_weight;
+  setup.min_duration = 1e-3 * initial.duration();
+  setup.max_duration = options.max_duration > 0 ? options.max_duration : 10 * initial.duration();
+
+  IpoptSettings ipopt;
+  ipopt.exact_hessian = options.exact_hessian;
+  ipopt.finite_difference_jacobian = options.finite_difference_jacobian;
+  ipopt.max_iterations = options.max_iterations;
+  ipopt.max_cpu_time = options.max_cpu_time;
+  ipopt.verbose = options.verbose;
+
+  RefinementResult result;
+  for (int round = 0;; ++round) {
+    setup.interval_fractions = fractions;
+    guess.duration = std::min(std::max(guess.duration, setup.min_duration), setup.max_duration);
+    const CollocationSolution solution = solveCollocation(map, setup, guess, ipopt);
+    result.ipopt_status = solution.status;
+    result.iterations += solution.iterations;
+    result.mesh_rounds = round;
+    if (!solution.solved) break;
+
+    Trajectory candidate = candidateTrajectory(map, initial, fractions, solution);
+    result.verification = verifyTrajectory(map, candidate, options.verification);
+    result.active_fraction = activeFraction(candidate, map.limits.reaction_margin);
+    if (result.verification.passed) {
+      result.success = true;
+      result.trajectory = std::move(candidate);
+      break;
+    }
+    if (round >= options.max_mesh_rounds) break;
+
+    // Refine where the replay found trouble, and where the replay drifts from the nodes.
+    std::set<int> marked;
+    const int K = static_cast<int>(fractions.size());
+    const std::vector<double> s = pointTimes(fractions);
+    const double t0 = candidate.t.front();
+    for (const Violation& violation : result.verification.violations) {
+      const double sv = (violation.t - t0) / solution.duration;
+      const int p = static_cast<int>(segmentOf(s, sv));
+      marked.insert(std::min(p / 2, K - 1));
+      if (violation.what == "reaction")
+        setup.reaction_margin_extra =
+            std::max(setup.reaction_margin_extra,
+                     std::min(0.1, setup.reaction_margin_extra + violation.amount));
+      if (violation.what == "clearance")
+        setup.clearance_margin = std::max(
+            setup.clearance_margin, std::min(0.05, setup.clearance_margin + violation.amount));
+    }
+    std::vector<double> errors(K);
+    double worst = 0;
+    for (int k = 0; k < K; ++k) {
+      errors[k] = intervalReplayError(vehicle, solution.points[2 * k], solution.points[2 * k + 1],
+                                      solution.points[2 * k + 2], fractions[k] * solution.duration);
+      worst = std::max(worst, errors[k]);
+    }
+    for (int k = 0; k < K; ++k)
+      if (errors[k] >= 0.25 * worst && errors[k] > 1e-6) marked.insert(k);
+    if (marked.empty())
+      for (int k = 0; k < K; ++k) marked.insert(k);
+
+    guess.points = solution.points;
+    guess.duration = solution.duration;
+    bisect(vehicle, marked, fractions, guess, solution.duration);
+  }
+  result.solve_time =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  if (result.success) {
+    Trajectory& out = result.trajectory;
+    out.planning_time = initial.planning_time + result.solve_time;
+    out.verification = result.verification.toJson();
+    out.verification["refinement"] = {
+        {"condition", conditionName(options.condition)},
+        {"ipopt_status", result.ipopt_status},
+        {"ipopt_iterations", result.iterations},
+        {"mesh_rounds", result.mesh_rounds},
+        {"intervals", static_cast<int>(fractions.size())},
+        {"active_fraction", result.active_fraction},
+        {"refine_time", result.solve_time},
+        {"initial_duration", initial.duration()},
+    };
+  } else if (result.ipopt_status == "Solve_Succeeded" ||
+             result.ipopt_status == "Solved_To_Acceptable_Level") {
+    result.message = "the refined trajectory failed verification after " +
+                     std::to_string(result.mesh_rounds) + " mesh refinement rounds";
+  } else {
+    result.message = "Ipopt failed: " + result.ipopt_status;
+  }
+  return result;
+}
+
+}  // namespace omniplan

@@ -1,0 +1,244 @@
+// The Hermite–Simpson transcription: every analytic derivative against finite differences
+// (our own and Ipopt's derivative checker), and a small minimum-time solve replayed by RK4.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <regex>
+#include <sstream>
+
+#include "omniplan/dynamics/model.hpp"
+#include "omniplan/planner/collocation_problem.hpp"
+
+using namespace omniplan;
+
+namespace {
+
+// An open map with every obstacle type, friction set.
+Map testMap(bool with_friction) {
+  Map map;
+  map.name = "collocation-test";
+  map.vehicle = std::make_shared<const Vehicle>(paperSymmetricParams());
+  map.bounds_min = Eigen::Vector2d(-1.0, -2.0);
+  map.bounds_max = Eigen::Vector2d(6.0, 2.0);
+  map.circles.push_back({Eigen::Vector2d(2.0, 1.2), 0.3});
+  BoxObstacle box;
+  box.min = Eigen::Vector2d(1.0, -1.6);
+  box.max = Eigen::Vector2d(1.6, -0.9);
+  map.boxes.push_back(box);
+  PolygonObstacle triangle;
+  triangle.vertices = {Eigen::Vector2d(3.0, -1.5), Eigen::Vector2d(3.8, -1.5),
+                       Eigen::Vector2d(3.4, -0.8)};
+  map.polygons.push_back(triangle);
+  map.start = {0.0, 0.0, 0.0, Vec3::Zero()};
+  map.goal.x = 4.0;
+  map.goal.y = 0.0;
+  map.goal.theta = 0.5;
+  map.limits.voltage = 24;
+  map.limits.reaction_margin = 1.0;
+  if (with_friction) map.limits.friction = 0.8;
+  return map;
+}
+
+// Rest-to-rest straight line with a smoothstep profile and inverse-dynamics voltages.
+CollocationGuess straightGuess(const Map& map, int intervals, double duration) {
+  CollocationGuess guess;
+  guess.duration = duration;
+  const Eigen::Vector2d a(map.start.x, map.start.y), b(map.goal.x, map.goal.y);
+  const double th0 = map.start.theta, th1 = map.goal.theta;
+  const int points = 2 * intervals + 1;
+  for (int p = 0; p < points; ++p) {
+    const double s = double(p) / (points - 1);
+    const double r = 3 * s * s - 2 * s * s * s, dr = (6 * s - 6 * s * s) / duration,
+                 ddr = (6 - 12 * s) / (duration * duration);
+    const double theta = th0 + r * (th1 - th0), omega = dr * (th1 - th0),
+                 omega_dot = ddr * (th1 - th0);
+    const Eigen::Vector2d vel = dr * (b - a), acc = ddr * (b - a);
+    const double c = std::cos(theta), sn = std::sin(theta);
+    const double lambda = map.vehicle->lambda();
+    const Vec3 v(vel(0) * c + vel(1) * sn, -vel(0) * sn + vel(1) * c, lambda * omega);
+    // v̇ of the body-frame components: d/dt (Rᵀ vel) = Rᵀ acc − ω J Rᵀ vel.
+    const Vec3 v_dot(acc(0) * c + acc(1) * sn + omega * v(1),
+                     -acc(0) * sn + acc(1) * c - omega * v(0), lambda * omega_dot);
+    CollocationPoint z;
+    z << a + r * (b - a), theta, v, inverseDynamics(*map.vehicle, v, v_dot);
+    guess.points.push_back(z);
+  }
+  return guess;
+}
+
+CollocationSetup setupFor(const Map& map, int intervals, ReactionConstraintKind kind) {
+  CollocationSetup setup;
+  setup.interval_fractions.assign(intervals, 1.0 / intervals);
+  setup.condition = kind;
+  setup.goal_position_tolerance = 0.05;
+  setup.goal_theta = map.goal.theta;
+  setup.goal_theta_tolerance = 0.1;
+  setup.control_rate_weight = 1e-3;  // large, so its derivatives are visible to the checks
+  setup.clearance_margin = 0.01;
+  setup.reaction_margin_extra = 0.01;
+  return setup;
+}
+
+// A generic point near the guess: every trigonometric and bilinear term is nonzero.
+std::vector<double> perturbed(const CollocationTranscription& problem,
+                              const CollocationGuess& guess, unsigned seed) {
+  std::vector<double> x = problem.pack(guess);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (double& xi : x) xi += 0.1 * u(rng) * (1.0 + std::abs(xi) * 0.1);
+  return x;
+}
+
+Eigen::MatrixXd denseJacobian(const CollocationTranscription& problem,
+                              const std::vector<double>& x) {
+  const int nnz = problem.jacobianNonzeros();
+  std::vector<int> rows(nnz), cols(nnz);
+  std::vector<double> values(nnz);
+  problem.jacobianStructure(rows.data(), cols.data());
+  problem.jacobianValues(x.data(), values.data());
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(problem.constraints(), problem.variables());
+  for (int i = 0; i < nnz; ++i) J(rows[i], cols[i]) += values[i];
+  return J;
+}
+
+Eigen::VectorXd lagrangianGradient(const CollocationTranscription& problem,
+                                   const std::vector<double>& x, double sigma,
+                                   const Eigen::VectorXd& lambda) {
+  Eigen::VectorXd grad(problem.variables());
+  problem.objectiveGradient(x.data(), grad.data());
+  return sigma * grad + denseJacobian(problem, x).transpose() * lambda;
+}
+
+void checkDerivatives(const Map& map, ReactionConstraintKind kind) {
+  const int K = 3;
+  const CollocationSetup setup = setupFor(map, K, kind);
+  const CollocationTranscription problem(map, setup);
+  const CollocationGuess guess = straightGuess(map, K, 3.0);
+  const std::vector<double> x = perturbed(problem, guess, 7);
+  const int n = problem.variables(), m = problem.constraints();
+  REQUIRE(n == 9 * (2 * K + 1) + 1 + 2 * K * 2);  // two hulls (box, triangle)
+
+  // Objective gradient and Jacobian by central differences.
+  const Eigen::MatrixXd J = denseJacobian(problem, x);
+  Eigen::VectorXd grad(n);
+  problem.objectiveGradient(x.data(), grad.data());
+  double worst_jac = 0, worst_grad = 0;
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
+    std::vector<double> xp = x, xm = x;
+    xp[j] += h;
+    xm[j] -= h;
+    Eigen::VectorXd gp(m), gm(m);
+    problem.constraintValues(xp.data(), gp.data());
+    problem.constraintValues(xm.data(), gm.data());
+    const Eigen::VectorXd fd = (gp - gm) / (2 * h);
+    worst_jac = std::max(
+        worst_jac,
+        ((fd - J.col(j)).cwiseAbs().array() / (1.0 + J.col(j).cwiseAbs().array())).maxCoeff());
+    const double fd_obj = (problem.objective(xp.data()) - problem.objective(xm.data())) / (2 * h);
+    worst_grad = std::max(worst_grad, std::abs(fd_obj - grad(j)) / (1.0 + std::abs(grad(j))));
+  }
+  CHECK(worst_jac < 1e-6);
+  CHECK(worst_grad < 1e-6);
+
+  // Hessian of the Lagrangian against central differences of its gradient.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::VectorXd lambda(m);
+  for (int i = 0; i < m; ++i) lambda(i) = u(rng);
+  const double sigma = 0.7;
+  const int hnz = problem.hessianNonzeros();
+  std::vector<int> hr(hnz), hc(hnz);
+  std::vector<double> hv(hnz);
+  problem.hessianStructure(hr.data(), hc.data());
+  problem.hessianValues(x.data(), sigma, lambda.data(), hv.data());
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < hnz; ++i) {
+    REQUIRE(hr[i] >= hc[i]);  // lower triangle
+    H(hr[i], hc[i]) += hv[i];
+    if (hr[i] != hc[i]) H(hc[i], hr[i]) += hv[i];
+  }
+  double worst_hess = 0;
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
+    std::vector<double> xp = x, xm = x;
+    xp[j] += h;
+    xm[j] -= h;
+    const Eigen::VectorXd fd = (lagrangianGradient(problem, xp, sigma, lambda) -
+                                lagrangianGradient(problem, xm, sigma, lambda)) /
+                               (2 * h);
+    worst_hess = std::max(
+        worst_hess,
+        ((fd - H.col(j)).cwiseAbs().array() / (1.0 + H.col(j).cwiseAbs().array())).maxCoeff());
+  }
+  CHECK(worst_hess < 1e-5);
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+TEST_CASE("collocation: Jacobian and Hessian match finite differences", "[planner][collocation]") {
+  SECTION("exact reactions, friction, all obstacle types") {
+    checkDerivatives(testMap(true), ReactionConstraintKind::Exact);
+  }
+  SECTION("Theorem 2 ball, friction") {
+    checkDerivatives(testMap(true), ReactionConstraintKind::Ball);
+  }
+  SECTION("exact reactions, no friction") {
+    checkDerivatives(testMap(false), ReactionConstraintKind::Exact);
+  }
+}
+
+TEST_CASE("collocation: Ipopt's second-order derivative checker finds no error",
+          "[planner][collocation]") {
+  const Map map = testMap(true);
+  for (ReactionConstraintKind kind :
+       {ReactionConstraintKind::Exact, ReactionConstraintKind::Ball}) {
+    const int K = 5;
+    const CollocationSetup setup = setupFor(map, K, kind);
+    CollocationGuess guess = straightGuess(map, K, 3.0);
+    for (std::size_t p = 1; p < guess.points.size(); ++p)  // generic, off the straight line
+      guess.points[p] += 0.05 * CollocationPoint::LinSpaced(-1.0, 1.0) * std::sin(double(p));
+    IpoptSettings ipopt;
+    ipopt.derivative_test = "second-order";
+    ipopt.derivative_test_tolerance = 1e-4;
+    ipopt.max_iterations = 0;
+    ipopt.output_file = std::string("collocation_derivative_check_") +
+                        (kind == ReactionConstraintKind::Exact ? "exact" : "ball") + ".log";
+    std::remove(ipopt.output_file.c_str());
+    solveCollocation(map, setup, guess, ipopt);
+    const std::string log = readFile(ipopt.output_file);
+    INFO(log.substr(0, 4000));
+    REQUIRE(log.find("Starting derivative checker for second derivatives") != std::string::npos);
+    CHECK(log.find("Derivative checker detected") == std::string::npos);
+    CHECK(log.find("No errors detected by derivative checker.") != std::string::npos);
+  }
+}
+
+TEST_CASE("collocation: a straight rest-to-rest move gets faster and replays",
+          "[planner][collocation]") {
+  Map map = testMap(false);
+  map.circles.clear();
+  map.boxes.clear();
+  map.polygons.clear();
+  const int K = 30;
+  CollocationSetup setup = setupFor(map, K, ReactionConstraintKind::Exact);
+  setup.control_rate_weight = 1e-6;
+  const double slow = 8.0;
+  const CollocationSolution solution =
+      solveCollocation(map, setup, straightGuess(map, K, slow), IpoptSettings{});
+  INFO(solution.status << " after " << solution.iterations << " iterations");
+  REQUIRE(solution.solved);
+  CHECK(solution.duration < 0.5 * slow);
+  WARN("K=30 straight 4 m: T = " << solution.duration << " s, " << solution.iterations
+                                 << " iterations, " << solution.solve_time << " s");
+}
