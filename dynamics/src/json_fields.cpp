@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 namespace omniplan::json_fields {
 
@@ -69,19 +70,56 @@ double memberNumber(const json& object, const std::string& path, const std::stri
   return number(member(object, path, key), join(path, key));
 }
 
+namespace {
+// nlohmann's message is "[json.exception.parse_error.101] parse error at line 1, ...".
+std::string withoutExceptionId(const std::string& msg) {
+  const auto pos = msg.find("] ");
+  return pos == std::string::npos ? msg : msg.substr(pos + 2);
+}
+}  // namespace
+
 json readFile(const std::string& filename, const std::string& what) {
   std::ifstream in(filename);
   if (!in) throw InputError(what, "cannot read file '" + filename + "'");
   std::stringstream buffer;
   buffer << in.rdbuf();
+  // The parser's position as a field path, so that a number too large for a double (JSON's only
+  // way to write a non-finite number, e.g. 1e999) is reported at its field.
+  struct Frame {
+    bool array;
+    std::string key;
+    std::size_t index;
+  };
+  std::vector<Frame> frames;
+  const auto track = [&frames](int, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+        frames.push_back({false, "", 0});
+        break;
+      case json::parse_event_t::array_start:
+        frames.push_back({true, "", 0});
+        break;
+      case json::parse_event_t::key:
+        frames.back().key = parsed.get<std::string>();
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        frames.pop_back();
+        [[fallthrough]];
+      case json::parse_event_t::value:
+        if (!frames.empty() && frames.back().array) ++frames.back().index;
+        break;
+    }
+    return true;
+  };
   try {
-    return json::parse(buffer.str());
+    return json::parse(buffer.str(), track);
   } catch (const json::parse_error& e) {
-    std::string msg = e.what();
-    // nlohmann's message is "[json.exception.parse_error.101] parse error at line 1, ...".
-    const auto pos = msg.find("] ");
-    if (pos != std::string::npos) msg = msg.substr(pos + 2);
-    throw InputError(what, "malformed JSON in '" + filename + "': " + msg);
+    throw InputError(what, "malformed JSON in '" + filename + "': " + withoutExceptionId(e.what()));
+  } catch (const json::out_of_range& e) {  // 406: number overflow
+    std::string field = what;
+    for (const Frame& f : frames) field = f.array ? index(field, f.index) : join(field, f.key);
+    throw InputError(field, "must be finite (" + withoutExceptionId(e.what()) + ")");
   }
 }
 

@@ -101,7 +101,8 @@ Vehicle::Vehicle(const VehicleParams& params) : params_(params) {
                      "contact points are collinear (det A = 0): the reactions are undetermined");
 
   const Eigen::FullPivLU<Mat3> sigma_lu(sigma_);
-  if (sigma_lu.rcond() < 1e-9)
+  // rcond() is NaN (not 0) for an exactly singular matrix, hence the negated test.
+  if (!sigma_lu.isInvertible() || !(sigma_lu.rcond() >= 1e-9))
     throw InputError("vehicle.wheels", "the kinematic matrix Sigma is singular (rollers cannot "
                                        "move the platform in every direction)");
   sigma_t_inv_ = sigma_.transpose().inverse();

@@ -1,0 +1,156 @@
+// Per-state evaluations allocate nothing. This file replaces the global operator new/delete (and,
+// outside the address sanitizer, interposes malloc/calloc/realloc, which Eigen uses) for the whole
+// test_constraints program; allocations are only counted inside an AllocationCounter scope.
+#include <Eigen/Core>
+#include <atomic>
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "omniplan/constraints/concise_conditions.hpp"
+#include "omniplan/constraints/no_slip_condition.hpp"
+#include "omniplan/constraints/reaction_condition.hpp"
+#include "omniplan/dynamics/model.hpp"
+#include "test_support/random_vehicle.hpp"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define OMNIPLAN_COUNT_MALLOC 0  // the sanitizer owns malloc
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define OMNIPLAN_COUNT_MALLOC 0
+#else
+#define OMNIPLAN_COUNT_MALLOC 1
+#endif
+#else
+#define OMNIPLAN_COUNT_MALLOC 1
+#endif
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+inline void noteAllocation() {
+  if (g_counting.load(std::memory_order_relaxed))
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+
+// Counts the allocations made while it lives.
+class AllocationCounter {
+ public:
+  AllocationCounter() {
+    g_allocations = 0;
+    g_counting = true;
+  }
+  ~AllocationCounter() { g_counting = false; }
+  long count() const { return g_allocations.load(); }
+};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  noteAllocation();
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) {
+  return operator new(size);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+#if OMNIPLAN_COUNT_MALLOC
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* malloc(std::size_t size) noexcept {
+  noteAllocation();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) noexcept {
+  noteAllocation();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) noexcept {
+  noteAllocation();
+  return __libc_realloc(p, size);
+}
+}
+#endif
+
+using namespace omniplan;
+
+TEST_CASE("the allocation counter sees allocations", "[constraints][allocation]") {
+  long with_new = 0, with_eigen = 0;
+  {
+    AllocationCounter counter;
+    std::vector<double> values(100, 1.0);
+    values.push_back(2.0);
+    with_new = counter.count();
+  }
+  CHECK(with_new > 0);
+  {
+    AllocationCounter counter;
+    Eigen::MatrixXd m = Eigen::MatrixXd::Random(20, 20);
+    with_eigen = counter.count();
+    CHECK(m.size() == 400);
+  }
+  if (OMNIPLAN_COUNT_MALLOC) CHECK(with_eigen > 0);
+}
+
+TEST_CASE("per-state evaluations and the concise radii allocate nothing",
+          "[constraints][allocation]") {
+  std::mt19937 rng(91);
+  for (int k = 0; k < 3; ++k) {
+    const Vehicle vehicle = test::randomVehicle(rng, test::cycleOptions(k));
+    const Theorem4Bound bound(vehicle);
+    const ReactionCondition reaction(vehicle, 0.5);
+    const NoSlipCondition no_slip(vehicle, 0.8);
+    // Inputs drawn beforehand: the generator itself does not allocate, but keep the scope pure.
+    std::vector<Vec3> vs, Us;
+    for (int s = 0; s < 200; ++s) {
+      vs.push_back(test::randomVelocity(rng, vehicle));
+      Us.push_back(test::randomVoltage(rng));
+    }
+    // Symmetric vehicle too: it is the hard case of Theorem 4.
+    const Vehicle symmetric_vehicle(paperSymmetricParams());
+    const Theorem4Bound symmetric_bound(symmetric_vehicle);
+    double sink = 0;
+    long allocations = 0;
+    {
+      AllocationCounter counter;
+      for (std::size_t s = 0; s < vs.size(); ++s) {
+        const Vec3& v = vs[s];
+        const Vec3& U = Us[s];
+        Mat3 a, b;
+        Eigen::Matrix<double, 6, 3> c, d;
+        Vec3 slope;
+        sink += reactions(vehicle, v, U).sum() + reactionsWithJacobian(vehicle, v, U, a, b).sum();
+        sink += vdot(vehicle, v, U).sum() + traction(vehicle, v, U).sum();
+        vdotJacobian(vehicle, v, a, b);
+        sink += a.sum() + tractionWithJacobian(vehicle, v, U, a, b).sum();
+        sink += reaction.valueWithGradient(v, U, a, b).sum();
+        sink += no_slip.smoothValueWithGradient(v, U, c, d).sum();
+        sink += theorem2Radius(vehicle, v, 0.1);
+        sink += theorem3Radius(vehicle, v.head<2>().norm(), v(2) / vehicle.lambda(), 0.1);
+        const double energy = kineticEnergy(vehicle, v);
+        sink += bound.radius(energy, 0.1) + bound.wheelMinima(energy, 0.1, slope).sum();
+        sink += bound.minimizer(static_cast<int>(s % 3), energy).sum();
+        sink += symmetric_bound.radius(kineticEnergy(symmetric_vehicle, v), 0.1);
+        sink += inverseDynamics(vehicle, v, U).sum();
+      }
+      allocations = counter.count();
+    }
+    CHECK(std::isfinite(sink));
+    CHECK(allocations == 0);
+  }
+}
