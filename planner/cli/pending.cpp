@@ -20,9 +20,6 @@ void pending(CLI::App& app, Runner& run, const char* name, const char* what) {
 void addReactionsCommand(CLI::App& app, Runner& run) {
   pending(app, run, "reactions", "Reactions and no-overturn conditions at one state");
 }
-void addSimulateCommand(CLI::App& app, Runner& run) {
-  pending(app, run, "simulate", "Simulate a scenario with event location");
-}
 void addPlanCommand(CLI::App& app, Runner& run) {
   pending(app, run, "plan", "Plan a time-optimal trajectory on a map");
 }
