@@ -17,9 +17,6 @@ void pending(CLI::App& app, Runner& run, const char* name, const char* what) {
 }
 }  // namespace
 
-void addReactionsCommand(CLI::App& app, Runner& run) {
-  pending(app, run, "reactions", "Reactions and no-overturn conditions at one state");
-}
 void addPlanCommand(CLI::App& app, Runner& run) {
   pending(app, run, "plan", "Plan a time-optimal trajectory on a map");
 }

@@ -1,0 +1,165 @@
+// omniplan reactions VEHICLE.json --v v1,v2,v3 --u U1,U2,U3 [--margin E] [--json]:
+// v̇, the normal and traction reactions, f(v), C^N and the no-overturn conditions at one state.
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "omniplan/constraints/concise_conditions.hpp"
+#include "omniplan/constraints/reaction_condition.hpp"
+#include "omniplan/dynamics/json_fields.hpp"
+#include "omniplan/dynamics/model.hpp"
+#include "omniplan/dynamics/vehicle_io.hpp"
+
+namespace omniplan::cli {
+namespace {
+
+struct ReactionsOptions {
+  std::string file;
+  std::string v_text, u_text;
+  double margin = 0;  // ε
+  bool json = false;
+};
+
+// Parses "a,b,c" (three finite numbers, spaces allowed); false if it is anything else.
+bool parseVec3(const std::string& text, Vec3& out) {
+  const char* p = text.c_str();
+  for (int k = 0; k < 3; ++k) {
+    char* end = nullptr;
+    errno = 0;
+    const double x = std::strtod(p, &end);
+    if (end == p || errno == ERANGE || !std::isfinite(x)) return false;
+    out(k) = x;
+    p = end;
+    while (*p == ' ') ++p;
+    if (k < 2) {
+      if (*p != ',') return false;
+      ++p;
+    }
+  }
+  return *p == '\0';
+}
+
+// CLI11 check: a bad --v/--u is a usage error (exit 2) raised while parsing.
+CLI::Validator threeNumbers() {
+  return CLI::Validator(
+      [](std::string& text) {
+        Vec3 ignored;
+        return parseVec3(text, ignored)
+                   ? std::string()
+                   : "expected 3 comma-separated finite numbers (e.g. 0.3,-0.5,0.2), got '" + text +
+                         "'";
+      },
+      "X,Y,Z");
+}
+
+CLI::Validator finiteNonNegative() {
+  return CLI::Validator(
+      [](std::string& text) {
+        char* end = nullptr;
+        const double x = std::strtod(text.c_str(), &end);
+        return end != text.c_str() && *end == '\0' && std::isfinite(x) && x >= 0
+                   ? std::string()
+                   : "expected a finite number >= 0, got '" + text + "'";
+      },
+      "E>=0");
+}
+
+void printVector(const char* name, const Vec3& x, const char* unit) {
+  std::cout << std::left << std::setw(10) << name << "= [" << x(0) << ", " << x(1) << ", " << x(2)
+            << "]" << unit << "\n";
+}
+
+const char* verdict(bool holds) {
+  return holds ? "holds" : "does not hold";
+}
+
+int runReactions(const ReactionsOptions& o) {
+  const Vehicle vehicle = loadVehicle(o.file);
+  Vec3 v, U;
+  parseVec3(o.v_text, v);  // already validated
+  parseVec3(o.u_text, U);
+  const double eps = o.margin;
+
+  const ReactionCondition theorem1(vehicle, eps);
+  const Vec3 vdot_value = vdot(vehicle, v, U);
+  const Vec3 N = reactions(vehicle, v, U);
+  const Vec3 F = traction(vehicle, v, U);
+  const Vec3 f = reactionOffset(vehicle, v);
+  const double speed = std::hypot(v(0), v(1));      // v_S
+  const double yaw_rate = v(2) / vehicle.lambda();  // ω = θ̇
+  const double energy = kineticEnergy(vehicle, v);  // H = ½vᵀKv
+  const double r2 = theorem2Radius(vehicle, v, eps);
+  const double r3 = theorem3Radius(vehicle, speed, yaw_rate, eps);
+  const double r4 = Theorem4Bound(vehicle).radius(energy, eps);
+  const double u_norm = U.norm();
+  const bool holds1 = theorem1.holds(v, U);
+  const bool holds2 = u_norm < r2, holds3 = u_norm < r3, holds4 = u_norm < r4;
+
+  if (o.json) {
+    namespace jf = json_fields;
+    const nlohmann::json j = {
+        {"vdot", jf::toJson(vdot_value)},
+        {"N", jf::toJson(N)},
+        {"F", jf::toJson(F)},
+        {"f", jf::toJson(f)},
+        {"C", jf::toJson(vehicle.CN())},
+        {"r2", r2},
+        {"r3", r3},
+        {"r4", r4},
+        {"holds",
+         {{"theorem1", holds1}, {"theorem2", holds2}, {"theorem3", holds3}, {"theorem4", holds4}}}};
+    std::cout << std::setprecision(17) << j.dump(2) << "\n";
+    return kOk;
+  }
+
+  std::cout << std::setprecision(10);
+  std::cout << "vehicle " << vehicle.params().name << "\n";
+  printVector("v", v, "  (v1, v2 in m/s; v3 = Lambda * theta_dot)");
+  printVector("U", U, " V");
+  std::cout << "margin    = " << eps << " N\n";
+  printVector("vdot", vdot_value, "");
+  printVector("N", N, " N  (normal reactions)");
+  printVector("F", F, " N  (traction along the roller axes)");
+  printVector("f(v)", f, " N  (normal reactions at U = 0)");
+  std::cout << "C^N (N = f(v) + C^N U; rows per wheel, N/V) =\n";
+  for (int i = 0; i < 3; ++i)
+    std::cout << "  " << std::setw(18) << vehicle.CN()(i, 0) << std::setw(18) << vehicle.CN()(i, 1)
+              << std::setw(18) << vehicle.CN()(i, 2) << "\n";
+  std::cout << "speed v_S = " << speed << " m/s, yaw rate = " << yaw_rate
+            << " rad/s, kinetic energy H = " << energy << " J\n";
+  std::cout << "|U| = " << u_norm << " V\n";
+  std::cout << "r2 = " << r2 << " V  (Theorem 2: from v)\n";
+  std::cout << "r3 = " << r3 << " V  (Theorem 3: from speed and yaw rate)\n";
+  std::cout << "r4 = " << r4 << " V  (Theorem 4: from kinetic energy)\n";
+  std::cout << "theorem1 (every N_i >= margin, exact): " << verdict(holds1) << "\n";
+  std::cout << "theorem2 (|U| < r2): " << verdict(holds2) << "\n";
+  std::cout << "theorem3 (|U| < r3): " << verdict(holds3) << "\n";
+  std::cout << "theorem4 (|U| < r4): " << verdict(holds4) << "\n";
+  return kOk;
+}
+
+}  // namespace
+
+void addReactionsCommand(CLI::App& app, Runner& run) {
+  auto opts = std::make_shared<ReactionsOptions>();
+  CLI::App* sub =
+      app.add_subcommand("reactions", "Reactions and no-overturn conditions at one state");
+  sub->add_option("VEHICLE", opts->file, "vehicle JSON file")->required();
+  sub->add_option("--v", opts->v_text, "pseudovelocities v1,v2,v3 (v3 = Lambda * theta_dot)")
+      ->required()
+      ->check(threeNumbers());
+  sub->add_option("--u", opts->u_text, "motor voltages U1,U2,U3 [V]")
+      ->required()
+      ->check(threeNumbers());
+  sub->add_option("--margin", opts->margin, "reaction margin epsilon [N] (default 0)")
+      ->check(finiteNonNegative());
+  sub->add_flag("--json", opts->json, "print one JSON object");
+  sub->callback([opts, &run] { run = [opts] { return runReactions(*opts); }; });
+}
+
+}  // namespace omniplan::cli
