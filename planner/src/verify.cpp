@@ -218,16 +218,22 @@ VerificationReport verifyTrajectory(const Map& map, const Trajectory& tr,
   const double t_end = tr.t.back();
   report.goal_position_error = std::hypot(end(0) - map.goal.x, end(1) - map.goal.y);
   report.goal_theta_error = std::abs(wrapAngle(end(2) - map.goal.theta));
-  report.final_speed = end.tail<3>().norm();
+  report.final_speed = std::hypot(end(3), end(4));
+  report.final_yaw_rate = std::abs(end(5)) / vehicle.lambda();
   const double position_excess = report.goal_position_error - map.goal.position_tolerance;
   const double theta_excess = report.goal_theta_error - map.goal.theta_tolerance;
   const double speed_excess =
       map.goal.stop ? report.final_speed - options.stop_speed_tolerance : -kInf;
+  const double yaw_rate_excess =
+      map.goal.stop ? report.final_yaw_rate - options.stop_yaw_rate_tolerance : -kInf;
   if (position_excess > 0)
     episodes.push_back({t_end, "goal_position", position_excess, t_end, t_end});
   if (theta_excess > 0) episodes.push_back({t_end, "goal_theta", theta_excess, t_end, t_end});
   if (speed_excess > 0) episodes.push_back({t_end, "goal_speed", speed_excess, t_end, t_end});
-  report.goal_reached = position_excess <= 0 && theta_excess <= 0 && speed_excess <= 0;
+  if (yaw_rate_excess > 0)
+    episodes.push_back({t_end, "goal_yaw_rate", yaw_rate_excess, t_end, t_end});
+  report.goal_reached =
+      position_excess <= 0 && theta_excess <= 0 && speed_excess <= 0 && yaw_rate_excess <= 0;
 
   report.violation_episodes = episodes.size();
   for (const Violation& e : episodes)
@@ -263,6 +269,7 @@ json VerificationReport::toJson() const {
           {"goal_position_error", goal_position_error},
           {"goal_theta_error", goal_theta_error},
           {"final_speed", final_speed},
+          {"final_yaw_rate", final_yaw_rate},
           {"max_state_deviation", max_state_deviation},
           {"max_state_deviation_time", max_state_deviation_time},
           {"checks", checks},
@@ -280,6 +287,7 @@ json VerificationReport::toJson() const {
             {"clearance", options.clearance_tolerance},
             {"friction", options.friction_tolerance},
             {"stop_speed", options.stop_speed_tolerance},
+            {"stop_yaw_rate", options.stop_yaw_rate_tolerance},
             {"state_deviation", options.state_deviation_tolerance},
             {"start", options.start_tolerance}}}};
 }
@@ -300,7 +308,8 @@ std::string VerificationReport::summaryText() const {
       << " s\n";
   out << "  goal              " << (goal_reached ? "reached" : "NOT reached") << ": position error "
       << fmt(goal_position_error) << " m, heading error " << fmt(goal_theta_error)
-      << " rad, final |v| " << fmt(final_speed) << "\n";
+      << " rad, final speed " << fmt(final_speed) << " m/s, yaw rate " << fmt(final_yaw_rate)
+      << " rad/s\n";
   out << "  replay vs stored  " << fmt(max_state_deviation) << " max at the knots\n";
   for (const Violation& v : violations)
     out << "  violation: " << v.what << " by " << fmt(v.amount) << " at t = " << fmt(v.t)

@@ -267,11 +267,45 @@ TEST_CASE("goal misses, drift from the stored states and a wrong start are repor
   REQUIRE(r.goal_theta_error == Approx(0.5).margin(1e-6));
   REQUIRE(!findViolation(r, "goal_speed"));
 
+  // Cut at the midpoint: at x = 2 moving at 2 m/s.
+  map.goal = MapGoal{};
+  map.goal.x = 2;
+  Trajectory cut = tr;
+  cut.states.resize(201);
+  cut.controls.resize(201);
+  cut.reactions.resize(201);
+  cut.t.resize(201);
+  r = verifyTrajectory(map, cut);
+  REQUIRE(findViolation(r, "goal_speed"));
+  REQUIRE(r.final_speed == Approx(2).margin(1e-3));
+  REQUIRE(!findViolation(r, "goal_position"));
+  map.goal.stop = false;
+  REQUIRE(verifyTrajectory(map, cut).passed);
+
   map.goal = MapGoal{};
   map.goal.x = 4;
   map.start.x = 0.5;  // the trajectory starts at 0
   r = verifyTrajectory(map, tr);
   REQUIRE(findViolation(r, "start"));
+}
+
+TEST_CASE("a stop goal needs the yaw rate near zero too", "[verify]") {
+  Map map = openMap();
+  map.goal.x = 0;
+  const double lambda = map.vehicle->lambda();
+  map.start.v = Vec3(0, 0, 0.5 * lambda);  // spinning at 0.5 rad/s, kept by inverse dynamics
+  const Vehicle& vehicle = *map.vehicle;
+  const Trajectory tr = makeTrajectory(map, 0.3, 0.05, [&vehicle](double, const Vec3& v) {
+    return inverseDynamics(vehicle, v, Vec3::Zero());
+  });
+  map.goal.theta = 0.15;  // where 0.3 s of spinning ends
+  map.goal.theta_tolerance = 0.01;
+  const VerificationReport r = verifyTrajectory(map, tr);
+  REQUIRE(r.final_yaw_rate == Approx(0.5).margin(1e-6));
+  REQUIRE(r.final_speed < 1e-9);
+  REQUIRE(findViolation(r, "goal_yaw_rate"));
+  REQUIRE(!findViolation(r, "goal_theta"));
+  REQUIRE(!findViolation(r, "goal_speed"));
 }
 
 TEST_CASE("violations are listed worst first and bounded in number", "[verify]") {

@@ -17,7 +17,8 @@ struct VerificationOptions {
   double clearance_tolerance = 1e-3;        // m
   double voltage_tolerance = 1e-6;          // V
   double friction_tolerance = 0.01;         // N: μN_i − |F_i| ≥ −tol
-  double stop_speed_tolerance = 0.05;       // |v| (pseudovelocities) at the end when goal.stop
+  double stop_speed_tolerance = 0.1;        // m/s: |(v1, v2)| at the end when goal.stop
+  double stop_yaw_rate_tolerance = 0.2;     // rad/s: |θ̇| = |v3|/Λ at the end when goal.stop
   double state_deviation_tolerance = 0.05;  // max |replay − stored| at the knots (∞-norm)
   double start_tolerance = 1e-6;            // states[0] vs the map's start (∞-norm)
   std::size_t max_violations = 20;          // episodes kept in the report, worst first
@@ -27,7 +28,7 @@ struct VerificationOptions {
 struct Violation {
   double t;          // s, where it is worst
   std::string what;  // "reaction", "clearance", "voltage", "bounds", "friction", "goal_position",
-                     // "goal_theta", "goal_speed", "deviation", "start", "vehicle"
+                     // "goal_theta", "goal_speed", "goal_yaw_rate", "deviation", "start", "vehicle"
   double amount;     // by how much (positive), at t, in the check's unit (N, m, V, rad, ...)
   double t_start = 0, t_end = 0;  // first and last failing sample of the episode
 };
@@ -41,7 +42,8 @@ struct VerificationReport {
   double min_clearance = 0;        // min signed distance footprint–obstacles/bounds [m]
   double goal_position_error = 0;  // m, at the end of the replay
   double goal_theta_error = 0;     // rad
-  double final_speed = 0;          // |v| at the end
+  double final_speed = 0;          // |(v1, v2)| at the end [m/s]
+  double final_yaw_rate = 0;       // |θ̇| at the end [rad/s]
   bool goal_reached = false;
   double max_state_deviation = 0;     // replay vs stored states at the knots
   std::size_t checks = 0;             // number of dense checks made
