@@ -5,6 +5,7 @@
 #include <fstream>
 #include <random>
 
+#include "omniplan/constraints/reaction_condition.hpp"
 #include "omniplan/dynamics/json_fields.hpp"
 #include "omniplan/planner/map_io.hpp"
 
@@ -137,4 +138,38 @@ TEST_CASE("a shipped map is found by its name", "[map]") {
   } catch (const InputError& e) {
     REQUIRE(e.field() == "map");
   }
+}
+
+TEST_CASE("the shipped maps load and exercise the constraints", "[map][maps]") {
+  const std::string dir = std::string(OMNIPLAN_SOURCE_DIR) + "/maps";
+  const std::vector<std::string> names = {"open_field", "pillar",    "slalom",
+                                          "corridor",   "cluttered", "hairpin"};
+  int with_friction = 0;
+  for (const std::string& name : names) {
+    INFO(name);
+    const Map map = loadMap(resolveMapFile(name));
+    REQUIRE(map.name == name);
+    REQUIRE(!map.description.empty());
+    REQUIRE(map.limits.voltage >= 36);
+    REQUIRE(map.limits.voltage <= 48);
+    with_friction += map.limits.friction.has_value();
+    // At rest, some admissible voltage breaks N_i ≥ ε: the minimum of the concave min_i N_i over
+    // the voltage box is at one of its 8 vertices. So the reaction condition, not the voltage
+    // bound, is what limits a hard acceleration.
+    const ReactionCondition reaction(*map.vehicle, map.limits.reaction_margin);
+    double worst = INFINITY;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Vec3 U =
+          map.limits.voltage * Vec3(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
+      worst = std::min(worst, reaction.minValue(Vec3::Zero(), U));
+    }
+    REQUIRE(worst < 0);
+    // Every map's start and goal are clear (loadMap checks), and the goal differs from the start.
+    REQUIRE(std::hypot(map.goal.x - map.start.x, map.goal.y - map.start.y) > 2);
+  }
+  REQUIRE(with_friction >= 2);
+  REQUIRE(loadMap(resolveMapFile("cluttered")).circles.size() +
+              loadMap(resolveMapFile("cluttered")).boxes.size() +
+              loadMap(resolveMapFile("cluttered")).polygons.size() >=
+          10);
 }
