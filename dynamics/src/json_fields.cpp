@@ -30,6 +30,18 @@ void requireArray(const json& value, const std::string& path, std::size_t size) 
                                std::to_string(value.size()));
 }
 
+void requireKnownKeys(const json& object, const std::string& path,
+                      std::initializer_list<const char*> known) {
+  for (auto it = object.begin(); it != object.end(); ++it) {
+    bool found = false;
+    for (const char* k : known) found = found || it.key() == k;
+    if (found) continue;
+    std::string list;
+    for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+    throw InputError(join(path, it.key()), "unknown field (known: " + list + ")");
+  }
+}
+
 const json& member(const json& object, const std::string& path, const std::string& key) {
   requireObject(object, path);
   auto it = object.find(key);

@@ -20,12 +20,6 @@ void pending(CLI::App& app, Runner& run, const char* name, const char* what) {
 void addPlanCommand(CLI::App& app, Runner& run) {
   pending(app, run, "plan", "Plan a time-optimal trajectory on a map");
 }
-void addCircleCommand(CLI::App& app, Runner& run) {
-  pending(app, run, "circle", "Maximum safe acceleration profile on a circle");
-}
-void addProfileCommand(CLI::App& app, Runner& run) {
-  pending(app, run, "profile", "Time-optimal speed profile along a given path");
-}
 void addBenchCommand(CLI::App& app, Runner& run) {
   pending(app, run, "bench", "Benchmark planners over maps");
 }

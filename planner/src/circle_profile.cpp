@@ -347,6 +347,11 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
   if (!(options.uniform_accel > 0) || !std::isfinite(options.uniform_accel))
     throw InputError("uniform_accel", "must be a positive number");
   const ProfileConstraintSet set(vehicle, limits);
+  const double standing = vehicle.staticMargin();  // min_i d_i g: N at rest
+  if (standing < limits.reaction_margin)
+    throw NoProfileError("the vehicle cannot even stand: its smallest static reaction " +
+                         std::to_string(standing) + " N is below the margin " +
+                         std::to_string(limits.reaction_margin) + " N");
   CircleAnalysis out;
   out.spec = spec;
   out.limits = limits;
@@ -365,7 +370,7 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
     out.max_steady_rate = maxSteadyRate(constant_rows, &out.steady_binding);
     out.max_rate = maxVelocity(constant_rows);
     out.accel_at_rest = admissibleAcceleration(constant_rows, 0.0);
-    out.speedup_method = "exact (closed-form integrals of dω/s̈max(ω))";
+    out.speedup_method = "exact: closed-form integral of dw / max accel(w)";
     if (std::isfinite(out.max_steady_rate) && out.max_steady_rate > 0) {
       out.time_to_95 = tangentRunIntegral(constant_rows, 0.95 * out.max_steady_rate, true).time;
       const RateIntegral r99 = tangentRunIntegral(constant_rows, 0.99 * out.max_steady_rate, true);
@@ -420,7 +425,7 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
     out.accel_at_rest.lo_constraint = lo_at.lo_constraint;
     out.accel_at_rest.hi = hi_at.hi;
     out.accel_at_rest.hi_constraint = hi_at.hi_constraint;
-    out.speedup_method = "RK4 in time of (s, ω)' = (ω, s̈max(s, ω)), step " +
+    out.speedup_method = "RK4 in time of (s, w)' = (w, max accel(s, w)), step " +
                          std::to_string(options.speedup_step * 1e3) + " ms";
     for (int j = 0; j < options.phase_samples; ++j)
       out.phases.push_back(2 * M_PI * j / std::max(1, options.phase_samples));

@@ -12,6 +12,8 @@ namespace omniplan {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// A change of the voltages at a knot above this [V] is a switch and gets its own table row.
+constexpr double kSwitchVoltageJump = 1e-2;
 
 double wrapAngle(double a) {
   return std::remainder(a, 2 * M_PI);
@@ -441,13 +443,65 @@ SpeedProfile PathProfiler::solve() const {
   profile.poses.resize(n);
   for (std::size_t k = 0; k < n; ++k) profile.poses[k] = points[k].pose;
   evaluateProfile(*vehicle_, constraints_, maps_, profile);
+  insertSwitchRows(profile);
   return profile;
+}
+
+void PathProfiler::insertSwitchRows(SpeedProfile& profile) const {
+  // Segment k has s̈ = u_k throughout, so just before knot k+1 the voltages are those of
+  // (ṡ_{k+1}, u_k), not of (ṡ_{k+1}, u_{k+1}). Where the two differ (a switch of the bang-bang
+  // profile), a row at t_{k+1} − δ carries the former, with u_k clamped into the interval at
+  // knot k+1 so the row is admissible; linear interpolation of the table then reproduces the
+  // profile instead of averaging across the switch.
+  const double limit = constraints_.limits().voltage_limit;
+  SpeedProfile out = profile;
+  auto clear = [](auto&... vectors) { (vectors.clear(), ...); };
+  clear(out.s, out.t, out.rate, out.accel, out.poses, out.v, out.controls, out.reactions,
+        out.tangents, out.max_rate, out.controllable_rate, out.active);
+  auto copy = [&](std::size_t k) {
+    out.s.push_back(profile.s[k]);
+    out.t.push_back(profile.t[k]);
+    out.rate.push_back(profile.rate[k]);
+    out.accel.push_back(profile.accel[k]);
+    out.poses.push_back(profile.poses[k]);
+    out.v.push_back(profile.v[k]);
+    out.tangents.push_back(profile.tangents[k]);
+    out.controls.push_back(profile.controls[k]);
+    out.reactions.push_back(profile.reactions[k]);
+    out.max_rate.push_back(profile.max_rate[k]);
+    out.controllable_rate.push_back(profile.controllable_rate[k]);
+    out.active.push_back(profile.active[k]);
+  };
+  for (std::size_t k = 0; k < profile.t.size(); ++k) {
+    if (k > 0) {
+      const AccelInterval interval = admissibleAcceleration(coefficients_[k], profile.rate[k]);
+      const double accel = interval.empty()
+                               ? profile.accel[k]
+                               : std::clamp(profile.accel[k - 1], interval.lo, interval.hi);
+      Vec3 U = pathControls(*vehicle_, maps_[k], profile.rate[k], accel);
+      if (std::isfinite(limit)) U = U.cwiseMax(-limit).cwiseMin(limit);
+      if ((U - profile.controls[k]).norm() > kSwitchVoltageJump) {
+        const double delta = std::min(1e-6, 1e-2 * (profile.t[k] - profile.t[k - 1]));
+        copy(k);  // the state of knot k (its change over δ is below round-off of interest)
+        out.t.back() -= delta;
+        out.accel.back() = accel;
+        out.controls.back() = U;
+        out.reactions.back() = reactions(*vehicle_, profile.v[k], U);
+        out.active.back() = accel == interval.hi   ? interval.hi_constraint
+                            : accel == interval.lo ? interval.lo_constraint
+                                                   : -1;
+      }
+    }
+    copy(k);
+  }
+  profile = std::move(out);
 }
 
 void evaluateProfile(const Vehicle& vehicle, const ProfileConstraintSet& constraints,
                      const std::vector<PathVelocityMap>& maps, SpeedProfile& profile) {
   const std::size_t n = profile.s.size();
   profile.v.resize(n);
+  profile.tangents.resize(n);
   profile.controls.resize(n);
   profile.reactions.resize(n);
   profile.active.assign(n, -1);
@@ -465,6 +519,7 @@ void evaluateProfile(const Vehicle& vehicle, const ProfileConstraintSet& constra
       profile.active[k] = interval.lo_constraint;
     profile.accel[k] = accel;
     profile.v[k] = maps[k].e * profile.rate[k];
+    profile.tangents[k] = maps[k].e;
     Vec3 U = pathControls(vehicle, maps[k], profile.rate[k], accel);
     if (std::isfinite(limit)) U = U.cwiseMax(-limit).cwiseMin(limit);
     profile.controls[k] = U;
@@ -508,11 +563,18 @@ ProfileVerification verifyProfile(const Vehicle& vehicle, const ProfileLimits& l
     }
     out.max_voltage = std::max(out.max_voltage, U.cwiseAbs().maxCoeff());
     if (slip) out.min_friction_margin = std::min(*out.min_friction_margin, slip->minValue(v, U));
-    // The profile between knots, linearly interpolated, for the deviation figures.
+    // The profile between knots (s̈ constant on each knot interval; e and the pose linear in s),
+    // for the deviation figures.
     while (knot + 2 < n && profile.t[knot + 1] <= t) ++knot;
+    const double tau = std::clamp(t - profile.t[knot], 0.0, profile.t[knot + 1] - profile.t[knot]);
+    const double rate_ref = profile.rate[knot] + profile.accel[knot] * tau;
+    const double ds = profile.s[knot + 1] - profile.s[knot];
     const double w =
-        std::clamp((t - profile.t[knot]) / (profile.t[knot + 1] - profile.t[knot]), 0.0, 1.0);
-    const Vec3 v_ref = (1 - w) * profile.v[knot] + w * profile.v[knot + 1];
+        ds > 0 ? std::clamp((profile.rate[knot] + 0.5 * profile.accel[knot] * tau) * tau / ds, 0.0,
+                            1.0)
+               : 0.0;
+    const Vec3 v_ref =
+        ((1 - w) * profile.tangents[knot] + w * profile.tangents[knot + 1]) * rate_ref;
     const Vec3 pose_ref = (1 - w) * profile.poses[knot] + w * profile.poses[knot + 1];
     out.max_rate_error = std::max(out.max_rate_error, (v - v_ref).norm());
     out.max_position_error =

@@ -10,24 +10,14 @@
 #include "omniplan/dynamics/model.hpp"
 #include "omniplan/planner/circle_profile.hpp"
 #include "omniplan/planner/path_profile.hpp"
+#include "planner/profile_fixtures.hpp"
 #include "test_support/random_vehicle.hpp"
 
 using namespace omniplan;
+using test::limitsWith;
+using test::paperVehicle;
 
 namespace {
-
-const Vehicle& paperVehicle() {
-  static const Vehicle vehicle(paperSymmetricParams());
-  return vehicle;
-}
-
-ProfileLimits limitsWith(double voltage, double margin, std::optional<double> friction = {}) {
-  ProfileLimits limits;
-  limits.voltage_limit = voltage;
-  limits.reaction_margin = margin;
-  limits.friction = friction;
-  return limits;
-}
 
 // An S-shaped path with a turning heading: x = t, y = 0.4 sin(πt), θ = 0.6 sin(πt/2), t ∈ [0, 2].
 std::vector<Vec3> sCurvePoses(int n) {
@@ -270,6 +260,8 @@ TEST_CASE("the profile saturates a constraint at every knot but the switches", "
   const SpeedProfile profile = PathProfiler(vehicle, path, limits).solve();
   int unsaturated = 0, switches = 0;
   for (std::size_t k = 0; k + 1 < profile.s.size(); ++k) {
+    // Rows 1 µs before a knot are the left limits of a jump of s̈, not segments of their own.
+    if (profile.t[k + 1] - profile.t[k] <= 2e-6) continue;
     if (profile.active[k] < 0) ++unsaturated;
     if (k > 0 && (profile.accel[k] > 0) != (profile.accel[k - 1] > 0)) ++switches;
   }

@@ -1,5 +1,6 @@
 #pragma once
 // Checked access to JSON fields: every failure throws InputError naming the full field path.
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -17,6 +18,10 @@ const json& member(const json& object, const std::string& path, const std::strin
 bool has(const json& object, const std::string& key);
 void requireObject(const json& value, const std::string& path);
 void requireArray(const json& value, const std::string& path, std::size_t size);  // size 0: any
+// Every key of `object` is one of `known` (a misspelt key would otherwise be ignored silently);
+// else InputError("<path>.<key>", "unknown field (known: a, b, …)").
+void requireKnownKeys(const json& object, const std::string& path,
+                      std::initializer_list<const char*> known);
 
 double number(const json& value, const std::string& path);  // finite number
 double positive(const json& value, const std::string& path);

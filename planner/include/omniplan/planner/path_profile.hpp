@@ -152,6 +152,7 @@ double maxSteadyRate(const PhaseConstraints& constraints, int* binding = nullptr
 struct SpeedProfile {
   std::vector<double> s, t, rate, accel;  // knots; accel[k] = s̈ at knot k
   std::vector<Vec3> poses, v, controls, reactions;
+  std::vector<Vec3> tangents;             // e(s) = ∂v/∂ṡ at the knots
   std::vector<double> max_rate;           // maximum velocity curve at the knots
   std::vector<double> controllable_rate;  // largest ṡ from which rest at the end is reachable
   std::vector<int> active;                // a binding row at each knot (−1: none)
@@ -163,6 +164,8 @@ struct SpeedProfile {
 // knot. A backward pass computes the controllable set K_k = [0, X_k] of ṡ² (connected component
 // from rest, closed form), a forward greedy pass takes the largest admissible s̈ that stays in
 // K_{k+1}. The time t_n converges to the continuous optimum at first order in max Δs.
+// Where s̈ jumps at a knot (a switch), the profile holds two rows 1 µs apart (left and right
+// limits), so that its voltage table, interpolated linearly, reproduces the jump.
 class PathProfiler {
  public:
   // `vehicle` and `path` must outlive the profiler.
@@ -179,6 +182,8 @@ class PathProfiler {
   SpeedProfile solve() const;
 
  private:
+  void insertSwitchRows(SpeedProfile& profile) const;
+
   const Vehicle* vehicle_;
   const Path* path_;
   ProfileConstraintSet constraints_;

@@ -1,0 +1,246 @@
+// omniplan circle [VEHICLE.json] --radius R: how fast the vehicle may speed up, run and brake on a
+// circle without N_i < ε or |U_i| > U_max (README "Circle profiles").
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "omniplan/dynamics/error.hpp"
+#include "omniplan/dynamics/vehicle_io.hpp"
+#include "omniplan/planner/circle_profile.hpp"
+#include "omniplan/planner/file_io.hpp"
+#include "omniplan/planner/map_io.hpp"
+#include "omniplan/planner/profile_report.hpp"
+
+namespace omniplan::cli {
+namespace {
+
+struct CircleOptions {
+  std::string vehicle;  // empty: the paper's symmetric vehicle
+  double radius = 1.0;
+  std::string direction = "ccw";
+  std::string heading = "tangent";
+  double course_angle = 0;
+  double voltage_limit = 48;
+  double margin = 0;
+  std::optional<double> friction;
+  std::optional<double> laps;
+  double uniform_accel = 0.04;  // rev/s²
+  int samples = 2000;
+  double knot_interval = 2e-3;
+  bool json = false;
+  std::string out;
+  std::string report;
+};
+
+std::string fmt(double value, const char* format = "%.6g") {
+  if (!std::isfinite(value)) return value > 0 ? "inf" : "-inf";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, value);
+  return buffer;
+}
+
+std::string row(const CircleAnalysis& a, int k) {
+  return k >= 0 ? a.constraint_names[k] : std::string("none");
+}
+
+void printAnalysis(const CircleAnalysis& a, const std::string& vehicle_name) {
+  const bool tangent = a.spec.heading == CircleHeading::Tangent;
+  std::cout << "omniplan circle: " << vehicle_name << ", R = " << fmt(a.spec.radius) << " m, "
+            << (a.spec.clockwise ? "clockwise" : "counterclockwise") << ", "
+            << (tangent ? "tangent heading (v1 = 0, v2 = R w, v3 = +-Lambda w)"
+                        : "fixed heading theta = " + fmt(a.spec.course_angle) + " rad (v3 = 0)")
+            << "\n";
+  std::cout << "limits: Umax = " << fmt(a.limits.voltage_limit)
+            << " V, eps = " << fmt(a.limits.reaction_margin) << " N, friction "
+            << (a.limits.friction ? "mu = " + fmt(*a.limits.friction) : std::string("none")) << " ("
+            << a.constraint_names.size() << " constraint rows)\n";
+  std::cout << "s = orbit angle [rad], w = ds/dt [rad/s]; multiply by R for m, m/s, m/s^2\n\n";
+  std::cout << (tangent ? "admissible tangential acceleration dw/dt vs w [rad/s^2]:\n"
+                        : "dw/dt admissible at every phase vs w [rad/s^2]:\n");
+  std::cout << "  w [rad/s]   lowest      highest     bound by (lowest / highest)\n";
+  const std::size_t step = std::max<std::size_t>(1, a.rates.size() / 10);
+  for (std::size_t r = 0; r < a.rates.size(); r += step) {
+    AccelInterval all;
+    for (const auto& phase_row : a.intervals) {
+      const AccelInterval& i = phase_row[r];
+      if (i.lo > all.lo) all.lo = i.lo, all.lo_constraint = i.lo_constraint;
+      if (i.hi < all.hi) all.hi = i.hi, all.hi_constraint = i.hi_constraint;
+    }
+    std::printf(
+        "  %-10.4f  %-10s  %-10s  %s\n", a.rates[r],
+        all.empty() ? "empty" : fmt(all.lo, "%.4f").c_str(),
+        all.empty() ? "" : fmt(all.hi, "%.4f").c_str(),
+        all.empty() ? "" : (row(a, all.lo_constraint) + " / " + row(a, all.hi_constraint)).c_str());
+  }
+  if (!tangent) {
+    std::cout << "\nby phase (phase = orbit angle, platform at fixed heading):\n"
+              << "  phase [deg]  max steady w  max w (MVC)  interval at rest\n";
+    const std::size_t every = std::max<std::size_t>(1, a.steady_phases.size() / 12);
+    for (std::size_t k = 0; k < a.steady_phases.size(); k += every)
+      std::printf("  %-11.1f  %-12.5f  %-11.5f  [%.4f, %.4f]\n", a.steady_phases[k] * 180 / M_PI,
+                  a.steady_by_phase[k], a.max_rate_by_phase[k], a.rest_by_phase[k].lo,
+                  a.rest_by_phase[k].hi);
+  }
+  std::cout << "\nmax steady rate w* = " << fmt(a.max_steady_rate, "%.6f") << " rad/s ("
+            << fmt(a.max_steady_rate * a.spec.radius, "%.4f") << " m/s), bound by "
+            << row(a, a.steady_binding)
+            << (tangent ? "" : " at phase " + fmt(a.steady_phase * 180 / M_PI, "%.2f") + " deg")
+            << "\n";
+  std::cout << "highest rate with any admissible acceleration: " << fmt(a.max_rate, "%.6f")
+            << " rad/s\n";
+  std::cout << "acceleration interval at rest" << (tangent ? "" : " (every phase)") << ": ["
+            << fmt(a.accel_at_rest.lo, "%.6f") << ", " << fmt(a.accel_at_rest.hi, "%.6f")
+            << "] rad/s^2, bound by " << row(a, a.accel_at_rest.lo_constraint) << " / "
+            << row(a, a.accel_at_rest.hi_constraint) << "\n";
+  std::cout << "time-optimal speed-up from rest: 95% of w* at " << fmt(a.time_to_95, "%.4f")
+            << " s, 99% at " << fmt(a.time_to_99, "%.4f") << " s (" << a.speedup_method << ")\n";
+  const UniformComparison& u = a.uniform;
+  std::cout << "paper's uniform acceleration " << fmt(u.accel / (2 * M_PI)) << " rev/s^2 ("
+            << fmt(u.accel, "%.4f") << " rad/s^2): unsafe at t = " << fmt(u.unsafe_time, "%.4f")
+            << " s (w = " << fmt(u.unsafe_rate, "%.4f") << " rad/s, " << row(a, u.binding) << ")\n";
+  if (u.optimum_time)
+    std::cout << "  the time-optimal speed-up reaches that rate at t = "
+              << fmt(*u.optimum_time, "%.4f")
+              << " s: " << fmt(u.unsafe_time - *u.optimum_time, "%.4f") << " s sooner\n";
+  else
+    std::cout << "  the maximum-acceleration run meets the maximum velocity curve before that "
+                 "rate (it is above the lap-wide limit)\n";
+}
+
+int runCircle(const CircleOptions& o) {
+  if (!(o.radius > 0) || !std::isfinite(o.radius))
+    throw InputError("--radius", "must be a positive number");
+  if (o.direction != "ccw" && o.direction != "cw")
+    throw InputError("--direction", "must be ccw or cw, not '" + o.direction + "'");
+  if (o.heading != "tangent" && o.heading != "fixed")
+    throw InputError("--heading", "must be tangent or fixed, not '" + o.heading + "'");
+  if (!(o.voltage_limit > 0)) throw InputError("--voltage-limit", "must be positive (inf: none)");
+  if (!(o.margin >= 0) || !std::isfinite(o.margin))
+    throw InputError("--margin", "must be a finite number >= 0");
+  if (o.friction && !(*o.friction > 0 && std::isfinite(*o.friction)))
+    throw InputError("--friction", "must be a positive number");
+  if (o.laps && !(*o.laps > 0 && std::isfinite(*o.laps)))
+    throw InputError("--laps", "must be a positive number");
+  if (!(o.uniform_accel > 0) || !std::isfinite(o.uniform_accel))
+    throw InputError("--uniform-accel", "must be a positive number");
+  if (o.samples < 8) throw InputError("--samples", "must be at least 8");
+  if (!(o.knot_interval > 0 && o.knot_interval <= 0.1))
+    throw InputError("--knot-interval", "must be in (0, 0.1] s");
+
+  const std::string vehicle_file =
+      o.vehicle.empty() ? defaultMapDir() + "/vehicles/paper_symmetric.json" : o.vehicle;
+  const Vehicle vehicle = loadVehicle(vehicle_file);
+  CircleSpec spec;
+  spec.radius = o.radius;
+  spec.clockwise = o.direction == "cw";
+  spec.heading = o.heading == "tangent" ? CircleHeading::Tangent : CircleHeading::Fixed;
+  spec.course_angle = o.course_angle;
+  ProfileLimits limits;
+  limits.voltage_limit = o.voltage_limit;
+  limits.reaction_margin = o.margin;
+  limits.friction = o.friction;
+  CircleAnalysisOptions analysis_options;
+  analysis_options.uniform_accel = 2 * M_PI * o.uniform_accel;
+  CircleAnalysis analysis;
+  try {
+    analysis = analyzeCircle(vehicle, spec, limits, analysis_options);
+  } catch (const NoProfileError& e) {
+    std::cerr << "omniplan circle: " << e.what() << "\n";
+    return kNoSolution;
+  }
+
+  std::optional<LapProfile> laps;
+  std::optional<ProfileVerification> check;
+  if (o.laps) {
+    LapProfileOptions lap_options;
+    lap_options.samples_per_lap = o.samples;
+    lap_options.knot_interval = o.knot_interval;
+    try {
+      laps = minimumTimeLaps(vehicle, spec, limits, *o.laps, lap_options);
+    } catch (const NoProfileError& e) {
+      std::cerr << "omniplan circle: " << e.what() << "\n";
+      return kNoSolution;
+    }
+    check = verifyProfile(vehicle, limits, laps->profile);
+  }
+  nlohmann::json j = circleToJson(analysis, laps ? &*laps : nullptr, check ? &*check : nullptr);
+  j["vehicle"] = vehicle.params().name;
+  if (o.laps) j["laps"] = *o.laps;
+  if (check && !check->passed) {
+    // Only verified profiles are output.
+    std::cerr << "omniplan circle: the profile failed verification by re-simulation (min N - eps = "
+              << check->min_reaction_margin << " N, max |U| = " << check->max_voltage
+              << " V); nothing was written\n";
+    return kVerificationFailed;
+  }
+  if (!o.out.empty()) writeFileAtomically(o.out, j.dump(1) + "\n", "--out");
+  if (!o.report.empty())
+    writeFileAtomically(o.report,
+                        circleReportSvg(analysis, vehicle.params().name, laps ? &*laps : nullptr,
+                                        check ? &*check : nullptr),
+                        "--report");
+  if (o.json) {
+    std::cout << j.dump(1) << "\n";
+  } else {
+    printAnalysis(analysis, vehicle.params().name);
+    if (laps) {
+      std::cout << "\nminimum-time rest-to-rest profile for " << fmt(*o.laps)
+                << " laps: " << fmt(laps->min_time, "%.6f") << " s (" << laps->method;
+      if (laps->min_time_error_estimate)
+        std::cout << ", first-order error estimate " << fmt(*laps->min_time_error_estimate, "%.2g")
+                  << " s";
+      std::cout << "), peak rate " << fmt(laps->peak_rate, "%.5f") << " rad/s";
+      if (laps->cruise_time > 0)
+        std::cout << ", cruising " << fmt(laps->cruise_time, "%.3f") << " s";
+      std::cout << ", " << laps->profile.t.size() << " knots\n";
+      std::cout << "replay of its voltages (" << check->control << ", adaptive integrator, "
+                << check->checks << " checks at 1 ms): " << (check->passed ? "PASSED" : "FAILED")
+                << "\n  min N - eps = " << fmt(check->min_reaction_margin, "%.5f")
+                << " N at t = " << fmt(check->min_reaction_margin_time, "%.3f")
+                << " s, max |U| = " << fmt(check->max_voltage, "%.6f") << " V";
+      if (check->min_friction_margin)
+        std::cout << ", min mu N - |F| = " << fmt(*check->min_friction_margin, "%.5f") << " N";
+      std::cout << "\n  drift from the profile: rate " << fmt(check->max_rate_error, "%.2e")
+                << ", position " << fmt(check->max_position_error, "%.2e") << " m, final speed "
+                << fmt(check->final_speed, "%.2e") << " m/s\n";
+    }
+    if (!o.out.empty()) std::cout << "wrote " << o.out << "\n";
+    if (!o.report.empty()) std::cout << "wrote " << o.report << "\n";
+  }
+  return kOk;
+}
+
+}  // namespace
+
+void addCircleCommand(CLI::App& app, Runner& run) {
+  auto o = std::make_shared<CircleOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "circle", "Maximum safe acceleration, steady speed and minimum-time laps on a circle");
+  sub->add_option("VEHICLE", o->vehicle,
+                  "vehicle JSON file (default: the paper's symmetric vehicle)");
+  sub->add_option("--radius", o->radius, "circle radius R [m] (default 1)");
+  sub->add_option("--direction", o->direction, "ccw or cw (default ccw)");
+  sub->add_option("--heading", o->heading,
+                  "tangent (eta axis along the velocity, as in the paper's Example II) or fixed "
+                  "(pure translation); default tangent");
+  sub->add_option("--course-angle", o->course_angle, "theta for --heading fixed [rad] (default 0)");
+  sub->add_option("--voltage-limit", o->voltage_limit, "U_max [V] (default 48; inf: none)");
+  sub->add_option("--margin", o->margin, "reaction margin eps [N] (default 0)");
+  sub->add_option("--friction", o->friction, "friction coefficient mu: adds |F_i| <= mu N_i");
+  sub->add_option("--laps", o->laps, "also the minimum-time rest-to-rest profile for L laps");
+  sub->add_option(
+      "--uniform-accel", o->uniform_accel,
+      "the uniform acceleration compared against [rev/s^2] (default 0.04, the paper's)");
+  sub->add_option("--samples", o->samples,
+                  "samples per lap of the discrete method (fixed heading; default 2000)");
+  sub->add_option("--knot-interval", o->knot_interval,
+                  "time between knots of the exact tangent profile [s] (default 0.002)");
+  sub->add_flag("--json", o->json, "print one JSON object");
+  sub->add_option("--out", o->out, "also write the JSON object to this file");
+  sub->add_option("--report", o->report, "write an SVG report");
+  sub->callback([o, &run] { run = [o] { return runCircle(*o); }; });
+}
+
+}  // namespace omniplan::cli

@@ -1,0 +1,134 @@
+// omniplan profile PATH.json: the minimum-time rest-to-rest speed profile along a given path
+// (or along the path of a trajectory file), verified by re-simulation (README "Path profiles").
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <memory>
+
+#include "commands.hpp"
+#include "omniplan/dynamics/error.hpp"
+#include "omniplan/planner/file_io.hpp"
+#include "omniplan/planner/path_profile_io.hpp"
+#include "omniplan/planner/profile_report.hpp"
+
+namespace omniplan::cli {
+namespace {
+
+struct ProfileOptions {
+  std::string file;
+  std::optional<double> voltage_limit;
+  std::optional<double> margin;
+  std::optional<double> friction;
+  bool json = false;
+  std::string out;
+  std::string report;
+};
+
+int runProfile(const ProfileOptions& o) {
+  PathProblem problem = loadPathProblem(o.file);
+  if (o.voltage_limit) {
+    if (!(*o.voltage_limit > 0))
+      throw InputError("--voltage-limit", "must be positive (inf: none)");
+    problem.limits.voltage_limit = *o.voltage_limit;
+  }
+  if (o.margin) {
+    if (!(*o.margin >= 0) || !std::isfinite(*o.margin))
+      throw InputError("--margin", "must be a finite number >= 0");
+    problem.limits.reaction_margin = *o.margin;
+  }
+  if (o.friction) {
+    if (!(*o.friction > 0) || !std::isfinite(*o.friction))
+      throw InputError("--friction", "must be a positive number");
+    problem.limits.friction = *o.friction;
+  }
+  const Vehicle& vehicle = *problem.vehicle;
+  const Path path = Path::fromPoses(problem.samples, problem.closed, vehicle.lambda(),
+                                    problem.from_trajectory ? "trajectory.states" : "path.samples");
+  const PathProfiler profiler(vehicle, path, problem.limits);
+  SpeedProfile profile;
+  try {
+    profile = profiler.solve();
+  } catch (const NoProfileError& e) {
+    std::cerr << "omniplan profile: " << e.what() << "\n";
+    return kNoSolution;
+  }
+  const ProfileVerification check = verifyProfile(vehicle, problem.limits, profile);
+  if (!check.passed) {
+    std::cerr
+        << "omniplan profile: the profile failed verification by re-simulation (min N - eps = "
+        << check.min_reaction_margin << " N, max |U| = " << check.max_voltage
+        << " V); nothing was written\n";
+    return kVerificationFailed;
+  }
+  // Time share of each binding constraint (by knot intervals).
+  std::map<std::string, double> binding;
+  for (std::size_t k = 0; k + 1 < profile.t.size(); ++k)
+    binding[profile.active[k] >= 0 ? profiler.constraintSet().name(profile.active[k]) : "none"] +=
+        profile.t[k + 1] - profile.t[k];
+
+  nlohmann::json j = {{"name", problem.name},
+                      {"vehicle", vehicle.params().name},
+                      {"samples", path.size()},
+                      {"closed", problem.closed},
+                      {"length", path.length()},
+                      {"limits", limitsToJson(problem.limits)},
+                      {"method", "discrete reachability"},
+                      {"min_time", profile.duration()},
+                      {"peak_rate", *std::max_element(profile.rate.begin(), profile.rate.end())},
+                      {"binding_time", binding},
+                      {"profile", speedProfileToJson(profile)},
+                      {"verification", verificationToJson(check)}};
+  if (!o.out.empty()) writeFileAtomically(o.out, j.dump(1) + "\n", "--out");
+  if (!o.report.empty())
+    writeFileAtomically(o.report,
+                        pathProfileReportSvg("Time-optimal speed profile: " + problem.name + " (" +
+                                                 vehicle.params().name + ")",
+                                             path, profile, problem.limits, check),
+                        "--report");
+  if (o.json) {
+    std::cout << j.dump(1) << "\n";
+    return kOk;
+  }
+  std::printf("omniplan profile: %s, vehicle %s, %zu samples%s, length s = %.6g\n",
+              problem.name.c_str(), vehicle.params().name.c_str(), path.size(),
+              problem.closed ? " (closed)" : "", path.length());
+  std::printf("limits: Umax = %g V, eps = %g N, friction %s\n", problem.limits.voltage_limit,
+              problem.limits.reaction_margin,
+              problem.limits.friction ? std::to_string(*problem.limits.friction).c_str() : "none");
+  std::printf("minimum time rest to rest: %.6f s (discrete reachability), peak rate %.5f\n",
+              profile.duration(), j["peak_rate"].get<double>());
+  std::printf("binding constraint, share of the time:\n");
+  for (const auto& [name, time] : binding)
+    std::printf("  %-18s %5.1f %%\n", name.c_str(), 100 * time / profile.duration());
+  std::printf("replay of its voltages (%s, %zu checks at 1 ms): PASSED\n", check.control.c_str(),
+              check.checks);
+  std::printf("  min N - eps = %.5f N at t = %.3f s, max |U| = %.6f V", check.min_reaction_margin,
+              check.min_reaction_margin_time, check.max_voltage);
+  if (check.min_friction_margin)
+    std::printf(", min mu N - |F| = %.5f N", *check.min_friction_margin);
+  std::printf("\n  drift from the profile: rate %.2e, position %.2e m, final speed %.2e m/s\n",
+              check.max_rate_error, check.max_position_error, check.final_speed);
+  if (!o.out.empty()) std::printf("wrote %s\n", o.out.c_str());
+  if (!o.report.empty()) std::printf("wrote %s\n", o.report.c_str());
+  return kOk;
+}
+
+}  // namespace
+
+void addProfileCommand(CLI::App& app, Runner& run) {
+  auto o = std::make_shared<ProfileOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "profile",
+      "Minimum-time rest-to-rest speed profile along a given path (or trajectory's path)");
+  sub->add_option("PATH", o->file, "path JSON file, or a trajectory file")->required();
+  sub->add_option("--voltage-limit", o->voltage_limit, "U_max [V] (overrides the file; inf: none)");
+  sub->add_option("--margin", o->margin, "reaction margin eps [N] (overrides the file)");
+  sub->add_option("--friction", o->friction, "friction coefficient mu (overrides the file)");
+  sub->add_flag("--json", o->json, "print one JSON object");
+  sub->add_option("--out", o->out, "also write the JSON object to this file");
+  sub->add_option("--report", o->report, "write an SVG report");
+  sub->callback([o, &run] { run = [o] { return runProfile(*o); }; });
+}
+
+}  // namespace omniplan::cli
