@@ -65,27 +65,26 @@ Theorem4Bound::Theorem4Bound(const Vehicle& vehicle) : vehicle_(&vehicle) {
     Wheel& w = wheels_[i];
     w.eigenvectors = eigen.eigenvectors();
     w.eigenvalues = eigen.eigenvalues();
-    w.scale = w.eigenvalues.cwiseAbs().maxCoeff();
-    // Eigenvalues equal to λ_1 up to rounding belong to the lowest eigenspace: their gap is
-    // exactly 0, so the hard-case test sees the whole eigenspace (repeated λ_1 included).
-    for (int j = 0; j < 3; ++j) {
-      const double gap = w.eigenvalues(j) - w.eigenvalues(0);
-      w.gaps(j) = gap <= 1e-12 * w.scale ? 0.0 : gap;
-    }
     w.gradient = w.eigenvectors.transpose() * (L_inv * vehicle.BN().row(i).transpose());
     w.offset = vehicle.DN()(i) * g;
   }
 }
 
-Theorem4Bound::Solution Theorem4Bound::solveWheel(const Wheel& w, double rho) {
-  Solution s;
+SphereMinimum minimizeOnSphere(const Vec3& lambda, const Vec3& beta, double rho) {
+  SphereMinimum s;
   s.z.setZero();
-  s.value = w.offset;
+  s.value = 0;
   s.multiplier = std::numeric_limits<double>::infinity();
   if (!(rho > 0)) return s;
 
-  const Vec3& beta = w.gradient;
-  const Vec3& gap = w.gaps;
+  // Eigenvalues equal to λ_1 up to rounding belong to the lowest eigenspace: their gap is
+  // exactly 0, so the hard-case test sees the whole eigenspace (repeated λ_1 included).
+  const double scale = lambda.cwiseAbs().maxCoeff();
+  Vec3 gap;
+  for (int j = 0; j < 3; ++j) {
+    const double d = lambda(j) - lambda(0);
+    gap(j) = d <= 1e-12 * scale ? 0.0 : d;
+  }
   double beta_low2 = 0;  // ‖β‖² on the lowest eigenspace
   for (int j = 0; j < 3; ++j)
     if (gap(j) == 0) beta_low2 += beta(j) * beta(j);
@@ -95,7 +94,7 @@ Theorem4Bound::Solution Theorem4Bound::solveWheel(const Wheel& w, double rho) {
   // there: its components are then set by the norm, not by the multiplier).
   bool active[3] = {true, true, true};
   double lo = 0, hi = 0;  // bracket for t = μ + λ_1 ≥ 0
-  const bool low_vanishes = std::sqrt(beta_low2) <= 1e-13 * (beta_norm + rho * w.scale);
+  const bool low_vanishes = std::sqrt(beta_low2) <= 1e-13 * (beta_norm + rho * scale);
   bool hard = false;
   if (low_vanishes) {
     double rest2 = 0;  // ‖z‖² at μ = −λ_1 from the other eigenspaces
@@ -115,7 +114,7 @@ Theorem4Bound::Solution Theorem4Bound::solveWheel(const Wheel& w, double rho) {
       for (int j = 0; j < 3; ++j) s.z(j) = active[j] ? -beta(j) / gap(j) : 0.0;
       const double fill = std::sqrt(std::max(0.0, rho * rho - rest2));
       s.z(0) = beta(0) > 0 ? -fill : fill;  // the sign that makes β_1 z_1 ≤ 0
-      s.multiplier = -w.eigenvalues(0);
+      s.multiplier = -lambda(0);
     } else {
       hi = std::max(lo, std::sqrt(rest_beta2) / rho - min_gap);
     }
@@ -151,14 +150,14 @@ Theorem4Bound::Solution Theorem4Bound::solveWheel(const Wheel& w, double rho) {
       if (converged) break;
     }
     for (int j = 0; j < 3; ++j) s.z(j) = active[j] ? -beta(j) / (gap(j) + t) : 0.0;
-    s.multiplier = t - w.eigenvalues(0);
+    s.multiplier = t - lambda(0);
   }
 
   // Put z exactly on the sphere, so the value is that of a feasible point.
   const double norm = s.z.norm();
   if (norm > 0) s.z *= rho / norm;
-  double value = w.offset;
-  for (int j = 0; j < 3; ++j) value += (0.5 * w.eigenvalues(j) * s.z(j) + beta(j)) * s.z(j);
+  double value = 0;
+  for (int j = 0; j < 3; ++j) value += (0.5 * lambda(j) * s.z(j) + beta(j)) * s.z(j);
   s.value = value;
   return s;
 }
@@ -168,13 +167,16 @@ namespace {
 double sphereRadius(double energy) {
   return energy >= 0 ? std::sqrt(2.0 * energy) : std::numeric_limits<double>::quiet_NaN();
 }
+template <class Wheel>
+double wheelValue(const Wheel& w, double rho) {
+  return w.offset + minimizeOnSphere(w.eigenvalues, w.gradient, rho).value;
+}
 }  // namespace
 
 Vec3 Theorem4Bound::wheelMinima(double energy, double margin) const {
   const double rho = sphereRadius(energy);
   Vec3 H;
-  for (int i = 0; i < 3; ++i)
-    H(i) = std::isnan(rho) ? rho : solveWheel(wheels_[i], rho).value - margin;
+  for (int i = 0; i < 3; ++i) H(i) = std::isnan(rho) ? rho : wheelValue(wheels_[i], rho) - margin;
   return H;
 }
 
@@ -186,8 +188,9 @@ Vec3 Theorem4Bound::wheelMinima(double energy, double margin, Vec3& d_denergy) c
       H(i) = d_denergy(i) = rho;
       continue;
     }
-    const Solution s = solveWheel(wheels_[i], rho);
-    H(i) = s.value - margin;
+    const Wheel& w = wheels_[i];
+    const SphereMinimum s = minimizeOnSphere(w.eigenvalues, w.gradient, rho);
+    H(i) = w.offset + s.value - margin;
     d_denergy(i) = -s.multiplier;
   }
   return H;
@@ -199,7 +202,7 @@ double Theorem4Bound::radius(double energy, double margin) const {
 
 Vec3 Theorem4Bound::minimizer(int wheel, double energy) const {
   const Wheel& w = wheels_[wheel];
-  const Solution s = solveWheel(w, sphereRadius(energy));
+  const SphereMinimum s = minimizeOnSphere(w.eigenvalues, w.gradient, sphereRadius(energy));
   return whiten_back_ * (w.eigenvectors * s.z);
 }
 

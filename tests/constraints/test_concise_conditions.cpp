@@ -48,14 +48,10 @@ double bruteCircleMinimum(const Vehicle& vehicle, int wheel, double speed, doubl
   return std::min(best_value, goldenMinimum(f, (best - 1) * step, (best + 1) * step));
 }
 
-// min of f_i(v) − ε over ½vᵀKv = H: a Fibonacci lattice on the whitened sphere, then pattern
-// search from the best few lattice points in a chart around each.
-double bruteEllipsoidMinimum(const Vehicle& vehicle, int wheel, double energy, double margin) {
-  const double rho = std::sqrt(2 * energy);
-  const Mat3 back = vehicle.kineticCholeskyL().transpose().inverse();  // v = L⁻ᵀ w
-  auto f = [&](const Vec3& direction) {
-    return reactionOffset(vehicle, back * (rho * direction.normalized()))(wheel) - margin;
-  };
+// min of q(d) over unit directions d: a Fibonacci lattice on the sphere, then pattern search from
+// the best few lattice points in a chart around each.
+template <class F>
+double bruteSphereMinimum(F&& q) {
   const int samples = 6000;
   std::vector<std::pair<double, Vec3>> lattice;
   lattice.reserve(samples);
@@ -63,7 +59,7 @@ double bruteEllipsoidMinimum(const Vehicle& vehicle, int wheel, double energy, d
   for (int k = 0; k < samples; ++k) {
     const double z = 1 - 2 * (k + 0.5) / samples, r = std::sqrt(1 - z * z);
     const Vec3 d(r * std::cos(golden_angle * k), r * std::sin(golden_angle * k), z);
-    lattice.emplace_back(f(d), d);
+    lattice.emplace_back(q(d), d);
   }
   std::partial_sort(lattice.begin(), lattice.begin() + 6, lattice.end(),
                     [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -76,8 +72,9 @@ double bruteEllipsoidMinimum(const Vehicle& vehicle, int wheel, double energy, d
       bool moved = false;
       for (const Vec3& move : {e1, Vec3(-e1), e2, Vec3(-e2)}) {
         const Vec3 trial = (d + step * move).normalized();
-        const double trial_value = f(trial);
-        if (trial_value < value) {
+        const double trial_value = q(trial);
+        // A real decrease: rounding noise along a flat great circle must not keep it walking.
+        if (trial_value < value - 1e-15 * (1 + std::abs(value))) {
           value = trial_value, d = trial, moved = true;
           break;
         }
@@ -87,6 +84,15 @@ double bruteEllipsoidMinimum(const Vehicle& vehicle, int wheel, double energy, d
     best = std::min(best, value);
   }
   return best;
+}
+
+// min of f_i(v) − ε over ½vᵀKv = H, on the whitened sphere v = L⁻ᵀ w, ‖w‖ = √(2H).
+double bruteEllipsoidMinimum(const Vehicle& vehicle, int wheel, double energy, double margin) {
+  const double rho = std::sqrt(2 * energy);
+  const Mat3 back = vehicle.kineticCholeskyL().transpose().inverse();  // v = L⁻ᵀ w
+  return bruteSphereMinimum([&](const Vec3& direction) {
+    return reactionOffset(vehicle, back * (rho * direction.normalized()))(wheel) - margin;
+  });
 }
 
 double symmetricSwitch() {
@@ -270,4 +276,43 @@ TEST_CASE("radii order: r_4 <= r_2 always; r_4 <= r_3 <= r_2 when K is diagonal"
       if (k % 2 == 0) CHECK(r4 <= r3 + tol);
     }
   }
+}
+
+TEST_CASE("minimizeOnSphere: repeated, equal and zero eigenvalues, vanishing gradient parts",
+          "[constraints][concise][theorem4]") {
+  std::mt19937 rng(53);
+  int hard = 0;
+  for (int k = 0; k < 120; ++k) {
+    // Eigenvalue patterns: distinct, repeated lowest, repeated highest, all equal, with zeros.
+    const double a = test::uniform(rng, -3, 3), b = a + test::uniform(rng, 0.1, 3),
+                 c = b + test::uniform(rng, 0.1, 3);
+    const Vec3 patterns[] = {{a, b, c}, {a, a, c}, {a, b, b}, {a, a, a}, {0, 0, c}, {a, 0, 0}};
+    Vec3 lambda = patterns[k % 6];
+    if (!(lambda(0) <= lambda(1) && lambda(1) <= lambda(2)))
+      std::sort(lambda.data(), lambda.data() + 3);
+    Vec3 beta(test::uniform(rng, -2, 2), test::uniform(rng, -2, 2), test::uniform(rng, -2, 2));
+    // Zero the gradient on some eigen-directions (the lowest ones make the hard case possible).
+    const int zeros = (k / 6) % 4;
+    if (zeros >= 1) beta(0) = 0;
+    if (zeros >= 2 && lambda(1) == lambda(0)) beta(1) = 0;
+    if (zeros == 3) beta(2) = 0;
+    const double rho = std::pow(10.0, test::uniform(rng, -2, 1.5));
+    const SphereMinimum m = minimizeOnSphere(lambda, beta, rho);
+    auto q = [&](const Vec3& z) { return 0.5 * z.dot(lambda.asDiagonal() * z) + beta.dot(z); };
+    INFO("lambda " << lambda.transpose() << " beta " << beta.transpose() << " rho " << rho);
+    CHECK(m.z.norm() == Approx(rho).epsilon(1e-13));
+    CHECK(m.value == Approx(q(m.z)).epsilon(1e-12).margin(1e-12));
+    const double brute = bruteSphereMinimum([&](const Vec3& d) { return q(rho * d); });
+    const double scale = 1 + std::abs(brute) + lambda.cwiseAbs().maxCoeff() * rho * rho;
+    CHECK(std::abs(m.value - brute) < 1e-9 * scale);
+    // Optimality certificate: (Λ + μI) z = −β with Λ + μI ⪰ 0.
+    CHECK(((lambda + Vec3::Constant(m.multiplier)).asDiagonal() * m.z + beta).norm() <
+          1e-9 * (1 + beta.norm() + lambda.cwiseAbs().maxCoeff() * rho));
+    CHECK(m.multiplier + lambda(0) >= -1e-12 * (1 + std::abs(lambda(0))));
+    if (std::abs(m.multiplier + lambda(0)) < 1e-12) ++hard;
+  }
+  CHECK(hard > 12);  // the hard case was exercised
+  const SphereMinimum zero = minimizeOnSphere(Vec3(1, 2, 3), Vec3(1, 1, 1), 0.0);
+  CHECK(zero.z.norm() == 0.0);
+  CHECK(zero.value == 0.0);
 }

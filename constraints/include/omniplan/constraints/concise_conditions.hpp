@@ -15,23 +15,32 @@ double theorem3Radius(const Vehicle& vehicle, double speed, double yaw_rate, dou
 // A minimiser of f_i on the speed circle { v1² + v2² = v_S², v3 = Λω } (for tests and diagnostics).
 Vec3 theorem3Minimizer(const Vehicle& vehicle, int wheel, double speed, double yaw_rate);
 
+// Building block of Theorem 4: the global minimum of q(z) = ½ Σ λ_j z_j² + βᵀz on the sphere
+// ‖z‖ = ρ, in eigen-coordinates (λ ascending). The minimiser is z_j = −β_j / (λ_j + μ) with
+// μ ≥ −λ_1 and Σ β_j² / (λ_j + μ)² = ρ² (secular equation, solved by safeguarded Newton on
+// 1/‖z‖ − 1/ρ in t = μ + λ_1, Moré–Sorensen); in the hard case (β ≈ 0 on the lowest eigenspace,
+// a repeated λ_1 included, and the remaining components too short) μ = −λ_1 and the lowest
+// eigenvector fills ‖z‖ up to ρ. Allocation-free; 3–4 Newton steps in the generic case.
+struct SphereMinimum {
+  Vec3 z;             // a global minimiser, ‖z‖ = ρ (z = 0 for ρ = 0)
+  double value;       // q(z)
+  double multiplier;  // μ (+∞ for ρ = 0)
+};
+SphereMinimum minimizeOnSphere(const Vec3& ascending_eigenvalues, const Vec3& linear,
+                               double radius);
+
 // Theorem 4: r_4(H) = min_i H_i(H) / ‖c_i‖, H_i(H) = min{ f_i^ε(v) : ½ vᵀK v = H }, solved
-// exactly (Proposition 2) for any vehicle, hard case included.
-//
-// Method: with K = L Lᵀ and w = Lᵀv the ellipsoid becomes the sphere ‖w‖ = ρ = √(2H), and
-// f_i = ½ wᵀ G_i w + (L⁻¹ b_i)ᵀ w + d_i g with G_i = L⁻¹ A^df_i L⁻ᵀ. In the eigenbasis of
-// G_i (eigenvalues λ_1 ≤ λ_2 ≤ λ_3, linear term β) the global minimiser is
-// z_j = −β_j / (λ_j + μ) with μ ≥ −λ_1 and Σ β_j² / (λ_j + μ)² = ρ² (secular equation, solved
-// by safeguarded Newton on 1/‖z‖ − 1/ρ in t = μ + λ_1, Moré–Sorensen); in the hard case
-// (β ≈ 0 on the lowest eigenspace and the remaining components too short) μ = −λ_1 and the
-// lowest eigenvector fills ‖z‖ up to ρ. The eigen-decompositions depend only on the vehicle
-// and are computed once in the constructor; the queries allocate nothing.
+// exactly (Proposition 2) for any vehicle, hard case included: with K = L Lᵀ and w = Lᵀv the
+// ellipsoid becomes the sphere ‖w‖ = ρ = √(2H), and f_i = ½ wᵀ G_i w + (L⁻¹ b_i)ᵀ w + d_i g with
+// G_i = L⁻¹ A^df_i L⁻ᵀ; in the eigenbasis of G_i this is minimizeOnSphere. The eigen-
+// decompositions depend only on the vehicle and are computed once in the constructor; the
+// queries allocate nothing. The vehicle must outlive the bound.
 class Theorem4Bound {
  public:
   explicit Theorem4Bound(const Vehicle& vehicle);
   const Vehicle& vehicle() const { return *vehicle_; }
 
-  // H_i(H) per wheel, for kinetic energy H ≥ 0 (H = 0: f_i^ε(0) = d_i g − ε).
+  // H_i(H) per wheel, for kinetic energy H ≥ 0 (H = 0: f_i^ε(0) = d_i g − ε; H < 0: NaN).
   Vec3 wheelMinima(double energy, double margin) const;
   // Also dH_i/dH = −μ_i (envelope theorem with the Lagrangian f + μ(½vᵀKv − H)); H > 0.
   Vec3 wheelMinima(double energy, double margin, Vec3& d_denergy) const;
@@ -43,17 +52,9 @@ class Theorem4Bound {
   struct Wheel {
     Mat3 eigenvectors;  // Q: of the whitened Hessian G_i = L⁻¹ A^df_i L⁻ᵀ, ascending eigenvalues
     Vec3 eigenvalues;  // λ_j
-    Vec3 gaps;         // λ_j − λ_1, exactly 0 on the lowest eigenspace
     Vec3 gradient;     // β = Qᵀ L⁻¹ b_i: the linear term in eigen-coordinates
     double offset;     // d_i g
-    double scale;      // max_j |λ_j|, for relative tolerances
   };
-  struct Solution {
-    Vec3 z;             // minimiser in eigen-coordinates, ‖z‖ = ρ
-    double value;       // f_i(z) (without the margin)
-    double multiplier;  // μ
-  };
-  static Solution solveWheel(const Wheel& w, double rho);
   const Vehicle* vehicle_;
   Mat3 whiten_back_;  // L⁻ᵀ: v = L⁻ᵀ w
   Wheel wheels_[3];
