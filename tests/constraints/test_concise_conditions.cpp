@@ -256,7 +256,7 @@ TEST_CASE("dH_i/dH = -μ matches finite differences", "[constraints][concise][th
   }
 }
 
-TEST_CASE("radii order: r_4 <= r_2 always; r_4 <= r_3 <= r_2 when K is diagonal",
+TEST_CASE("radii order: r_4 <= r_2 always, r_4 <= r_3 <= r_2 when K is diagonal",
           "[constraints][concise]") {
   std::mt19937 rng(47);
   for (int k = 0; k < 20; ++k) {

@@ -113,7 +113,7 @@ TEST_CASE("field paths are re-rooted for a vehicle inside another document", "[d
   CHECK_THROWS_WITH(vehicleFromJson(j, "map.vehicle"), "map.vehicle.motor_c1: missing");
 }
 
-TEST_CASE("vehicle parameters survive a JSON round trip; shipped vehicles load", "[dynamics][io]") {
+TEST_CASE("vehicle parameters survive a JSON round trip, shipped vehicles load", "[dynamics][io]") {
   const VehicleParams p = paperSymmetricParams();
   const VehicleParams q = vehicleParamsFromJson(vehicleParamsToJson(p));
   CHECK(q.name == p.name);
