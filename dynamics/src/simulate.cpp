@@ -267,9 +267,11 @@ SimulationResult simulate(const Vehicle& vehicle, const SimState& initial, doubl
       if (fired && options.stop_at_first_event) {
         run.forgetEventsAfter(*fired);
         run.addSamplesUpTo(stepper, *fired);
-        OdeState xs;
-        stepper.calc_state(*fired, xs);
-        run.addSample(*fired, asSim(xs));
+        if (run.result().t.back() != *fired) {  // unless a grid sample fell on it
+          OdeState xs;
+          stepper.calc_state(*fired, xs);
+          run.addSample(*fired, asSim(xs));
+        }
         stop_time = fired;
         break;
       }

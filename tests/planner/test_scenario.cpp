@@ -64,6 +64,19 @@ double firstRoot(H&& h, double t_max, double dt) {
   return hi;
 }
 
+// Along a run of the symmetric vehicle: the balls are nested (r4 ≤ r3 ≤ r2, each minimises f_i
+// over a larger set of v), and inside the Theorem 2 ball every reaction is above ε.
+void checkBallsAlongRun(const NoOverturnMonitor& monitor, const SimulationResult& sim) {
+  for (std::size_t k = 0; k < sim.t.size(); ++k) {
+    const Vec3 v = sim.states[k].segment<3>(3), U = sim.controls[k];
+    const double r2 = monitor.theorem2(v), r3 = monitor.theorem3(v), r4 = monitor.theorem4(v);
+    INFO("t = " << sim.t[k] << ": r2 " << r2 << ", r3 " << r3 << ", r4 " << r4);
+    REQUIRE(r4 <= r3 + 1e-9);
+    REQUIRE(r3 <= r2 + 1e-9);
+    if (U.norm() < r2) REQUIRE(monitor.reactions(v, U).minCoeff() > monitor.margin());
+  }
+}
+
 Scenario scenarioFromText(const std::string& text) {
   return scenarioFromJson(json::parse(text), OMNIPLAN_SOURCE_DIR, "scenario");
 }
@@ -145,6 +158,7 @@ TEST_CASE("Example I reproduces the paper's times", "[planner][scenario][paper]"
   REQUIRE(std::abs(*ball4_2T - 0.4) < 0.05);
   REQUIRE(ball4 > *ball4_2T + 0.1);
   REQUIRE(ball4 < ball3);  // Theorem 4 knows least, so it fails first
+  checkBallsAlongRun(monitor, r.simulation);
 }
 
 TEST_CASE("Example II reproduces the paper's times", "[planner][scenario][paper]") {
@@ -166,6 +180,7 @@ TEST_CASE("Example II reproduces the paper's times", "[planner][scenario][paper]
                             << " s, ball4 (2T) at " << *ball4_2T << " s; paper N2 8.2 / 7.5 / 6");
   REQUIRE(std::abs(*ball4_2T - 6.0) < 0.1);
   REQUIRE(ball4 > *ball4_2T + 0.3);
+  checkBallsAlongRun(monitor, r.simulation);
 
   // The vehicle really followed the circle: v = v_ref at the end, θ = 2π·(ε t²/2) turns.
   const double t_end = r.simulation.t.back();
