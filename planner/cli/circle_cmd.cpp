@@ -151,6 +151,8 @@ int runCircle(const CircleOptions& o) {
     return kNoSolution;
   }
 
+  // Every profile output is verified by re-simulating its voltages: the speed-up too.
+  const ProfileVerification speedup_check = verifyProfile(vehicle, limits, analysis.speedup);
   std::optional<LapProfile> laps;
   std::optional<ProfileVerification> check;
   if (o.laps) {
@@ -165,16 +167,21 @@ int runCircle(const CircleOptions& o) {
     }
     check = verifyProfile(vehicle, limits, laps->profile);
   }
-  nlohmann::json j = circleToJson(analysis, laps ? &*laps : nullptr, check ? &*check : nullptr);
+  nlohmann::json j =
+      circleToJson(analysis, speedup_check, laps ? &*laps : nullptr, check ? &*check : nullptr);
   j["vehicle"] = vehicle.params().name;
   if (o.laps) j["laps"] = *o.laps;
-  if (check && !check->passed) {
-    // Only verified profiles are output.
-    std::cerr << "omniplan circle: the profile failed verification by re-simulation (min N - eps = "
-              << check->min_reaction_margin << " N, max |U| = " << check->max_voltage
+  // Only verified profiles are output.
+  for (const ProfileVerification* c : std::initializer_list<const ProfileVerification*>{
+           &speedup_check, check ? &*check : nullptr}) {
+    if (!c || c->passed) continue;
+    std::cerr << "omniplan circle: the " << (c == &speedup_check ? "speed-up" : "lap")
+              << " profile failed verification by re-simulation (min N - eps = "
+              << c->min_reaction_margin << " N, max |U| = " << c->max_voltage
               << " V); nothing was written\n";
     return kVerificationFailed;
   }
+
   if (!o.out.empty()) writeFileAtomically(o.out, j.dump(1) + "\n", "--out");
   if (!o.report.empty())
     writeFileAtomically(o.report,
@@ -185,6 +192,10 @@ int runCircle(const CircleOptions& o) {
     std::cout << j.dump(1) << "\n";
   } else {
     printAnalysis(analysis, vehicle.params().name);
+    std::cout << "  replay of the speed-up's voltages (" << speedup_check.checks
+              << " checks at 1 ms): PASSED, min N - eps = "
+              << fmt(speedup_check.min_reaction_margin, "%.5f")
+              << " N, max |U| = " << fmt(speedup_check.max_voltage, "%.6f") << " V\n";
     if (laps) {
       std::cout << "\nminimum-time rest-to-rest profile for " << fmt(*o.laps)
                 << " laps: " << fmt(laps->min_time, "%.6f") << " s (" << laps->method;

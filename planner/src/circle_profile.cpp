@@ -296,7 +296,7 @@ LapProfile tangentLaps(const Vehicle& vehicle, const ProfileConstraintSet& set,
   const double mvc = maxVelocity(rows);
   profile.max_rate.assign(knots.size(), mvc);
   profile.controllable_rate = profile.rate;
-  evaluateProfile(vehicle, set, maps, profile);
+  evaluateProfile(vehicle, set, maps, std::vector<PhaseConstraints>(knots.size(), rows), profile);
   return out;
 }
 
@@ -376,13 +376,6 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
       const RateIntegral r99 = tangentRunIntegral(constant_rows, 0.99 * out.max_steady_rate, true);
       out.time_to_99 = r99.time;
       out.angle_to_99 = r99.angle;
-      for (int i = 0; i <= 200; ++i) {
-        const double w = 0.99 * out.max_steady_rate * i / 200;
-        const RateIntegral run = tangentRunIntegral(constant_rows, w, true);
-        out.speedup_t.push_back(run.time);
-        out.speedup_angle.push_back(run.angle);
-        out.speedup_rate.push_back(w);
-      }
     } else {
       out.time_to_95 = out.time_to_99 = kInfinity;
     }
@@ -430,34 +423,9 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
     for (int j = 0; j < options.phase_samples; ++j)
       out.phases.push_back(2 * M_PI * j / std::max(1, options.phase_samples));
 
-    // Time-optimal speed-up from rest at s = 0, and the uniform run, both in time.
+    // The uniform run in time.
     const double h = options.speedup_step;
-    const double target = 0.99 * out.max_steady_rate;
-    out.time_to_95 = out.time_to_99 = kInfinity;
     UniformComparison& u = out.uniform;
-    {
-      double s = 0, w = 0, t = 0;
-      const long every = std::max(1L, std::lround(5e-3 / h));  // report samples every 5 ms
-      long step = 0;
-      const double t_max = 1e4;
-      while (w < target && t < t_max) {
-        if (step++ % every == 0) {
-          out.speedup_t.push_back(t);
-          out.speedup_angle.push_back(s);
-          out.speedup_rate.push_back(w);
-        }
-        const double w_before = w;
-        rk4Step(upperAt, s, w, h);
-        t += h;
-        auto crossed = [&](double level, double& when) {
-          if (w_before < level && w >= level && !std::isfinite(when))
-            when = t - h + h * (level - w_before) / (w - w_before);
-        };
-        crossed(0.95 * out.max_steady_rate, out.time_to_95);
-        crossed(target, out.time_to_99);
-        if (w >= target) out.angle_to_99 = s;
-      }
-    }
     {
       // ω = a t, s = a t²/2: first time some row at s̈ = a fails (scan, then bisection).
       auto margin = [&](double t) {
@@ -507,6 +475,44 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
     }
   }
 
+  // The time-optimal speed-up from rest at s = 0, in time (RK4), sampled every 5 ms as a
+  // profile; for the fixed heading it also gives the times to 95% and 99% of ω*.
+  {
+    const double h = options.speedup_step;
+    const double target = 0.99 * out.max_steady_rate;
+    double to_95 = kInfinity, to_99 = kInfinity, angle_99 = 0;
+    double s = 0, w = 0, t = 0;
+    const long every = std::max(1L, std::lround(5e-3 / h));
+    long step = 0;
+    while (w < target && t < 1e4) {
+      if (step++ % every == 0) {
+        out.speedup.t.push_back(t);
+        out.speedup.s.push_back(s);
+        out.speedup.rate.push_back(w);
+      }
+      const double w_before = w;
+      rk4Step(upperAt, s, w, h);
+      t += h;
+      auto crossed = [&](double level, double& when) {
+        if (w_before < level && w >= level && !std::isfinite(when))
+          when = t - h + h * (level - w_before) / (w - w_before);
+      };
+      crossed(0.95 * out.max_steady_rate, to_95);
+      crossed(target, to_99);
+      if (w >= target) angle_99 = s;
+    }
+    if (out.speedup.t.back() < t) {  // the last step, at or just past 0.99 ω*
+      out.speedup.t.push_back(t);
+      out.speedup.s.push_back(s);
+      out.speedup.rate.push_back(w);
+    }
+    if (!tangent) {  // the tangent heading has them exactly
+      out.time_to_95 = to_95;
+      out.time_to_99 = to_99;
+      out.angle_to_99 = angle_99;
+    }
+  }
+
   // Interval table over rates up to the lowest maximum velocity curve (or 1.5 ω*).
   const double rate_top = std::isfinite(out.max_rate) ? out.max_rate : 1.5 * out.max_steady_rate;
   const int nr = std::max(2, options.rate_samples);
@@ -517,14 +523,22 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
     for (double w : out.rates) row.push_back(admissibleAcceleration(rows, w));
     out.intervals.push_back(row);
   }
-  // Reactions and voltages along the speed-up (for reports).
-  for (std::size_t i = 0; i < out.speedup_t.size(); ++i) {
-    const double w = out.speedup_rate[i], s = out.speedup_angle[i];
-    const PathVelocityMap map = pathVelocityMap(vehicle, circlePoint(spec, s));
-    const Vec3 U = pathControls(vehicle, map, w, upperAt(s, w));
-    out.speedup_controls.push_back(U);
-    out.speedup_reactions.push_back(reactions(vehicle, map.e * w, U));
+  // The speed-up as a profile (s̈ at its upper bound), with voltages and reactions, so that it
+  // can be verified by re-simulation like any other.
+  SpeedProfile& run = out.speedup;
+  std::vector<PathVelocityMap> maps;
+  std::vector<PhaseConstraints> rows;
+  for (std::size_t i = 0; i < run.t.size(); ++i) {
+    const PathPoint point = circlePoint(spec, run.s[i]);
+    maps.push_back(pathVelocityMap(vehicle, point));
+    rows.push_back(tangent ? constant_rows : set.coefficients(maps.back()));
+    const AccelInterval interval = admissibleAcceleration(rows.back(), run.rate[i]);
+    run.accel.push_back(interval.hi);
+    run.poses.push_back(point.pose);
+    run.max_rate.push_back(maxVelocity(rows.back()));
   }
+  run.controllable_rate = run.max_rate;
+  evaluateProfile(vehicle, set, maps, rows, run);
   return out;
 }
 

@@ -258,8 +258,7 @@ void ProfileConstraintSet::values(const Vec3& v, const Vec3& U,
     for (int i = 0; i < 3; ++i) out[k++] = box_.limit() + U(i);
   }
   if (slip_) {
-    Eigen::Matrix<double, 6, 3> d_dv, d_dU;
-    const Eigen::Matrix<double, 6, 1> g = slip_->smoothValueWithGradient(v, U, d_dv, d_dU);
+    const Eigen::Matrix<double, 6, 1> g = slip_->smoothValue(v, U);
     for (int i = 0; i < 6; ++i) out[k++] = g(i);
   }
 }
@@ -442,7 +441,7 @@ SpeedProfile PathProfiler::solve() const {
   profile.accel[n - 1] = profile.accel[n - 2];
   profile.poses.resize(n);
   for (std::size_t k = 0; k < n; ++k) profile.poses[k] = points[k].pose;
-  evaluateProfile(*vehicle_, constraints_, maps_, profile);
+  evaluateProfile(*vehicle_, constraints_, maps_, coefficients_, profile);
   insertSwitchRows(profile);
   return profile;
 }
@@ -498,7 +497,8 @@ void PathProfiler::insertSwitchRows(SpeedProfile& profile) const {
 }
 
 void evaluateProfile(const Vehicle& vehicle, const ProfileConstraintSet& constraints,
-                     const std::vector<PathVelocityMap>& maps, SpeedProfile& profile) {
+                     const std::vector<PathVelocityMap>& maps,
+                     const std::vector<PhaseConstraints>& rows, SpeedProfile& profile) {
   const std::size_t n = profile.s.size();
   profile.v.resize(n);
   profile.tangents.resize(n);
@@ -507,8 +507,7 @@ void evaluateProfile(const Vehicle& vehicle, const ProfileConstraintSet& constra
   profile.active.assign(n, -1);
   const double limit = constraints.limits().voltage_limit;
   for (std::size_t k = 0; k < n; ++k) {
-    const PhaseConstraints rows = constraints.coefficients(maps[k]);
-    const AccelInterval interval = admissibleAcceleration(rows, profile.rate[k]);
+    const AccelInterval interval = admissibleAcceleration(rows[k], profile.rate[k]);
     double accel = profile.accel[k];
     // Round-off can leave s̈ a hair outside the exact interval; the controls use the interval.
     if (!interval.empty()) accel = std::clamp(accel, interval.lo, interval.hi);
@@ -542,7 +541,9 @@ ProfileVerification verifyProfile(const Vehicle& vehicle, const ProfileLimits& l
   sim.t_end = profile.t.back();
   sim.sample_interval = options.resolution;
   sim.max_step = options.resolution;
-  sim.breakpoints = profile.t;  // the interpolated controls have a kink at every knot
+  // No breakpoints at the knots: the interpolated controls are continuous (kinks only; the
+  // 1 µs switch ramps are resolved by the step-size control), and simulate() as of cab9c5a
+  // integrates one extra step when a step lands on a breakpoint by round-off (see the notes).
   const SimulationResult replay = simulate(
       vehicle, start, profile.t.front(), tableControl(profile.t, profile.controls, false), {}, sim);
   const ReactionCondition reaction(vehicle, limits.reaction_margin);

@@ -210,8 +210,8 @@ json verificationToJson(const ProfileVerification& v) {
   return out;
 }
 
-json circleToJson(const CircleAnalysis& a, const LapProfile* laps,
-                  const ProfileVerification* verification) {
+json circleToJson(const CircleAnalysis& a, const ProfileVerification& speedup_check,
+                  const LapProfile* laps, const ProfileVerification* lap_check) {
   const bool tangent = a.spec.heading == CircleHeading::Tangent;
   json j;
   j["radius"] = a.spec.radius;
@@ -233,6 +233,7 @@ json circleToJson(const CircleAnalysis& a, const LapProfile* laps,
   j["time_to_99"] = finiteOrNull(a.time_to_99);
   j["angle_to_99"] = finiteOrNull(a.angle_to_99);
   j["speedup_method"] = a.speedup_method;
+  j["speedup_verification"] = verificationToJson(speedup_check);
   const UniformComparison& u = a.uniform;
   j["uniform"] = {{"accel", u.accel},
                   {"accel_rev_per_s2", u.accel / (2 * M_PI)},
@@ -279,7 +280,7 @@ json circleToJson(const CircleAnalysis& a, const LapProfile* laps,
     j["cruise_time"] = laps->cruise_time;
     j["profile"] = speedProfileToJson(laps->profile);
   }
-  if (verification) j["verification"] = verificationToJson(*verification);
+  if (lap_check) j["verification"] = verificationToJson(*lap_check);
   return j;
 }
 
@@ -339,7 +340,7 @@ std::string circleReportSvg(const CircleAnalysis& a, const std::string& vehicle_
   }
   {
     Chart c{"Speed-up from rest", "t [s]", "orbit rate w [rad/s]", {}, {}, {}, {}};
-    c.series.push_back({"time-optimal", a.speedup_t, a.speedup_rate, "#1f77b4", false});
+    c.series.push_back({"time-optimal", a.speedup.t, a.speedup.rate, "#1f77b4", false});
     Series uniform{"uniform (paper)", {}, {}, "#2ca02c", true};
     const double t_end = std::isfinite(u.unsafe_time) ? u.unsafe_time : 10.0;
     for (int i = 0; i <= 50; ++i) {
@@ -366,8 +367,8 @@ std::string circleReportSvg(const CircleAnalysis& a, const std::string& vehicle_
     addReactionAndVoltageCharts(charts, "(minimum-time laps)", laps->profile.t,
                                 laps->profile.reactions, laps->profile.controls, a.limits);
   } else {
-    addReactionAndVoltageCharts(charts, "(time-optimal speed-up)", a.speedup_t, a.speedup_reactions,
-                                a.speedup_controls, a.limits);
+    addReactionAndVoltageCharts(charts, "(time-optimal speed-up)", a.speedup.t, a.speedup.reactions,
+                                a.speedup.controls, a.limits);
   }
   return renderPage(title, notes, charts);
 }

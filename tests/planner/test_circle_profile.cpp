@@ -246,6 +246,25 @@ TEST_CASE("fixed heading: the lap-wide steady limit is the minimum over phases",
   REQUIRE(std::isfinite(analysis.time_to_99));
 }
 
+TEST_CASE("the time-optimal speed-up from rest is verified by re-simulation", "[profile][circle]") {
+  for (CircleHeading heading : {CircleHeading::Tangent, CircleHeading::Fixed}) {
+    for (const ProfileLimits& limits : {limitsWith(48.0, 0.0), limitsWith(24.0, 1.0, 0.8)}) {
+      CircleSpec spec;
+      spec.heading = heading;
+      const CircleAnalysis analysis = analyzeCircle(paperVehicle(), spec, limits);
+      const SpeedProfile& run = analysis.speedup;
+      REQUIRE(run.rate.back() == Approx(0.99 * analysis.max_steady_rate).epsilon(2e-3));
+      REQUIRE(run.t.back() == Approx(analysis.time_to_99).epsilon(2e-2));
+      const ProfileVerification check = verifyProfile(paperVehicle(), limits, run);
+      INFO("min N - eps " << check.min_reaction_margin << ", max |U| " << check.max_voltage);
+      REQUIRE(check.passed);
+      REQUIRE(check.min_reaction_margin >= -0.01);
+      REQUIRE(check.max_voltage <= limits.voltage_limit + 1e-6);
+      REQUIRE(check.max_rate_error < 1e-2);
+    }
+  }
+}
+
 // ---- The commands ----
 
 TEST_CASE("omniplan circle --json has the documented keys and values", "[profile][circle][cli]") {

@@ -17,7 +17,14 @@ class NoSlipCondition {
   double minValue(const Vec3& v, const Vec3& U) const { return value(v, U).minCoeff(); }
   bool holds(const Vec3& v, const Vec3& U) const { return minValue(v, U) >= 0; }
 
-  // The six smooth inequalities: rows 0..2 are μN − F, rows 3..5 are μN + F, with gradients.
+  // The six smooth inequalities: rows 0..2 are μN − F, rows 3..5 are μN + F.
+  Eigen::Matrix<double, 6, 1> smoothValue(const Vec3& v, const Vec3& U) const {
+    const Vec3 N = reactions(*vehicle_, v, U), F = traction(*vehicle_, v, U);
+    Eigen::Matrix<double, 6, 1> g;
+    g << mu_ * N - F, mu_ * N + F;
+    return g;
+  }
+  // The same with gradients.
   Eigen::Matrix<double, 6, 1> smoothValueWithGradient(const Vec3& v, const Vec3& U,
                                                       Eigen::Matrix<double, 6, 3>& d_dv,
                                                       Eigen::Matrix<double, 6, 3>& d_dU) const {

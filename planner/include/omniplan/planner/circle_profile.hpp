@@ -74,9 +74,9 @@ struct CircleAnalysis {
   std::vector<std::vector<AccelInterval>> intervals;
   std::vector<double> steady_phases, steady_by_phase, max_rate_by_phase;  // fixed heading
   std::vector<AccelInterval> rest_by_phase;
-  // The speed-up from rest, sampled (for reports): t, s, ω, and its reactions and voltages.
-  std::vector<double> speedup_t, speedup_angle, speedup_rate;
-  std::vector<Vec3> speedup_reactions, speedup_controls;
+  // The speed-up from rest to 0.99 ω* as a profile (s̈ at its upper bound), with its voltages
+  // and reactions, for verification by re-simulation and for reports.
+  SpeedProfile speedup;
 };
 
 CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,

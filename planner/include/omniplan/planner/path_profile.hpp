@@ -198,10 +198,12 @@ class NoProfileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Fills controls, reactions, v and active of a profile from s, rate, accel (inverse dynamics at
-// every knot; U is clamped to ±U_max against round-off).
+// Fills controls, reactions, v, tangents and active of a profile from s, rate, accel (inverse
+// dynamics at every knot; U is clamped to ±U_max against round-off). maps and rows (the
+// constraint rows there) are per knot.
 void evaluateProfile(const Vehicle& vehicle, const ProfileConstraintSet& constraints,
-                     const std::vector<PathVelocityMap>& maps, SpeedProfile& profile);
+                     const std::vector<PathVelocityMap>& maps,
+                     const std::vector<PhaseConstraints>& rows, SpeedProfile& profile);
 
 // ---- Verification by re-simulation ----
 

@@ -19,8 +19,10 @@ nlohmann::json verificationToJson(const ProfileVerification& verification);
 
 // The `omniplan circle --json` object: max_steady_rate, accel_interval_at_rest, time_to_95,
 // time_to_99, uniform, interval_table, … and with laps min_time, profile, verification.
-nlohmann::json circleToJson(const CircleAnalysis& analysis, const LapProfile* laps,
-                            const ProfileVerification* verification);
+// `speedup_check` is the replay of analysis.speedup, `lap_check` that of laps->profile.
+nlohmann::json circleToJson(const CircleAnalysis& analysis,
+                            const ProfileVerification& speedup_check, const LapProfile* laps,
+                            const ProfileVerification* lap_check);
 
 // SVG reports. `laps`/`verification` may be null (analysis only).
 std::string circleReportSvg(const CircleAnalysis& analysis, const std::string& vehicle_name,
