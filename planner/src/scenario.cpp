@@ -19,15 +19,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Misspelt keys would otherwise be ignored silently.
-void requireKnownKeys(const json& object, const std::string& path,
-                      std::initializer_list<const char*> known) {
-  for (auto it = object.begin(); it != object.end(); ++it) {
-    bool found = false;
-    for (const char* k : known) found = found || it.key() == k;
-    if (!found) throw InputError(jf::join(path, it.key()), "unknown field");
-  }
-}
+using jf::requireKnownKeys;
 
 double optionalNumber(const json& object, const std::string& path, const char* key, double fallback,
                       double (*check)(const json&, const std::string&)) {

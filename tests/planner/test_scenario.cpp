@@ -1,10 +1,8 @@
 // Scenario files, the no-overturn events and the paper reproduction (spec §8, §9); the
 // simulate subcommand.
-#include <sys/wait.h>
 #include <unistd.h>
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -13,6 +11,7 @@
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "omniplan/planner/scenario.hpp"
+#include "test_support/run_cli.hpp"
 
 using namespace omniplan;
 using nlohmann::json;
@@ -93,16 +92,8 @@ std::string errorOf(const std::string& text) {
 const char* kMinimal = R"({"name": "t", "vehicle": "maps/vehicles/paper_symmetric.json",
   "duration": 1, "control": {"type": "constant", "U": [1, 2, 3]}})";
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
 std::string slurp(const fs::path& file) {
-  std::ifstream in(file);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return test::readText(file);
 }
 
 fs::path scratchPath(const std::string& stem) {
@@ -111,19 +102,7 @@ fs::path scratchPath(const std::string& stem) {
                                       std::to_string(::getpid()) + "_" + std::to_string(counter++));
 }
 
-CliRun runCli(const std::string& arguments) {
-  const fs::path out = scratchPath("out"), err = scratchPath("err");
-  const std::string command = std::string("'") + OMNIPLAN_CLI + "' " + arguments + " >'" +
-                              out.string() + "' 2>'" + err.string() + "'";
-  const int status = std::system(command.c_str());
-  CliRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
+using test::runCli;
 
 }  // namespace
 
@@ -310,7 +289,7 @@ TEST_CASE("scenario errors name the field", "[planner][scenario]") {
   REQUIRE(errorOf(with("/control/U", json::array({1, 2}))) ==
           "scenario.control.U: must have exactly 3 elements, has 2");
   REQUIRE(errorOf(with("/duration", -1)) == "scenario.duration: must be positive");
-  REQUIRE(errorOf(with("/durration", 3)) == "scenario.durration: unknown field");
+  REQUIRE(errorOf(with("/durration", 3)).rfind("scenario.durration: unknown field", 0) == 0);
   REQUIRE(
       errorOf(with("/control/type", "spiral")).rfind("scenario.control.type: must be one of", 0) ==
       0);
@@ -384,7 +363,7 @@ TEST_CASE("samples CSV", "[planner][scenario]") {
 TEST_CASE("simulate CLI", "[planner][scenario][cli]") {
   const fs::path csv = scratchPath("cli") += ".csv";
   SECTION("--json on Example I") {
-    const CliRun run =
+    const test::CliResult run =
         runCli("simulate '" + kPaperDir + "example1.json' --json --samples '" + csv.string() + "'");
     INFO(run.err);
     REQUIRE(run.exit_code == 0);
@@ -398,10 +377,10 @@ TEST_CASE("simulate CLI", "[planner][scenario][cli]") {
     fs::remove(csv);
   }
   SECTION("human output and overrides") {
-    const CliRun run = runCli("simulate '" + kPaperDir +
-                              "example1.json' --duration 1 --margin 2 "
-                              "--samples '" +
-                              csv.string() + "'");
+    const test::CliResult run = runCli("simulate '" + kPaperDir +
+                                       "example1.json' --duration 1 --margin 2 "
+                                       "--samples '" +
+                                       csv.string() + "'");
     REQUIRE(run.exit_code == 0);
     REQUIRE(run.out.find("margin eps = 2 N") != std::string::npos);
     REQUIRE(run.out.find("ball3") != std::string::npos);
@@ -414,20 +393,21 @@ TEST_CASE("simulate CLI", "[planner][scenario][cli]") {
     j["vehicle"] = kVehicleFile;
     j["control"]["U"][1] = "thirty";
     std::ofstream(bad) << j.dump();
-    const CliRun run = runCli("simulate '" + bad.string() + "' --samples '" + csv.string() + "'");
+    const test::CliResult run =
+        runCli("simulate '" + bad.string() + "' --samples '" + csv.string() + "'");
     REQUIRE(run.exit_code == 1);
     REQUIRE(run.err == "omniplan: scenario.control.U[1]: must be a number\n");
     REQUIRE_FALSE(fs::exists(csv));
     fs::remove(bad);
   }
   SECTION("a missing file") {
-    const CliRun run = runCli("simulate /no/such/scenario.json");
+    const test::CliResult run = runCli("simulate /no/such/scenario.json");
     REQUIRE(run.exit_code == 1);
     REQUIRE(std::count(run.err.begin(), run.err.end(), '\n') == 1);
   }
   SECTION("a bad override") {
-    const CliRun run = runCli("simulate '" + kPaperDir +
-                              "example1.json' --duration -1 --samples '" + csv.string() + "'");
+    const test::CliResult run = runCli(
+        "simulate '" + kPaperDir + "example1.json' --duration -1 --samples '" + csv.string() + "'");
     REQUIRE(run.exit_code == 1);
     REQUIRE(run.err == "omniplan: --duration: must be a positive finite number\n");
   }
