@@ -20,8 +20,5 @@ void pending(CLI::App& app, Runner& run, const char* name, const char* what) {
 void addPlanCommand(CLI::App& app, Runner& run) {
   pending(app, run, "plan", "Plan a time-optimal trajectory on a map");
 }
-void addBenchCommand(CLI::App& app, Runner& run) {
-  pending(app, run, "bench", "Benchmark planners over maps");
-}
 
 }  // namespace omniplan::cli

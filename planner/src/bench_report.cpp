@@ -2,9 +2,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <sstream>
 
 #include "omniplan/planner/bench.hpp"
+#include "omniplan/planner/svg.hpp"
 
 namespace omniplan::bench {
 namespace {
@@ -22,110 +24,80 @@ std::string cell(double value, double limit = kNaN) {
   return format("%.3g", value);
 }
 
-std::string escapeXml(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
-// A tick step of 1, 2 or 5 × 10^k giving about `count` intervals over [0, top].
-double niceStep(double top, int count) {
-  const double raw = top / count;
-  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0, 10.0})
-    if (m * magnitude >= raw) return m * magnitude;
-  return 10 * magnitude;
-}
-
 struct Panel {
-  std::string title;                        // "time to first solution [s]"
+  std::string title;                        // "Time to first solution (solved runs)"
+  std::string axis;                         // "time to first solution [s]"
   std::vector<std::vector<double>> values;  // per planner
   std::vector<std::string> notes;           // per planner, under the label ("7/10 solved")
   double reference = kNaN;                  // a dashed horizontal line (the time limit)
   std::string reference_label;
 };
 
-void drawPanel(std::ostringstream& svg, const Panel& panel,
-               const std::vector<std::string>& planners, double x0, double y0, double width,
-               double height) {
-  const double left = x0 + 56, right = x0 + width - 12, top = y0 + 34, bottom = y0 + height - 48;
-  double ymax = 0;
-  for (const auto& v : panel.values)
-    for (double x : v)
-      if (std::isfinite(x)) ymax = std::max(ymax, x);
-  if (std::isfinite(panel.reference)) ymax = std::max(ymax, panel.reference);
-  if (ymax <= 0) ymax = 1;
-  const double step = niceStep(ymax * 1.05, 5);
-  const double ytop = std::ceil(ymax * 1.05 / step) * step;
-  auto Y = [&](double v) { return bottom - (bottom - top) * v / ytop; };
-
-  svg << "<text x=\"" << (left + right) / 2 << "\" y=\"" << y0 + 20
-      << "\" text-anchor=\"middle\" font-size=\"14\">" << escapeXml(panel.title) << "</text>\n";
-  for (double t = 0; t <= ytop * (1 + 1e-9); t += step) {
-    svg << "<line x1=\"" << left << "\" x2=\"" << right << "\" y1=\"" << Y(t) << "\" y2=\"" << Y(t)
-        << "\" stroke=\"#e4e4e4\"/>\n";
-    svg << "<text x=\"" << left - 6 << "\" y=\"" << Y(t) + 4
-        << "\" text-anchor=\"end\" font-size=\"11\">" << format("%g", t) << "</text>\n";
-  }
-  svg << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << right - left << "\" height=\""
-      << bottom - top << "\" fill=\"none\" stroke=\"#888\"/>\n";
-  if (std::isfinite(panel.reference)) {
-    svg << "<line x1=\"" << left << "\" x2=\"" << right << "\" y1=\"" << Y(panel.reference)
-        << "\" y2=\"" << Y(panel.reference) << "\" stroke=\"#c0392b\" stroke-dasharray=\"5,4\"/>\n";
-    svg << "<text x=\"" << right - 4 << "\" y=\"" << Y(panel.reference) - 4
-        << "\" text-anchor=\"end\" font-size=\"10\" fill=\"#c0392b\">"
-        << escapeXml(panel.reference_label) << "</text>\n";
-  }
-  const double slot = (right - left) / std::max<std::size_t>(1, planners.size());
+// One boxplot per planner (Tukey: box Q1..Q3, median, whiskers to the extreme data within
+// 1.5 IQR, outliers as circles) on a categorical x axis: planner p at x = p + 1.
+void drawPanel(svg::Document& doc, const Panel& panel, const std::vector<std::string>& planners,
+               const svg::Rect& frame) {
+  std::vector<double> all;
+  for (const auto& v : panel.values) all.insert(all.end(), v.begin(), v.end());
+  svg::Range y = svg::rangeOf(all).including(0);
+  if (std::isfinite(panel.reference)) y = y.including(panel.reference);
+  if (!(y.span() > 0)) y.hi = y.lo + 1;
+  y.hi += 0.06 * y.span();
+  svg::Plot plot(doc, frame, {0.5, static_cast<double>(planners.size()) + 0.5}, y);
+  plot.axes("", panel.axis, panel.title, true, false);
+  if (std::isfinite(panel.reference))
+    plot.horizontal(panel.reference, svg::Style::line("#c0392b", 1).dashed(),
+                    panel.reference_label);
+  const svg::Style outline = svg::Style::line("#333", 1);
+  svg::Style box_style = svg::Style::filled("#aed6f1", "#1f618d", 1);
+  box_style.extra = "class=\"box\"";
+  svg::TextStyle name_style, note_style, empty_style;
+  name_style.anchor = note_style.anchor = empty_style.anchor = "middle";
+  note_style.size = 10;
+  note_style.fill = "#555";
+  empty_style.fill = "#999";
   for (std::size_t p = 0; p < planners.size(); ++p) {
-    const double cx = left + slot * (static_cast<double>(p) + 0.5), half = std::min(24.0, slot / 4);
-    svg << "<text x=\"" << cx << "\" y=\"" << bottom + 16
-        << "\" text-anchor=\"middle\" font-size=\"12\">" << escapeXml(planners[p]) << "</text>\n";
-    svg << "<text x=\"" << cx << "\" y=\"" << bottom + 30
-        << "\" text-anchor=\"middle\" font-size=\"10\" fill=\"#555\">" << escapeXml(panel.notes[p])
-        << "</text>\n";
+    const double x = static_cast<double>(p) + 1, half = 0.22;
+    doc.text(plot.px(x), frame.bottom() + 16, planners[p], name_style);
+    doc.text(plot.px(x), frame.bottom() + 30, panel.notes[p], note_style);
     const BoxStats box = boxStats(panel.values[p]);
     if (box.n == 0) {
-      svg << "<text x=\"" << cx << "\" y=\"" << (top + bottom) / 2
-          << "\" text-anchor=\"middle\" font-size=\"11\" fill=\"#999\">no data</text>\n";
+      doc.text(plot.px(x), frame.y + frame.height / 2, "no data", empty_style);
       continue;
     }
-    // whiskers, box (Q1..Q3), median, outliers
-    svg << "<line x1=\"" << cx << "\" x2=\"" << cx << "\" y1=\"" << Y(box.whisker_low) << "\" y2=\""
-        << Y(box.whisker_high) << "\" stroke=\"#333\"/>\n";
+    plot.line({x, x}, {box.whisker_low, box.q1}, outline);
+    plot.line({x, x}, {box.q3, box.whisker_high}, outline);
     for (double w : {box.whisker_low, box.whisker_high})
-      svg << "<line x1=\"" << cx - half / 2 << "\" x2=\"" << cx + half / 2 << "\" y1=\"" << Y(w)
-          << "\" y2=\"" << Y(w) << "\" stroke=\"#333\"/>\n";
-    svg << "<rect class=\"box\" x=\"" << cx - half << "\" y=\"" << Y(box.q3) << "\" width=\""
-        << 2 * half << "\" height=\"" << std::max(0.5, Y(box.q1) - Y(box.q3))
-        << "\" fill=\"#aed6f1\" stroke=\"#1f618d\"/>\n";
-    svg << "<line class=\"median\" x1=\"" << cx - half << "\" x2=\"" << cx + half << "\" y1=\""
-        << Y(box.median) << "\" y2=\"" << Y(box.median)
-        << "\" stroke=\"#1f618d\" stroke-width=\"2.5\"/>\n";
-    for (double o : box.outliers)
-      svg << "<circle cx=\"" << cx << "\" cy=\"" << Y(o)
-          << "\" r=\"2.5\" fill=\"none\" stroke=\"#333\"/>\n";
+      plot.line({x - half / 2, x + half / 2}, {w, w}, outline);
+    plot.rect(x - half, box.q1, x + half, box.q3, box_style);
+    plot.line({x - half, x + half}, {box.median, box.median}, svg::Style::line("#1f618d", 2.5));
+    for (double o : box.outliers) plot.marker(x, o, 2.5, outline, svg::num(o, 3));
   }
 }
 
 }  // namespace
+
+// "<model name> x <count>\n<MemTotal>": what the figures depend on.
+std::string machineInfo() {
+  std::ifstream cpu("/proc/cpuinfo");
+  std::string line, model;
+  int count = 0;
+  while (std::getline(cpu, line)) {
+    if (line.rfind("processor", 0) == 0) ++count;
+    if (model.empty() && line.rfind("model name", 0) == 0)
+      model = line.substr(line.find(':') == std::string::npos ? 0 : line.find(':') + 2);
+  }
+  std::string info = (model.empty() ? "unknown CPU" : model) + " x " + std::to_string(count);
+  std::ifstream mem("/proc/meminfo");
+  while (std::getline(mem, line))
+    if (line.rfind("MemTotal", 0) == 0) {
+      std::istringstream words(line);
+      std::string w, tidy;
+      while (words >> w) tidy += (tidy.empty() ? "" : " ") + w;
+      info += "\n" + tidy;
+    }
+  return info;
+}
 
 std::string formatDuration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "?";
@@ -169,17 +141,31 @@ std::string markdownTable(const Experiment& experiment, double time_limit) {
        << cell(s.refinement_time_median) << " | " << cell(s.min_margin_kinodynamic) << " | "
        << cell(s.min_margin_refined) << " |\n";
   }
+  // What became of the runs that were not verified, so that no failure hides in a rate.
+  std::string outcomes;
+  for (const auto& planner : experiment.planners) {
+    std::vector<std::size_t> count(outcomeNames().size(), 0);
+    for (const auto& r : experiment.runs)
+      if (r.planner == planner) ++count[static_cast<std::size_t>(r.outcome)];
+    std::string parts;
+    for (std::size_t o = 0; o < count.size(); ++o)
+      if (count[o] > 0)
+        parts += (parts.empty() ? "" : ", ") + std::to_string(count[o]) + " " + outcomeNames()[o];
+    if (!parts.empty()) outcomes += (outcomes.empty() ? "" : "; ") + planner + ": " + parts;
+  }
+  if (!outcomes.empty()) md << "\nOutcomes: " << outcomes << ".\n";
   return md.str();
 }
 
 std::string boxplotSvg(const Experiment& experiment, double time_limit) {
   const auto& planners = experiment.planners;
-  Panel time{"time to first solution [s]",
+  Panel time{"Time to first solution (solved runs)",
+             "time to first solution [s]",
              {},
              {},
              time_limit,
              "time limit " + format("%g", time_limit) + " s"};
-  Panel refined{"refined duration [s]", {}, {}, kNaN, ""};
+  Panel refined{"Refined duration (verified runs)", "refined duration [s]", {}, {}, kNaN, ""};
   for (const auto& planner : planners) {
     const PlannerSummary s = summarizePlanner(planner, experiment.runs);
     std::vector<double> t, d;
@@ -194,19 +180,16 @@ std::string boxplotSvg(const Experiment& experiment, double time_limit) {
     refined.notes.push_back(std::to_string(s.verified) + "/" + std::to_string(s.runs) +
                             " verified");
   }
-  const double panel_width = std::max(360.0, 90.0 * static_cast<double>(planners.size()) + 80);
-  const double width = 2 * panel_width, height = 360;
-  std::ostringstream svg;
-  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\""
-      << height + 30 << "\" viewBox=\"0 0 " << width << " " << height + 30
-      << "\" font-family=\"sans-serif\">\n";
-  svg << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  svg << "<text x=\"" << width / 2 << "\" y=\"20\" text-anchor=\"middle\" font-size=\"16\">"
-      << escapeXml("Benchmark: " + experiment.name) << "</text>\n";
-  drawPanel(svg, time, planners, 0, 30, panel_width, height);
-  drawPanel(svg, refined, planners, panel_width, 30, panel_width, height);
-  svg << "</svg>\n";
-  return svg.str();
+  const double panel_width = std::max(380.0, 90.0 * static_cast<double>(planners.size()) + 110);
+  svg::Document doc(2 * panel_width, 420);
+  svg::TextStyle heading;
+  heading.size = 15;
+  heading.anchor = "middle";
+  heading.bold = true;
+  doc.text(panel_width, 22, "Benchmark: " + experiment.name, heading);
+  drawPanel(doc, time, planners, {70, 70, panel_width - 90, 290});
+  drawPanel(doc, refined, planners, {panel_width + 70, 70, panel_width - 90, 290});
+  return doc.str();
 }
 
 }  // namespace omniplan::bench

@@ -274,7 +274,7 @@ double Plot::py(double y) const {
 }
 
 void Plot::axes(const std::string& x_label, const std::string& y_label, const std::string& title,
-                bool grid) {
+                bool grid, bool x_ticks) {
   const Style grid_style = Style::line("#e3e3e3", 1);
   const Style tick_style = Style::line("#555", 1);
   TextStyle label;
@@ -285,7 +285,7 @@ void Plot::axes(const std::string& x_label, const std::string& y_label, const st
   const std::vector<double> yt = niceTicks(y_.lo, y_.hi, std::max(2, int(frame_.height / 45)));
   const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1;
   const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1;
-  for (double t : xt) {
+  for (double t : x_ticks ? xt : std::vector<double>{}) {
     const double x = px(t);
     if (grid) doc_->line(x, frame_.y, x, frame_.bottom(), grid_style);
     doc_->line(x, frame_.bottom(), x, frame_.bottom() + 4, tick_style);

@@ -433,8 +433,10 @@ TEST_CASE("Markdown table and SVG boxplots show what the runs say", "[bench]") {
         std::string::npos);
   CHECK(md.find("| RRT | 1 | 0 | 0 | > 10 | > 10 | – | – | – | – | – |") != std::string::npos);
 
+  CHECK(md.find("Outcomes: SST: 4 verified; RRT: 1 no solution.") != std::string::npos);
+
   const std::string svg = boxplotSvg(e, 10);
-  CHECK(svg.rfind("<svg", 0) == 0);
+  CHECK(svg.find("<svg") != std::string::npos);
   CHECK(svg.find("</svg>") != std::string::npos);
   auto count = [&](const std::string& what) {
     std::size_t n = 0;

@@ -194,6 +194,9 @@ std::string markdownTable(const Experiment& experiment, double time_limit);
 // SVG: boxplots per planner of time to first solution and of refined duration.
 std::string boxplotSvg(const Experiment& experiment, double time_limit);
 
+// "<CPU model> x <logical CPUs>\nMemTotal: ...": the machine figures depend on.
+std::string machineInfo();
+
 // "[########------] 12/300  elapsed 1m05s  left ~26m10s"
 std::string progressText(std::size_t done, std::size_t total, double elapsed_seconds,
                          int bar_width = 24);

@@ -117,9 +117,10 @@ class Plot {
   Document& doc() { return *doc_; }
 
   // Frame, grid, ticks with labels, axis labels and the title above the frame (26 px above, so
-  // that a legend "above" fits between them).
+  // that a legend "above" fits between them). Without x_ticks the x axis has no numeric ticks
+  // (a categorical axis, labelled by the caller).
   void axes(const std::string& x_label, const std::string& y_label, const std::string& title = "",
-            bool grid = true);
+            bool grid = true, bool x_ticks = true);
   // Data-space drawing, clipped to the frame. line() thins very long series to about two
   // points per pixel column (keeping each column's min and max, so no spike disappears).
   void line(const std::vector<double>& xs, const std::vector<double>& ys, const Style& style);
