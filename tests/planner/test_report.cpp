@@ -7,7 +7,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 #include "omniplan/dynamics/model.hpp"
@@ -32,7 +31,11 @@ void requireWellFormed(const std::string& xml) {
       REQUIRE(semi != std::string::npos);
       const std::string entity = xml.substr(i, semi - i + 1);
       INFO("entity " << entity);
-      REQUIRE(std::regex_match(entity, std::regex("&(amp|lt|gt|quot|apos|#[0-9]+);")));
+      const bool named = entity == "&amp;" || entity == "&lt;" || entity == "&gt;" ||
+                         entity == "&quot;" || entity == "&apos;";
+      const bool numeric = entity.size() > 3 && entity[1] == '#' &&
+                           entity.find_first_not_of("0123456789", 2) == entity.size() - 1;
+      REQUIRE((named || numeric));
       i = semi + 1;
       continue;
     }
@@ -136,7 +139,10 @@ TEST_CASE("svg numbers, labels, escaping and colours", "[svg]") {
   REQUIRE(svg::scaleColour(0) == "#d73027");
   REQUIRE(svg::scaleColour(1) == "#4575b4");
   REQUIRE(svg::scaleColour(-5) == svg::scaleColour(0));
-  REQUIRE(std::regex_match(svg::scaleColour(0.37), std::regex("#[0-9a-f]{6}")));
+  const std::string colour = svg::scaleColour(0.37);
+  REQUIRE(colour.size() == 7);
+  REQUIRE(colour[0] == '#');
+  REQUIRE(colour.find_first_not_of("0123456789abcdef", 1) == std::string::npos);
 }
 
 TEST_CASE("a plot maps data to pixels, equal aspect for maps", "[svg]") {
