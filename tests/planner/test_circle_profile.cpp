@@ -9,6 +9,8 @@
 
 #include "omniplan/constraints/concise_conditions.hpp"
 #include "omniplan/planner/circle_profile.hpp"
+#include "omniplan/planner/path_profile_io.hpp"
+#include "omniplan/planner/trajectory_io.hpp"
 #include "planner/profile_fixtures.hpp"
 #include "test_support/run_cli.hpp"
 
@@ -371,5 +373,42 @@ TEST_CASE("omniplan profile: a path file gives a verified profile; bad files exi
   expectError(
       unknown,
       "path.speed: unknown field (known: name, description, vehicle, samples, closed, limits)");
+  std::filesystem::remove(file);
+}
+
+TEST_CASE("omniplan profile times the path of a trajectory file", "[profile][cli]") {
+  // A verified trajectory (here: made up along a quarter circle, held still at the end) gives
+  // its poses as the path; its limits are the trajectory's.
+  Trajectory trajectory;
+  trajectory.map = "quarter";
+  trajectory.vehicle = paperSymmetricParams();
+  trajectory.stage = "refined";
+  trajectory.control_interpolation = ControlInterpolation::Linear;
+  trajectory.reaction_margin = 0.5;
+  trajectory.voltage_limit = 20;
+  trajectory.planner = "test";
+  for (int k = 0; k <= 120; ++k) {
+    const double a = 0.5 * M_PI * std::min(k, 100) / 100;
+    PlanarState state;
+    state << std::cos(a), std::sin(a), a, 0, 0, 0;
+    trajectory.t.push_back(0.05 * k);
+    trajectory.states.push_back(state);
+    trajectory.controls.push_back(Vec3::Zero());
+    trajectory.reactions.push_back(paperVehicle().staticReactions());
+  }
+  trajectory.verification = {{"passed", true}};
+  const auto file = test::temporaryPath("profile_trajectory", ".json");
+  writeTrajectoryFile(file.string(), trajectory);
+  const PathProblem problem = loadPathProblem(file.string());
+  REQUIRE(problem.from_trajectory);
+  REQUIRE(problem.samples.size() == 101);  // the repeated poses at rest are dropped
+  REQUIRE(problem.limits.voltage_limit == 20);
+  REQUIRE(problem.limits.reaction_margin == 0.5);
+  const test::CliResult r = test::runCli("profile '" + file.string() + "' --json");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const json j = json::parse(r.out);
+  REQUIRE(j.at("verification").at("passed").get<bool>());
+  REQUIRE(j.at("limits").at("voltage").get<double>() == 20);
   std::filesystem::remove(file);
 }
