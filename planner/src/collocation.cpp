@@ -217,6 +217,7 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
   setup.condition = options.condition;
   setup.reaction_margin_extra = options.reaction_margin_extra;
   setup.clearance_margin = options.clearance_margin;
+  setup.friction_margin_extra = options.reaction_margin_extra;
   // The replay drifts slightly from the nodes: aim at the inner half of the goal region.
   setup.goal_position_tolerance = 0.5 * map.goal.position_tolerance;
   setup.goal_theta_tolerance = 0.5 * map.goal.theta_tolerance;
@@ -242,11 +243,26 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
     result.ipopt_status = solution.status;
     result.iterations += solution.iterations;
     result.mesh_rounds = round;
-    if (!solution.solved) break;
+    RefinementRound summary;
+    summary.intervals = static_cast<int>(fractions.size());
+    summary.ipopt_status = solution.status;
+    summary.iterations = solution.iterations;
+    summary.ipopt_time = solution.solve_time;
+    summary.duration = solution.duration;
+    if (!solution.solved) {
+      result.rounds.push_back(summary);
+      break;
+    }
 
     Trajectory candidate = candidateTrajectory(map, initial, fractions, solution);
     result.verification = verifyTrajectory(map, candidate, options.verification);
     result.active_fraction = activeFraction(candidate, map.limits.reaction_margin);
+    summary.verified = result.verification.passed;
+    if (!result.verification.violations.empty()) {
+      summary.worst_violation = result.verification.violations.front().what;
+      summary.worst_amount = result.verification.violations.front().amount;
+    }
+    result.rounds.push_back(summary);
     if (result.verification.passed) {
       result.success = true;
       result.trajectory = std::move(candidate);
@@ -259,18 +275,30 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
     const int K = static_cast<int>(fractions.size());
     const std::vector<double> s = pointTimes(fractions);
     const double t0 = candidate.t.front();
+    auto intervalAt = [&](double time) {
+      const int p = static_cast<int>(segmentOf(s, (time - t0) / solution.duration));
+      return std::min(p / 2, K - 1);
+    };
+    double reaction_excess = 0, clearance_excess = 0, friction_excess = 0;
     for (const Violation& violation : result.verification.violations) {
-      const double sv = (violation.t - t0) / solution.duration;
-      const int p = static_cast<int>(segmentOf(s, sv));
-      marked.insert(std::min(p / 2, K - 1));
+      const double begin = std::min(violation.t_start, violation.t);
+      const double end = std::max(violation.t_end, violation.t);
+      for (int k = intervalAt(begin); k <= intervalAt(end); ++k) marked.insert(k);
       if (violation.what == "reaction")
-        setup.reaction_margin_extra =
-            std::max(setup.reaction_margin_extra,
-                     std::min(0.1, setup.reaction_margin_extra + violation.amount));
-      if (violation.what == "clearance")
-        setup.clearance_margin = std::max(
-            setup.clearance_margin, std::min(0.05, setup.clearance_margin + violation.amount));
+        reaction_excess = std::max(reaction_excess, violation.amount);
+      if (violation.what == "clearance" || violation.what == "bounds")
+        clearance_excess = std::max(clearance_excess, violation.amount);
+      if (violation.what == "friction")
+        friction_excess = std::max(friction_excess, violation.amount);
     }
+    // Between nodes the replay may dip a little below what the nodes hold: tighten the node
+    // margins by a bounded step (they stay small next to the 0.05 N "active" band).
+    auto tighten = [](double& margin, double excess, double step, double cap) {
+      if (excess > 0) margin = std::min(cap, margin + std::min(excess, step));
+    };
+    tighten(setup.reaction_margin_extra, reaction_excess, 0.005, 0.03);
+    tighten(setup.friction_margin_extra, friction_excess, 0.005, 0.03);
+    tighten(setup.clearance_margin, clearance_excess, 0.002, 0.01);
     std::vector<double> errors(K);
     double worst = 0;
     for (int k = 0; k < K; ++k) {

@@ -188,6 +188,7 @@ struct CollocationTranscription::Impl {
   Vec3 ball_scale;                           // per-wheel scale of the squared ball rows: D^N_i g
 
   int K = 0, P = 0, Q = 0;  // intervals, points, hulls
+  int interval_rows = 12;   // 6 Simpson, 6 Hermite
   int reaction_rows = 3, friction_rows = 0, clearance_rows = 0;
   int n = 0, m = 0, jac_nonzeros = 0, hess_nonzeros = 0;
 
@@ -197,20 +198,38 @@ struct CollocationTranscription::Impl {
   mutable std::vector<Mat9> H;
   mutable std::vector<Eigen::Matrix<double, 9, 1>> duration_cross;  // ∂²L/∂T∂z_p
   mutable std::vector<Vec3> angle_block;  // per (p ≥ 1, q): (∂²/∂φ², ∂²/∂φ∂x, ∂²/∂φ∂y)
-  mutable std::vector<double> rate_cross;  // per increment: ∂²L/∂U_{p+1,i}∂U_{p,i} (same for i)
+  mutable std::vector<double> rate_cross;  // per interval: ∂²L/∂U_{k+1,i}∂U_{k,i} (same for i)
 
-  int pointIndex(int p) const { return kPointSize * p; }
-  int durationIndex() const { return kPointSize * P; }
-  int angleIndex(int p, int q) const { return kPointSize * P + 1 + (p - 1) * Q + q; }
+  // Knots carry (x, y, θ, v, U), 9 variables; midpoints only their state (6): their voltages are
+  // the mean of the two knots', so the voltages are linear on each interval, as replayed.
+  static constexpr int kIntervalSize = kPointSize + 6;
+  int pointIndex(int p) const { return kIntervalSize * (p / 2) + (p % 2 ? kPointSize : 0); }
+  int knotIndex(int k) const { return kIntervalSize * k; }
+  int durationIndex() const { return kIntervalSize * K + kPointSize; }
+  int angleIndex(int p, int q) const { return durationIndex() + 1 + (p - 1) * Q + q; }
   int pathRowStart(int p) const {
     const int first = reaction_rows + friction_rows;
-    return 12 * K + (p == 0 ? 0 : first + (p - 1) * (first + clearance_rows));
+    return interval_rows * K + (p == 0 ? 0 : first + (p - 1) * (first + clearance_rows));
   }
-  // Normalised time between point p and p+1 (half an interval).
-  double halfStep(int p) const { return 0.5 * setup.interval_fractions[p / 2]; }
-
   CollocationPoint point(const double* x, int p) const {
-    return Eigen::Map<const CollocationPoint>(x + pointIndex(p));
+    CollocationPoint z;
+    z.head<6>() = Eigen::Map<const Vec6>(x + pointIndex(p));
+    if (p % 2 == 0)
+      z.tail<3>() = Eigen::Map<const Vec3>(x + pointIndex(p) + kU);
+    else
+      z.tail<3>() = 0.5 * (Eigen::Map<const Vec3>(x + pointIndex(p - 1) + kU) +
+                           Eigen::Map<const Vec3>(x + pointIndex(p + 1) + kU));
+    return z;
+  }
+  // ∂g/∂z_p(j) = value, routed to the variables: a midpoint voltage is half of each knot's.
+  template <class Sink>
+  void addPointColumn(Sink& out, int row, int p, int j, double value) const {
+    if (p % 2 == 0 || j < kU) {
+      out.add(row, pointIndex(p) + j, value);
+    } else {
+      out.add(row, pointIndex(p - 1) + j, 0.5 * value);
+      out.add(row, pointIndex(p + 1) + j, 0.5 * value);
+    }
   }
 
   void evaluatePoints(const double* x) const {
@@ -238,22 +257,36 @@ void CollocationTranscription::Impl::rows(const double* x, Sink& out) const {
       const double* identity = hermite ? kHermiteIdentity : kSimpsonIdentity;
       const double* rate = hermite ? kHermiteRate : kSimpsonRate;
       for (int c = 0; c < 6; ++c) {
-        const int row = 12 * k + 6 * hermite + c;
+        const int row = interval_rows * k + 6 * hermite + c;
         double g = 0, dg_dT = 0;
         for (int j = 0; j < 3; ++j) {
           const int p = pts[j];
           const double w = rate[j] * tau;  // coefficient of T F_c(z_p)
           g += identity[j] * x[pointIndex(p) + c] + w * T * F[p](c);
           dg_dT += w * F[p](c);
-          if (w == 0.0) {  // the Hermite row's midpoint enters through its state only
-            out.add(row, pointIndex(p) + c, identity[j]);
-            continue;
-          }
-          const ColumnList& cols = kDefectColumns[c];
+        }
+        // Columns: the knots' (state and voltage, the midpoint's voltage folded in), then the
+        // midpoint's state.
+        const ColumnList& cols = kDefectColumns[c];
+        const double w_mid = rate[1] * tau * T;
+        for (int j = 0; j < 3; j += 2) {
+          const int p = pts[j];
+          const double w = rate[j] * tau * T;
           for (int i = 0; i < cols.size; ++i) {
             const int col = cols.columns[i];
-            out.add(row, pointIndex(p) + col,
-                    (col == c ? identity[j] : 0.0) + w * T * J[p](c, col));
+            double d = (col == c ? identity[j] : 0.0) + w * J[p](c, col);
+            if (col >= kU) d += 0.5 * w_mid * J[pts[1]](c, col);
+            out.add(row, pointIndex(p) + col, d);
+          }
+        }
+        if (rate[1] == 0.0) {  // the Hermite row's midpoint enters through its state only
+          out.add(row, pointIndex(pts[1]) + c, identity[1]);
+        } else {
+          for (int i = 0; i < cols.size; ++i) {
+            const int col = cols.columns[i];
+            if (col >= kU) continue;
+            out.add(row, pointIndex(pts[1]) + col,
+                    (col == c ? identity[1] : 0.0) + w_mid * J[pts[1]](c, col));
           }
         }
         out.add(row, t_col, dg_dT);
@@ -274,7 +307,7 @@ void CollocationTranscription::Impl::rows(const double* x, Sink& out) const {
       // Theorem 1: N_i(v, U) − ε ≥ 0.
       for (int i = 0; i < 3; ++i, ++row) {
         for (int l = 0; l < 3; ++l) out.add(row, base + kV + l, dN_dv(i, l));
-        for (int l = 0; l < 3; ++l) out.add(row, base + kU + l, dN_dU(i, l));
+        for (int l = 0; l < 3; ++l) addPointColumn(out, row, p, kU + l, dN_dU(i, l));
         out.value(row, N(i) - reaction_floor);
       }
     } else {
@@ -289,7 +322,7 @@ void CollocationTranscription::Impl::rows(const double* x, Sink& out) const {
         const double s = 1.0 / ball_scale(i);
         const double c2 = c_norm(i) * c_norm(i);
         for (int l = 0; l < 3; ++l) out.add(row, base + kV + l, 2 * f(i) * dN_dv(i, l) * s);
-        for (int l = 0; l < 3; ++l) out.add(row, base + kU + l, -2 * c2 * U(l) * s);
+        for (int l = 0; l < 3; ++l) addPointColumn(out, row, p, kU + l, -2 * c2 * U(l) * s);
         out.value(row, (f(i) * f(i) - c2 * U.squaredNorm()) * s);
       }
     }
@@ -302,8 +335,8 @@ void CollocationTranscription::Impl::rows(const double* x, Sink& out) const {
           for (int l = 0; l < 3; ++l)
             out.add(row, base + kV + l, mu * dN_dv(i, l) + sign * dF_dv(i, l));
           for (int l = 0; l < 3; ++l)
-            out.add(row, base + kU + l, mu * dN_dU(i, l) + sign * dF_dU(i, l));
-          out.value(row, mu * N(i) + sign * Ft(i));
+            addPointColumn(out, row, p, kU + l, mu * dN_dU(i, l) + sign * dF_dU(i, l));
+          out.value(row, mu * N(i) + sign * Ft(i) - setup.friction_margin_extra);
         }
       }
     }
@@ -356,7 +389,8 @@ void CollocationTranscription::Impl::accumulateHessian(const double* x, double s
   const double T = x[durationIndex()];
   for (int k = 0; k < K; ++k) {
     const double tau = setup.interval_fractions[k];
-    const Eigen::Map<const Vec6> simpson(lambda + 12 * k), hermite(lambda + 12 * k + 6);
+    const Eigen::Map<const Vec6> simpson(lambda + interval_rows * k),
+        hermite(lambda + interval_rows * k + 6);
     for (int j = 0; j < 3; ++j) {
       const int p = 2 * k + j;
       // ∂g/∂T = Σ rate τ F: weights of F in λᵀ∂g/∂T.
@@ -423,30 +457,50 @@ void CollocationTranscription::Impl::accumulateHessian(const double* x, double s
     H[P - 1](kX, kX) += lg;
     H[P - 1](kY, kY) += lg;
   }
-  // Control-rate regularisation: w Σ ‖U_{p+1} − U_p‖² / (U_max² Δs_p).
-  for (int p = 0; p + 1 < P; ++p) {
-    const double c =
-        2 * sigma * setup.control_rate_weight / (voltage_limit * voltage_limit * halfStep(p));
+  // Control-rate regularisation: w Σ_k ‖U_{k+1} − U_k‖² / (U_max² τ_k).
+  for (int k = 0; k < K; ++k) {
+    const double c = 2 * sigma * setup.control_rate_weight /
+                     (voltage_limit * voltage_limit * setup.interval_fractions[k]);
     for (int a = 0; a < 3; ++a) {
-      H[p](kU + a, kU + a) += c;
-      H[p + 1](kU + a, kU + a) += c;
+      H[2 * k](kU + a, kU + a) += c;
+      H[2 * k + 2](kU + a, kU + a) += c;
     }
-    rate_cross[p] = -c;
+    rate_cross[k] = -c;
   }
 }
 
 template <class Sink>
 void CollocationTranscription::Impl::hessianEntries(Sink& out) const {
+  // A midpoint's voltage is (U_k + U_{k+1})/2: its U–U block (diagonal) folds into the knots'
+  // blocks and their cross block with weights 1/4, its T–U row into the knots' with 1/2.
   for (int p = 0; p < P; ++p) {
     const int base = pointIndex(p);
-    for (const auto& rc : kPointHessianPattern)
-      out.add(base + rc[0], base + rc[1], H[p](rc[0], rc[1]));
-    for (int col = kTheta; col < kPointSize; ++col)
-      out.add(durationIndex(), base + col, duration_cross[p](col));
+    const bool knot = p % 2 == 0;
+    for (const auto& rc : kPointHessianPattern) {
+      if (rc[0] < kU) {
+        out.add(base + rc[0], base + rc[1], H[p](rc[0], rc[1]));
+      } else if (knot) {
+        double h = H[p](rc[0], rc[1]);
+        if (p > 0) h += 0.25 * H[p - 1](rc[0], rc[1]);
+        if (p + 1 < P) h += 0.25 * H[p + 1](rc[0], rc[1]);
+        out.add(base + rc[0], base + rc[1], h);
+      }
+    }
+    for (int col = kTheta; col < kPointSize; ++col) {
+      if (col < kU) {
+        out.add(durationIndex(), base + col, duration_cross[p](col));
+      } else if (knot) {
+        double h = duration_cross[p](col);
+        if (p > 0) h += 0.5 * duration_cross[p - 1](col);
+        if (p + 1 < P) h += 0.5 * duration_cross[p + 1](col);
+        out.add(durationIndex(), base + col, h);
+      }
+    }
   }
-  for (int p = 0; p + 1 < P; ++p)
+  for (int k = 0; k < K; ++k)
     for (int a = 0; a < 3; ++a)
-      out.add(pointIndex(p + 1) + kU + a, pointIndex(p) + kU + a, rate_cross[p]);
+      out.add(knotIndex(k + 1) + kU + a, knotIndex(k) + kU + a,
+              rate_cross[k] + 0.25 * H[2 * k + 1](kU + a, kU + a));
   for (int p = 1; p < P; ++p) {
     for (int q = 0; q < Q; ++q) {
       const Vec3& block = angle_block[(p - 1) * Q + q];
@@ -498,7 +552,7 @@ CollocationTranscription::CollocationTranscription(const Map& map, const Colloca
   d.friction_rows = d.friction ? 6 : 0;
   d.clearance_rows = static_cast<int>(d.circles.size());
   for (const auto& hull : d.hulls) d.clearance_rows += static_cast<int>(hull.size());
-  d.n = kPointSize * d.P + 1 + (d.P - 1) * d.Q;
+  d.n = d.durationIndex() + 1 + (d.P - 1) * d.Q;
   d.m = d.pathRowStart(d.P - 1) + d.reaction_rows + d.friction_rows + d.clearance_rows + 1;
 
   d.F.resize(d.P);
@@ -506,7 +560,7 @@ CollocationTranscription::CollocationTranscription(const Map& map, const Colloca
   d.H.assign(d.P, Mat9::Zero());
   d.duration_cross.assign(d.P, CollocationPoint::Zero());
   d.angle_block.assign((d.P - 1) * d.Q, Vec3::Zero());
-  d.rate_cross.assign(d.P - 1, 0.0);
+  d.rate_cross.assign(d.K, 0.0);
 
   const std::vector<double> zeros(d.n, 0.0);
   CountSink count;
@@ -550,6 +604,7 @@ void CollocationTranscription::bounds(double* xl, double* xu, double* gl, double
       lo[k] = -kInfinity;
       hi[k] = kInfinity;
     }
+    if (p % 2) continue;
     for (int k = kU; k < kPointSize; ++k) {
       lo[k] = -U_max;
       hi[k] = U_max;
@@ -571,8 +626,8 @@ void CollocationTranscription::bounds(double* xl, double* xu, double* gl, double
     xl[i] = -kInfinity;
     xu[i] = kInfinity;
   }
-  for (int r = 0; r < 12 * d.K; ++r) gl[r] = gu[r] = 0.0;
-  for (int r = 12 * d.K; r < d.m - 1; ++r) {
+  for (int r = 0; r < d.interval_rows * d.K; ++r) gl[r] = gu[r] = 0.0;
+  for (int r = d.interval_rows * d.K; r < d.m - 1; ++r) {
     gl[r] = 0.0;
     gu[r] = kInfinity;
   }
@@ -585,8 +640,10 @@ std::vector<double> CollocationTranscription::pack(const CollocationGuess& guess
   if (static_cast<int>(guess.points.size()) != d.P)
     throw InputError("refinement.guess", "needs 2K+1 points");
   std::vector<double> x(d.n, 0.0);
-  for (int p = 0; p < d.P; ++p)
-    Eigen::Map<CollocationPoint>(x.data() + d.pointIndex(p)) = guess.points[p];
+  for (int p = 0; p < d.P; ++p) {
+    const int size = p % 2 ? 6 : kPointSize;  // a midpoint's voltage is not a variable
+    std::copy(guess.points[p].data(), guess.points[p].data() + size, x.begin() + d.pointIndex(p));
+  }
   x[d.durationIndex()] = guess.duration;
   const std::size_t angles = static_cast<std::size_t>((d.P - 1) * d.Q);
   if (guess.separation_angles.size() == angles) {
@@ -628,9 +685,10 @@ void CollocationTranscription::unpack(const double* x, CollocationSolution& solu
 double CollocationTranscription::objective(const double* x) const {
   const Impl& d = *impl_;
   double rate = 0;
-  for (int p = 0; p + 1 < d.P; ++p) {
-    const Vec3 dU = d.point(x, p + 1).segment<3>(kU) - d.point(x, p).segment<3>(kU);
-    rate += dU.squaredNorm() / d.halfStep(p);
+  for (int k = 0; k < d.K; ++k) {
+    const Vec3 dU = Eigen::Map<const Vec3>(x + d.knotIndex(k + 1) + kU) -
+                    Eigen::Map<const Vec3>(x + d.knotIndex(k) + kU);
+    rate += dU.squaredNorm() / d.setup.interval_fractions[k];
   }
   return x[d.durationIndex()] +
          d.setup.control_rate_weight * rate / (d.voltage_limit * d.voltage_limit);
@@ -640,13 +698,13 @@ void CollocationTranscription::objectiveGradient(const double* x, double* gradie
   const Impl& d = *impl_;
   std::fill(gradient, gradient + d.n, 0.0);
   gradient[d.durationIndex()] = 1.0;
-  for (int p = 0; p + 1 < d.P; ++p) {
-    const double c =
-        2 * d.setup.control_rate_weight / (d.voltage_limit * d.voltage_limit * d.halfStep(p));
+  for (int k = 0; k < d.K; ++k) {
+    const double c = 2 * d.setup.control_rate_weight /
+                     (d.voltage_limit * d.voltage_limit * d.setup.interval_fractions[k]);
     for (int a = 0; a < 3; ++a) {
-      const double dU = x[d.pointIndex(p + 1) + kU + a] - x[d.pointIndex(p) + kU + a];
-      gradient[d.pointIndex(p + 1) + kU + a] += c * dU;
-      gradient[d.pointIndex(p) + kU + a] -= c * dU;
+      const double dU = x[d.knotIndex(k + 1) + kU + a] - x[d.knotIndex(k) + kU + a];
+      gradient[d.knotIndex(k + 1) + kU + a] += c * dU;
+      gradient[d.knotIndex(k) + kU + a] -= c * dU;
     }
   }
 }

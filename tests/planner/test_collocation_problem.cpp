@@ -6,67 +6,21 @@
 #include <cstdio>
 #include <fstream>
 #include <random>
-#include <regex>
 #include <sstream>
 
 #include "omniplan/dynamics/model.hpp"
 #include "omniplan/planner/collocation_problem.hpp"
+#include "test_collocation_support.hpp"
 
 using namespace omniplan;
 
 namespace {
 
-// An open map with every obstacle type, friction set.
 Map testMap(bool with_friction) {
-  Map map;
-  map.name = "collocation-test";
-  map.vehicle = std::make_shared<const Vehicle>(paperSymmetricParams());
-  map.bounds_min = Eigen::Vector2d(-1.0, -2.0);
-  map.bounds_max = Eigen::Vector2d(6.0, 2.0);
-  map.circles.push_back({Eigen::Vector2d(2.0, 1.2), 0.3});
-  BoxObstacle box;
-  box.min = Eigen::Vector2d(1.0, -1.6);
-  box.max = Eigen::Vector2d(1.6, -0.9);
-  map.boxes.push_back(box);
-  PolygonObstacle triangle;
-  triangle.vertices = {Eigen::Vector2d(3.0, -1.5), Eigen::Vector2d(3.8, -1.5),
-                       Eigen::Vector2d(3.4, -0.8)};
-  map.polygons.push_back(triangle);
-  map.start = {0.0, 0.0, 0.0, Vec3::Zero()};
-  map.goal.x = 4.0;
-  map.goal.y = 0.0;
-  map.goal.theta = 0.5;
-  map.limits.voltage = 24;
-  map.limits.reaction_margin = 1.0;
-  if (with_friction) map.limits.friction = 0.8;
-  return map;
+  return test::collocationTestMap(true, with_friction);
 }
-
-// Rest-to-rest straight line with a smoothstep profile and inverse-dynamics voltages.
 CollocationGuess straightGuess(const Map& map, int intervals, double duration) {
-  CollocationGuess guess;
-  guess.duration = duration;
-  const Eigen::Vector2d a(map.start.x, map.start.y), b(map.goal.x, map.goal.y);
-  const double th0 = map.start.theta, th1 = map.goal.theta;
-  const int points = 2 * intervals + 1;
-  for (int p = 0; p < points; ++p) {
-    const double s = double(p) / (points - 1);
-    const double r = 3 * s * s - 2 * s * s * s, dr = (6 * s - 6 * s * s) / duration,
-                 ddr = (6 - 12 * s) / (duration * duration);
-    const double theta = th0 + r * (th1 - th0), omega = dr * (th1 - th0),
-                 omega_dot = ddr * (th1 - th0);
-    const Eigen::Vector2d vel = dr * (b - a), acc = ddr * (b - a);
-    const double c = std::cos(theta), sn = std::sin(theta);
-    const double lambda = map.vehicle->lambda();
-    const Vec3 v(vel(0) * c + vel(1) * sn, -vel(0) * sn + vel(1) * c, lambda * omega);
-    // v̇ of the body-frame components: d/dt (Rᵀ vel) = Rᵀ acc − ω J Rᵀ vel.
-    const Vec3 v_dot(acc(0) * c + acc(1) * sn + omega * v(1),
-                     -acc(0) * sn + acc(1) * c - omega * v(0), lambda * omega_dot);
-    CollocationPoint z;
-    z << a + r * (b - a), theta, v, inverseDynamics(*map.vehicle, v, v_dot);
-    guess.points.push_back(z);
-  }
-  return guess;
+  return test::straightGuess(map, intervals, duration);
 }
 
 CollocationSetup setupFor(const Map& map, int intervals, ReactionConstraintKind kind) {
@@ -119,7 +73,7 @@ void checkDerivatives(const Map& map, ReactionConstraintKind kind) {
   const CollocationGuess guess = straightGuess(map, K, 3.0);
   const std::vector<double> x = perturbed(problem, guess, 7);
   const int n = problem.variables(), m = problem.constraints();
-  REQUIRE(n == 9 * (2 * K + 1) + 1 + 2 * K * 2);  // two hulls (box, triangle)
+  REQUIRE(n == 9 * (K + 1) + 6 * K + 1 + 2 * (2 * K));  // two hulls (box, triangle)
 
   // Objective gradient and Jacobian by central differences.
   const Eigen::MatrixXd J = denseJacobian(problem, x);
@@ -224,8 +178,7 @@ TEST_CASE("collocation: Ipopt's second-order derivative checker finds no error",
   }
 }
 
-TEST_CASE("collocation: a straight rest-to-rest move gets faster and replays",
-          "[planner][collocation]") {
+TEST_CASE("collocation: a straight rest-to-rest move gets much faster", "[planner][collocation]") {
   Map map = testMap(false);
   map.circles.clear();
   map.boxes.clear();

@@ -1,6 +1,7 @@
 #pragma once
 // Minimum-time refinement by Hermite–Simpson direct collocation with Ipopt (README "Refinement").
 #include <string>
+#include <vector>
 
 #include "omniplan/planner/map.hpp"
 #include "omniplan/planner/trajectory.hpp"
@@ -21,9 +22,21 @@ struct RefinementOptions {
   bool verbose = false;                     // Ipopt's own output
   bool finite_difference_jacobian = false;  // for benchmarks: Ipopt's FD Jacobian instead
   double max_duration = 0;                  // s, upper bound on T (0: 10 × the initial duration)
-  double reaction_margin_extra = 0.005;     // N added to ε at the nodes (safety between them)
+  double reaction_margin_extra = 0.005;     // N added to ε (and to μN ± F ≥ 0) at the nodes
   double clearance_margin = 0.001;          // m added to the footprint at the nodes
   VerificationOptions verification;
+};
+
+// One solve and its verification.
+struct RefinementRound {
+  int intervals = 0;  // K of this round's mesh
+  std::string ipopt_status;
+  int iterations = 0;
+  double ipopt_time = 0;  // s, wall
+  double duration = 0;    // T found
+  bool verified = false;
+  std::string worst_violation;  // what of the worst violation ("" when verified)
+  double worst_amount = 0;
 };
 
 struct RefinementResult {
@@ -36,6 +49,7 @@ struct RefinementResult {
   int iterations = 0;          // total Ipopt iterations
   double solve_time = 0;       // s, wall
   double active_fraction = 0;  // fraction of nodes with min_i N_i − ε < 0.05 N
+  std::vector<RefinementRound> rounds;
 };
 
 RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,

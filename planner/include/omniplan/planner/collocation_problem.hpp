@@ -3,11 +3,12 @@
 // exposed so tests can check every derivative and benchmarks can time the solver alone.
 //
 // Variables, in this order:
-//   point p = 0 … 2K (knot 0, midpoint 0, knot 1, …, midpoint K−1, knot K):
-//     z_p = (x, y, θ, v1, v2, v3, U1, U2, U3) at index 9p;
-//   T (free final time) at index 9(2K+1);
-//   one separating-line angle φ per (point p ≥ 1, box or polygon obstacle) after T.
-// Constraints, in this order:
+//   per interval k: knot k (x, y, θ, v1, v2, v3, U1, U2, U3), then midpoint k (x, y, θ, v1, v2,
+//   v3); knot K; T (free final time); one separating-line angle φ per (point p ≥ 1, box or
+//   polygon).
+// Points p = 0 … 2K run knot 0, midpoint 0, knot 1, …, knot K. A midpoint's voltages are the mean
+// of its knots' (U_m = (U_k + U_{k+1})/2): the voltages are linear on every interval, exactly what
+// the trajectory file's linear interpolation replays. Constraints, in this order:
 //   per interval k: 6 Simpson defects, then 6 Hermite (midpoint) defects;
 //   per point p: reactions (3 exact, or 6 for the Theorem 2 ball), no-slip (6, when μ is set),
 //     and, for p ≥ 1, one row per circle and one row per vertex of every box/polygon;
@@ -30,11 +31,12 @@ struct CollocationSetup {
   ReactionConstraintKind condition = ReactionConstraintKind::Exact;
   double reaction_margin_extra = 0;       // N added to ε at the nodes (safety between nodes)
   double clearance_margin = 0;            // m added to the footprint radius at the nodes
+  double friction_margin_extra = 0;       // N: μN_i ± F_i ≥ this at the nodes
   double goal_position_tolerance = 0.05;  // m, radius of the goal disk for the last knot
   double goal_theta = 0;                  // rad, the goal course (the representative to reach)
   double goal_theta_tolerance = 0.1;      // rad
-  double control_rate_weight = 0;         // w in T + w Σ_p ‖U_{p+1} − U_p‖² / U_max²
-  double min_duration = 1e-2;             // s, bounds of T
+  double control_rate_weight = 0;  // w in T + w Σ_k ‖U_{k+1} − U_k‖² / (U_max² τ_k)
+  double min_duration = 1e-2;      // s, bounds of T
   double max_duration = 1e3;
 };
 

@@ -1,0 +1,101 @@
+// refineTrajectory: minimum time with verification by dense replay, mesh refinement, the
+// coarse-mesh and Ipopt-failure paths.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "omniplan/planner/collocation.hpp"
+#include "omniplan/planner/verify.hpp"
+#include "test_collocation_support.hpp"
+
+using namespace omniplan;
+
+TEST_CASE("refinement: straight rest-to-rest move at the reaction limit",
+          "[planner][collocation]") {
+  const Map map = test::collocationTestMap(false, false);
+  const Trajectory initial = test::straightInitialTrajectory(map, 8.0, 81);
+  RefinementOptions options;
+  options.intervals = 40;
+  const RefinementResult result = refineTrajectory(map, initial, options);
+  INFO(result.ipopt_status << " " << result.message);
+  REQUIRE(result.success);
+  const Trajectory& tr = result.trajectory;
+  CHECK(tr.stage == "refined");
+  CHECK(tr.control_interpolation == ControlInterpolation::Linear);
+  CHECK(tr.duration() < 0.5 * initial.duration());
+  CHECK(tr.t.size() == tr.states.size());
+  CHECK(tr.t.size() == tr.controls.size());
+  CHECK(tr.t.size() >= static_cast<std::size_t>(2 * options.intervals + 1));
+  // What was written is what passes: verify it again, independently of the result's report.
+  const VerificationReport again = verifyTrajectory(map, tr, options.verification);
+  CHECK(again.passed);
+  CHECK(again.min_reaction_margin > -options.verification.reaction_tolerance);
+  CHECK(again.max_voltage <= map.limits.voltage + 1e-9);
+  CHECK(tr.verification["passed"] == true);
+  CHECK(tr.verification["refinement"]["mesh_rounds"] == result.mesh_rounds);
+  // Minimum time drives the vehicle to its reaction limit on a good part of the nodes.
+  CHECK(result.active_fraction >= 0.1);
+  WARN("straight 4 m: T = " << tr.duration() << " s (initial " << initial.duration()
+                            << " s), rounds " << result.mesh_rounds << ", nodes " << tr.t.size()
+                            << ", active " << result.active_fraction << ", " << result.solve_time
+                            << " s");
+}
+
+TEST_CASE("refinement: the ball condition is never faster than the exact one",
+          "[planner][collocation]") {
+  const Map map = test::collocationTestMap(false, false);
+  const Trajectory initial = test::straightInitialTrajectory(map, 8.0, 81);
+  RefinementOptions options;
+  options.intervals = 30;
+  const RefinementResult exact = refineTrajectory(map, initial, options);
+  options.condition = ReactionConstraintKind::Ball;
+  const RefinementResult ball = refineTrajectory(map, initial, options);
+  REQUIRE(exact.success);
+  REQUIRE(ball.success);
+  CHECK(ball.trajectory.duration() > exact.trajectory.duration());
+  CHECK(ball.trajectory.verification["refinement"]["condition"] == "ball");
+  WARN("straight 4 m: exact " << exact.trajectory.duration() << " s, ball "
+                              << ball.trajectory.duration() << " s");
+}
+
+TEST_CASE("refinement: verification catches a deliberately coarse mesh", "[planner][collocation]") {
+  const Map map = test::collocationTestMap(false, false);
+  const Trajectory initial = test::straightInitialTrajectory(map, 8.0, 81);
+  RefinementOptions options;
+  options.intervals = 2;
+  options.max_mesh_rounds = 0;  // no refinement: the first solve must stand or fall
+  const RefinementResult result = refineTrajectory(map, initial, options);
+  INFO(result.ipopt_status << " " << result.message);
+  REQUIRE((result.ipopt_status == "Solve_Succeeded" ||
+           result.ipopt_status == "Solved_To_Acceptable_Level"));
+  CHECK_FALSE(result.success);
+  CHECK_FALSE(result.verification.passed);
+  CHECK_FALSE(result.verification.violations.empty());
+  CHECK(result.message.find("verification") != std::string::npos);
+  CHECK(result.trajectory.t.empty());  // nothing unverified is handed out
+
+  SECTION("and mesh refinement repairs it") {
+    options.max_mesh_rounds = 6;
+    const RefinementResult refined = refineTrajectory(map, initial, options);
+    INFO(refined.ipopt_status << " " << refined.message);
+    CHECK(refined.success);
+    CHECK(refined.mesh_rounds >= 1);
+    CHECK(refined.trajectory.t.size() > 5u);
+  }
+}
+
+TEST_CASE("refinement: an infeasible instance reports Ipopt's status", "[planner][collocation]") {
+  const Map map = test::collocationTestMap(false, false);
+  const Trajectory initial = test::straightInitialTrajectory(map, 8.0, 81);
+  RefinementOptions options;
+  options.intervals = 20;
+  options.max_duration = 0.5;  // 4 m from rest to rest in 0.5 s needs ≈ 64 m/s²
+  const RefinementResult result = refineTrajectory(map, initial, options);
+  INFO(result.ipopt_status << " " << result.message);
+  CHECK_FALSE(result.success);
+  CHECK(result.ipopt_status != "Solve_Succeeded");
+  CHECK(result.ipopt_status != "Solved_To_Acceptable_Level");
+  CHECK_FALSE(result.ipopt_status.empty());
+  CHECK(result.message.find("Ipopt") != std::string::npos);
+  CHECK(result.trajectory.t.empty());
+}
