@@ -202,9 +202,16 @@ namespace {
 
 // Exact tangent-heading lap profile: accelerate at the upper bound, (cruise,) brake at the
 // lower bound; the switching rate makes the two angles add up to the laps.
-LapProfile tangentLaps(const Vehicle& vehicle, const ProfileConstraintSet& set,
-                       const CircleSpec& spec, double laps, const LapProfileOptions& options) {
-  const PhaseConstraints rows = circleConstraints(set, spec, 0.0);
+// The switching rate of the exact tangent-heading laps: the accelerating and braking angles add
+// up to the laps (bisection; the sum increases with the rate), or, when they cannot, cruising
+// just below ω* makes up the rest.
+struct TangentSwitch {
+  double rate = 0, cruise_angle = 0;
+  RateIntegral up, down;
+  double time() const { return up.time + cruise_angle / rate + down.time; }
+};
+
+TangentSwitch tangentSwitch(const PhaseConstraints& rows, double laps) {
   const double total = 2 * M_PI * laps;
   int binding = -1;
   const double steady = maxSteadyRate(rows, &binding);
@@ -220,25 +227,39 @@ LapProfile tangentLaps(const Vehicle& vehicle, const ProfileConstraintSet& set,
   } else if (rows.rows[binding].a != 0) {
     top *= kTopFraction;
   }
-  LapProfile out;
-  out.method = "exact bang-bang";
-  double switch_rate = top, cruise_angle = 0;
+  TangentSwitch out;
+  out.rate = top;
   const double at_top = excess(top);
   if (at_top <= 0) {
-    cruise_angle = -at_top;
+    out.cruise_angle = -at_top;
   } else {
     double lo = 0, hi = top;
     for (int it = 0; it < 200 && hi - lo > 1e-15 * top; ++it) {
       const double mid = 0.5 * (lo + hi);
       (excess(mid) < 0 ? lo : hi) = mid;
     }
-    switch_rate = 0.5 * (lo + hi);
+    out.rate = 0.5 * (lo + hi);
   }
-  const RateIntegral up = tangentRunIntegral(rows, switch_rate, true);
-  const RateIntegral down = tangentRunIntegral(rows, switch_rate, false);
+  out.up = tangentRunIntegral(rows, out.rate, true);
+  out.down = tangentRunIntegral(rows, out.rate, false);
+  return out;
+}
+
+// Exact tangent-heading lap profile: accelerate at the upper bound, (cruise,) brake at the
+// lower bound.
+LapProfile tangentLaps(const Vehicle& vehicle, const ProfileConstraintSet& set,
+                       const CircleSpec& spec, double laps, const LapProfileOptions& options) {
+  const PhaseConstraints rows = circleConstraints(set, spec, 0.0);
+  const double total = 2 * M_PI * laps;
+  const TangentSwitch sw = tangentSwitch(rows, laps);
+  const RateIntegral& up = sw.up;
+  const RateIntegral& down = sw.down;
+  const double switch_rate = sw.rate, cruise_angle = sw.cruise_angle;
+  LapProfile out;
+  out.method = "exact bang-bang";
   out.peak_rate = switch_rate;
   out.cruise_time = cruise_angle / switch_rate;
-  out.min_time = up.time + out.cruise_time + down.time;
+  out.min_time = sw.time();
 
   // Knots: RK4 in time along each arc (the accel/brake arcs from their rest ends).
   auto upper = [&](double, double w) { return admissibleAcceleration(rows, w).hi; };
@@ -333,6 +354,11 @@ LapProfile minimumTimeLaps(const Vehicle& vehicle, const CircleSpec& spec,
 
 double minimumLapTime(const Vehicle& vehicle, const CircleSpec& spec, const ProfileLimits& limits,
                       double laps) {
+  if (spec.heading == CircleHeading::Tangent) {  // the time needs no profile
+    if (!(laps > 0) || !std::isfinite(laps)) throw InputError("laps", "must be a positive number");
+    return tangentSwitch(circleConstraints(ProfileConstraintSet(vehicle, limits), spec, 0.0), laps)
+        .time();
+  }
   LapProfileOptions options;
   options.error_estimate = false;
   return minimumTimeLaps(vehicle, spec, limits, laps, options).min_time;
