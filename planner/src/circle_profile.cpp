@@ -282,7 +282,7 @@ LapProfile tangentLaps(const Vehicle& vehicle, const ProfileConstraintSet& set,
         for (int i = 0; i < substeps; ++i) rk4Step(upper, s, w, h / substeps);
     }
   }
-  if (cruise_angle > 0) {
+  if (out.cruise_time > 2 * kSwitchRamp) {  // (a shorter cruise is the ramp itself)
     const double span = out.cruise_time - kSwitchRamp;
     const int n = steps(span);
     const double h = span / n;

@@ -92,15 +92,11 @@ std::vector<double> splineMoments(const std::vector<double>& s, const std::vecto
   // M_{n-1} = ((ha+hb) M_{n-2} − hb M_{n-3})/ha substituted into row n-2.
   diag[m - 1] += hb * (ha + hb) / ha;
   lower[m - 1] -= hb * hb / ha;
-  if (m == 1) {
-    rhs[0] /= diag[0];
-  } else {
-    solveTridiagonal(lower, diag, upper, rhs);
-  }
+  solveTridiagonal(lower, diag, upper, rhs);
   std::vector<double> M(n);
   for (std::size_t k = 0; k < m; ++k) M[k + 1] = rhs[k];
-  M[0] = m == 1 ? M[1] : ((h0 + h1) * M[1] - h0 * M[2]) / h1;
-  M[n - 1] = m == 1 ? M[n - 2] : ((ha + hb) * M[n - 2] - hb * M[n - 3]) / ha;
+  M[0] = ((h0 + h1) * M[1] - h0 * M[2]) / h1;
+  M[n - 1] = ((ha + hb) * M[n - 2] - hb * M[n - 3]) / ha;
   return M;
 }
 
@@ -221,7 +217,7 @@ ProfileConstraintSet::ProfileConstraintSet(const Vehicle& vehicle, const Profile
       reaction_(vehicle, limits.reaction_margin),
       box_(limits.voltage_limit) {
   if (!std::isfinite(limits.reaction_margin) || limits.reaction_margin < 0)
-    throw InputError("limits.reaction_margin", "must be a finite number ≥ 0");
+    throw InputError("limits.reaction_margin", "must be a finite number >= 0");
   if (!(limits.voltage_limit > 0)) throw InputError("limits.voltage", "must be positive");
   if (limits.friction && !(*limits.friction > 0 && std::isfinite(*limits.friction)))
     throw InputError("limits.friction", "must be a positive number");
@@ -240,12 +236,6 @@ std::string ProfileConstraintSet::name(int k) const {
     k -= 6;
   }
   return rowName(k % 3, k < 3 ? "mu N# - F# >= 0" : "mu N# + F# >= 0");
-}
-
-const char* ProfileConstraintSet::kind(int k) const {
-  if (k < 3) return "reaction";
-  if (std::isfinite(limits_.voltage_limit) && k < 9) return "voltage";
-  return "friction";
 }
 
 void ProfileConstraintSet::values(const Vec3& v, const Vec3& U,

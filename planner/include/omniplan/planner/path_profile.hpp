@@ -115,8 +115,6 @@ class ProfileConstraintSet {
   int count() const { return count_; }
   // Human-readable name of row k, e.g. "N3 >= eps", "U1 <= Umax", "mu N2 + F2 >= 0".
   std::string name(int k) const;
-  // Which quantity row k limits: "reaction", "voltage" or "friction".
-  const char* kind(int k) const;
 
   // g_k(v, U) for k < count().
   void values(const Vec3& v, const Vec3& U, std::array<double, kMaxProfileConstraints>& out) const;
