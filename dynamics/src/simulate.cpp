@@ -259,8 +259,9 @@ SimulationResult simulate(const Vehicle& vehicle, const SimState& initial, doubl
         throw std::runtime_error("simulation: the state became non-finite at t = " +
                                  std::to_string(tb_raw));
       // The clamped last step may be cut by the controller; it ends on the segment end only if
-      // it was accepted at full length.
-      last_step = last_step && tb_raw >= segment_end - 1e-12 * std::max(1.0, std::abs(segment_end));
+      // it was accepted at full length. An unclamped step can also reach the end by round-off of
+      // the accumulated step times: that ends the segment too, or the next step would overshoot.
+      last_step = tb_raw >= segment_end - 1e-12 * std::max(1.0, std::abs(segment_end));
       const double tb = last_step ? segment_end : tb_raw;
       if (!last_step) dt = stepper.current_time_step();
       const auto fired = run.checkStep(stepper, ta, tb, rhs.control_time_limit);

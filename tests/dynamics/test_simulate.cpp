@@ -339,3 +339,22 @@ TEST_CASE("invalid simulation options are rejected", "[dynamics][simulate]") {
       simulate(vehicle, SimState::Zero(), 0.0, constantControl(Vec3::Zero()), {}, options),
       InputError);
 }
+
+TEST_CASE("breakpoints reached by round-off of the step times add no extra step",
+          "[dynamics][simulate]") {
+  // Breakpoints built by repeated addition (0.035000000000000003, ...) used to make the
+  // integrator take one step too many at a segment end; constant U must not depend on them.
+  const Vehicle vehicle(paperSymmetricParams());
+  const Vec3 U(36.72, 2.53, -31.66);
+  SimulationOptions options;
+  options.t_end = 0.05;
+  options.sample_interval = 1e-3;
+  options.max_step = 1e-3;
+  const SimState plain =
+      simulate(vehicle, SimState::Zero(), 0, constantControl(U), {}, options).states.back();
+  for (double t = 0; t <= 0.05 + 1e-12; t += 0.005) options.breakpoints.push_back(t);
+  const SimulationResult with_breaks =
+      simulate(vehicle, SimState::Zero(), 0, constantControl(U), {}, options);
+  REQUIRE(with_breaks.t.back() == Approx(0.05));
+  REQUIRE(maxAbs(with_breaks.states.back() - plain) < 1e-9);
+}
