@@ -147,6 +147,19 @@ TEST_CASE("admissible interval and maximum velocity curve against brute force", 
   }
 }
 
+TEST_CASE("speeds beyond a gap of the feasible set do not count", "[profile]") {
+  // Two rows, s̈ ≥ 0 and s̈ ≤ ṡ² − 3ṡ + 2: eliminating s̈ leaves (ṡ − 1)(ṡ − 2) ≥ 0, feasible
+  // on [0, 1] and again from 2 on (the ṡ terms, e.g. back-EMF, make such gaps possible).
+  PhaseConstraints rows;
+  rows.count = 2;
+  rows.rows[0] = {1, 0, 0, 0};    // s̈ ≥ 0
+  rows.rows[1] = {-1, 1, -3, 2};  // s̈ ≤ ṡ² − 3ṡ + 2
+  REQUIRE(maxVelocity(rows) == Approx(1.0));
+  REQUIRE(admissibleAcceleration(rows, 1.5).empty());
+  REQUIRE(!admissibleAcceleration(rows, 2.5).empty());  // feasible, but not reachable from rest
+  REQUIRE(maxSteadyRate(rows) == Approx(1.0));
+}
+
 TEST_CASE("cubic spline derivatives: exact for cubics, accurate for periodic data", "[profile]") {
   std::vector<double> s, y;
   for (int k = 0; k < 9; ++k) {
