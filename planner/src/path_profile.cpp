@@ -531,9 +531,7 @@ ProfileVerification verifyProfile(const Vehicle& vehicle, const ProfileLimits& l
   sim.t_end = profile.t.back();
   sim.sample_interval = options.resolution;
   sim.max_step = options.resolution;
-  // No breakpoints at the knots: the interpolated controls are continuous (kinks only; the
-  // 1 µs switch ramps are resolved by the step-size control), and simulate() as of cab9c5a
-  // integrates one extra step when a step lands on a breakpoint by round-off (see the notes).
+  sim.breakpoints = profile.t;  // the interpolated controls have a kink at every knot
   const SimulationResult replay = simulate(
       vehicle, start, profile.t.front(), tableControl(profile.t, profile.controls, false), {}, sim);
   const ReactionCondition reaction(vehicle, limits.reaction_margin);
