@@ -326,7 +326,7 @@ TEST_CASE("omniplan circle --report writes a self-contained SVG", "[profile][cir
   std::filesystem::remove(svg);
 }
 
-TEST_CASE("omniplan profile: a path file gives a verified profile; bad files exit 1",
+TEST_CASE("omniplan profile: a path file gives a verified profile, bad files exit 1",
           "[profile][cli]") {
   const std::string vehicle =
       std::string(OMNIPLAN_SOURCE_DIR) + "/maps/vehicles/paper_symmetric.json";
