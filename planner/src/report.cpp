@@ -99,10 +99,15 @@ void drawMap(svg::Plot& plot, const Map& map) {
                   plot.px(map.start.x + arrow * std::cos(map.start.theta)),
                   plot.py(map.start.y + arrow * std::sin(map.start.theta)),
                   Style::line("#0d47a1", 2));
+}
+
+void drawMapLabels(svg::Plot& plot, const Map& map) {
+  const double radius = map.vehicle ? map.vehicle->params().footprint_radius : 0.2;
   TextStyle label;
   label.size = 12;
   label.bold = true;
   label.anchor = "middle";
+  label.halo = true;
   label.fill = "#0d47a1";
   plot.doc().text(plot.px(map.start.x), plot.py(map.start.y) - radius * plot.scaleY() - 6, "start",
                   label);
@@ -231,6 +236,7 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
     doc.line(cx - 6, cy - 6, cx + 6, cy + 6, Style::line(kLimitColour, 2.5));
     doc.line(cx - 6, cy + 6, cx + 6, cy - 6, Style::line(kLimitColour, 2.5));
   }
+  drawMapLabels(mp, map);
   doc.endClip();
   TextStyle small;
   small.size = 11;
@@ -326,26 +332,26 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
   Plot np(doc, nextFrame(), time, n_range.padded(0.06));
   np.axes("t [s]", "N\u1d62 [N]", "Normal reactions N\u2081, N\u2082, N\u2083");
   drawViolationBands(np, verification);
+  wheelLines(np, N);
   np.horizontal(0, Style::line("#888", 1));
   np.horizontal(eps, Style::line(kLimitColour, 1.4).dashed(), "\u03b5 = " + figure(eps, 2, "N"));
-  wheelLines(np, N);
   np.legend(wheelLegend("N"), "above");
 
   Plot up(doc, nextFrame(), time, svg::Range{-u_max, u_max}.padded(0.12));
   up.axes("t [s]", "U\u1d62 [V]", "Motor voltages U\u2081, U\u2082, U\u2083");
   drawViolationBands(up, verification);
+  wheelLines(up, U);
   up.horizontal(u_max, Style::line(kLimitColour, 1.4).dashed(),
                 "+U_max = " + figure(u_max, 0, "V"));
   up.horizontal(-u_max, Style::line(kLimitColour, 1.4).dashed(), "\u2212U_max");
-  wheelLines(up, U);
   up.legend(wheelLegend("U"), "above");
 
   if (friction) {
     Plot fp(doc, nextFrame(), time, svg::Range{0, 3 * mu}.padded(0.04));
     fp.axes("t [s]", "|F\u1d62| / N\u1d62", "Friction needed |F\u1d62|/N\u1d62 against \u03bc");
     drawViolationBands(fp, verification);
-    fp.horizontal(mu, Style::line(kLimitColour, 1.4).dashed(), "\u03bc = " + figure(mu, 2, ""));
     wheelLines(fp, slip);
+    fp.horizontal(mu, Style::line(kLimitColour, 1.4).dashed(), "\u03bc = " + figure(mu, 2, ""));
     fp.legend(wheelLegend(""), "above");
   }
 

@@ -146,6 +146,9 @@ void Document::text(double x, double y, const std::string& text, const TextStyle
   if (style.anchor != "start") body_ += attr("text-anchor", style.anchor);
   if (style.bold) body_ += attr("font-weight", "bold");
   if (!style.family.empty()) body_ += attr("font-family", style.family);
+  if (style.halo)
+    body_ +=
+        " stroke=\"white\" stroke-width=\"3\" stroke-linejoin=\"round\" paint-order=\"stroke\"";
   if (style.rotate != 0)
     body_ += attr("transform", "rotate(" + num(style.rotate) + " " + num(x) + " " + num(y) + ")");
   body_ += ">" + escape(text) + "</text>\n";
@@ -380,6 +383,7 @@ void Plot::horizontal(double y, const Style& style, const std::string& label) {
     s.size = 11;
     s.anchor = "end";
     s.fill = style.stroke;
+    s.halo = true;
     doc_->text(frame_.right() - 4, py(y) - 4, label, s);
   }
 }
@@ -391,6 +395,7 @@ void Plot::vertical(double x, const Style& style, const std::string& label) {
     TextStyle s;
     s.size = 11;
     s.fill = style.stroke;
+    s.halo = true;
     doc_->text(px(x) + 3, frame_.y + 12, label, s);
   }
 }

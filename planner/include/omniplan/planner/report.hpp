@@ -27,6 +27,8 @@ void writeReport(const std::string& path, const Map& map, const Trajectory& traj
 // The map into a plot whose data ranges are the map's bounds (equal aspect): bounds, obstacles,
 // start footprint and goal region. For every report that shows a map.
 void drawMap(svg::Plot& plot, const Map& map);
+// The "start" and "goal" labels, to be drawn after whatever is drawn over the map.
+void drawMapLabels(svg::Plot& plot, const Map& map);
 // A plot frame fitted to the map's bounds inside `area` (equal aspect, small margin).
 svg::Plot mapPlot(svg::Document& doc, const svg::Rect& area, const Map& map);
 

@@ -43,6 +43,7 @@ struct TextStyle {
   bool bold = false;
   double rotate = 0;   // degrees, about the anchor point
   std::string family;  // empty: the document's default (sans-serif)
+  bool halo = false;   // a white outline behind the glyphs, legible over data
 };
 
 struct Rect {
