@@ -1,0 +1,116 @@
+// Kinodynamic planner benchmark (not a test): per map and planner, over seeds 1..N, the number
+// of runs that found a trajectory, how many of those pass the built-in dense verification, the
+// median time to the first solution and the median trajectory duration.
+//
+//   bench_kinodynamic [--maps slalom,pillar,...] [--planners SST,RRT,KPIECE1,EST,PDST]
+//                     [--seeds N] [--time-limit S]
+//
+// Runs are in-process, one after the other: planKinodynamic re-seeds OMPL for every run, so a
+// run's result depends on its seed only (unless its time limit was hit). The refinement stage is
+// not part of this benchmark (see `omniplan bench`).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "omniplan/dynamics/error.hpp"
+#include "omniplan/planner/kinodynamic.hpp"
+#include "omniplan/planner/map_io.hpp"
+#include "omniplan/planner/verify.hpp"
+#include "timing.hpp"
+
+using namespace omniplan;
+
+namespace {
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> parts;
+  std::stringstream in(text);
+  for (std::string part; std::getline(in, part, ',');)
+    if (!part.empty()) parts.push_back(part);
+  return parts;
+}
+
+std::string cell(const std::vector<double>& values, int runs) {
+  if (values.empty()) return "-";
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%.2f", timing::median(values));
+  std::string s = buffer;
+  if (static_cast<int>(values.size()) < runs) s += " (of " + std::to_string(values.size()) + ")";
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> maps = {"open_field", "pillar",    "slalom",
+                                   "corridor",   "cluttered", "hairpin"};
+  std::vector<std::string> planners = kinodynamicPlannerNames();
+  int seeds = 5;
+  double time_limit = 10;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i], value = argv[i + 1];
+    if (flag == "--maps")
+      maps = split(value);
+    else if (flag == "--planners")
+      planners = split(value);
+    else if (flag == "--seeds")
+      seeds = std::atoi(value.c_str());
+    else if (flag == "--time-limit")
+      time_limit = std::atof(value.c_str());
+    else {
+      std::fprintf(stderr, "bench_kinodynamic: unknown option %s\n", flag.c_str());
+      return 2;
+    }
+  }
+  try {
+    std::printf(
+        "| map | planner | solved | verified | median time to first solution [s] | "
+        "median duration [s] | median search time [s] |\n");
+    std::printf("| --- | --- | --- | --- | --- | --- | --- |\n");
+    std::fflush(stdout);
+    for (const std::string& map_name : maps) {
+      const Map map = loadMap(resolveMapFile(map_name));
+      for (const std::string& planner : planners) {
+        std::vector<double> first, duration, search;
+        int solved = 0, verified = 0;
+        for (int seed = 1; seed <= seeds; ++seed) {
+          KinodynamicOptions options;
+          options.planner = planner;
+          options.seed = static_cast<unsigned long>(seed);
+          options.time_limit = time_limit;
+          const KinodynamicResult r = planKinodynamic(map, options);
+          search.push_back(r.planning_time);
+          bool passed = false;
+          if (r.solved) {
+            ++solved;
+            first.push_back(r.first_solution_time);
+            duration.push_back(r.trajectory.duration());
+            const VerificationReport v = verifyTrajectory(map, r.trajectory);
+            passed = v.passed;
+            verified += passed;
+          }
+          std::fprintf(stderr,
+                       "%s %s seed %d: %s, first %.2f s, search %.2f s, duration %.2f s, "
+                       "%lu iterations%s\n",
+                       map.name.c_str(), r.planner.c_str(), seed,
+                       r.solved ? (passed ? "verified" : "VERIFICATION FAILED") : "no solution",
+                       r.first_solution_time, r.planning_time,
+                       r.solved ? r.trajectory.duration() : 0.0, r.iterations,
+                       r.stopped_by_time_limit ? " (time limit)" : "");
+        }
+        std::printf("| %s | %s | %d/%d | %d/%d | %s | %s | %s |\n", map.name.c_str(),
+                    planner.c_str(), solved, seeds, verified, solved, cell(first, seeds).c_str(),
+                    cell(duration, seeds).c_str(), cell(search, seeds).c_str());
+        std::fflush(stdout);
+      }
+    }
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "bench_kinodynamic: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

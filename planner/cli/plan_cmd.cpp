@@ -1,0 +1,218 @@
+// omniplan plan [MAP.json]: kinodynamic planning (OMPL), refinement (collocation), built-in dense
+// verification, the trajectory file and the SVG report. Without a map it plans on the slalom map.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "commands.hpp"
+#include "omniplan/dynamics/error.hpp"
+#include "omniplan/planner/collocation.hpp"
+#include "omniplan/planner/kinodynamic.hpp"
+#include "omniplan/planner/map_io.hpp"
+#include "omniplan/planner/report.hpp"
+#include "omniplan/planner/trajectory_io.hpp"
+#include "omniplan/planner/verify.hpp"
+
+namespace omniplan::cli {
+namespace {
+
+struct PlanOptions {
+  std::string map = "slalom";
+  std::string planner = "SST";
+  double time_limit = 30;
+  unsigned long seed = 1;
+  unsigned long max_iterations = 0;
+  std::string out = "out/trajectory.json";
+  std::string report = "out/report.svg";
+  bool no_refine = false;
+  int nodes = 100;
+  std::string condition = "exact";
+  bool json = false;
+  bool quiet = false;
+};
+
+std::string seconds(double t, int digits = 2) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.*f", digits, t);
+  return buffer;
+}
+
+ReactionConstraintKind parseCondition(const std::string& name) {
+  if (name == "exact") return ReactionConstraintKind::Exact;
+  if (name == "ball") return ReactionConstraintKind::Ball;
+  throw InputError("--condition",
+                   "must be 'exact' (Theorem 1) or 'ball' (Theorem 2), not '" + name + "'");
+}
+
+void validate(const PlanOptions& o) {
+  if (!(std::isfinite(o.time_limit) && o.time_limit > 0))
+    throw InputError("--time-limit", "must be a positive number of seconds");
+  if (o.nodes < 2) throw InputError("--nodes", "must be at least 2");
+  parseCondition(o.condition);
+  canonicalPlannerName(o.planner);
+}
+
+void printVerification(const char* what, const VerificationReport& v) {
+  const std::string text = v.summaryText();
+  std::cout << what << ": " << text;
+  if (text.empty() || text.back() != '\n') std::cout << "\n";
+}
+
+// The `plan --json` summary; `omniplan bench` reads "planner" and "refinement" from it.
+nlohmann::json summaryJson(const PlanOptions& o, const Map& map, const KinodynamicResult& planned,
+                           const VerificationReport* kino_check, const RefinementResult* refined) {
+  nlohmann::json planner = {{"name", planned.planner},
+                            {"solved", planned.solved},
+                            {"approximate", planned.approximate},
+                            {"planning_time", planned.planning_time},
+                            {"iterations", planned.iterations},
+                            {"stopped_by_time_limit", planned.stopped_by_time_limit}};
+  if (planned.solved) {
+    planner["first_solution_time"] = planned.first_solution_time;
+    planner["duration"] = planned.trajectory.duration();
+    planner["path_length"] = planned.path_length;
+    planner["segments"] = planned.segments;
+  }
+  if (kino_check) {
+    planner["min_reaction_margin"] = kino_check->min_reaction_margin;
+    planner["verification"] = kino_check->toJson();
+  }
+  nlohmann::json refinement = {{"ran", refined != nullptr}};
+  if (refined) {
+    refinement["success"] = refined->success;
+    refinement["ipopt_status"] = refined->ipopt_status;
+    refinement["message"] = refined->message;
+    refinement["solve_time"] = refined->solve_time;
+    refinement["iterations"] = refined->iterations;
+    refinement["mesh_rounds"] = refined->mesh_rounds;
+    refinement["verification_passed"] = refined->verification.passed;
+    if (refined->success) {
+      refinement["duration"] = refined->trajectory.duration();
+      refinement["min_reaction_margin"] = refined->verification.min_reaction_margin;
+    }
+  }
+  return {{"map", map.name},    {"map_file", map.source},
+          {"seed", o.seed},     {"time_limit", o.time_limit},
+          {"planner", planner}, {"refinement", refinement}};
+}
+
+int runPlan(const PlanOptions& o) {
+  validate(o);
+  const Map map = loadMap(resolveMapFile(o.map));
+
+  KinodynamicOptions options;
+  options.planner = o.planner;
+  options.time_limit = o.time_limit;
+  options.seed = o.seed;
+  options.max_iterations = o.max_iterations;
+  if (!o.quiet)
+    options.progress = [](const KinodynamicProgress& p) {
+      std::cerr << "plan: " << seconds(p.elapsed, 1) << " s, " << p.iterations << " iterations, "
+                << (p.solved ? "best duration " + seconds(p.best_duration) + " s"
+                             : std::string("no solution yet"))
+                << "\n";
+    };
+  const KinodynamicResult planned = planKinodynamic(map, options);
+  if (!planned.solved) {
+    const GoalError& e = planned.goal_error;
+    std::cerr << "omniplan plan: no solution within " << o.time_limit << " s (" << planned.planner
+              << ", seed " << o.seed << ", " << planned.iterations << " iterations";
+    if (planned.approximate)
+      std::cerr << "; closest approach " << seconds(e.position, 3) << " m, " << seconds(e.theta, 3)
+                << " rad, " << seconds(e.speed, 3) << " m/s from the goal";
+    std::cerr << ")\n";
+    if (o.json) std::cout << summaryJson(o, map, planned, nullptr, nullptr).dump(2) << "\n";
+    return kNoSolution;
+  }
+
+  // Built-in verification of the planner's own trajectory: dense adaptive replay.
+  Trajectory kinodynamic = planned.trajectory;
+  const VerificationReport kino_check = verifyTrajectory(map, kinodynamic);
+  kinodynamic.verification = kino_check.toJson();
+
+  Trajectory final_trajectory = kinodynamic;
+  VerificationReport final_check = kino_check;
+  std::optional<RefinementResult> refined;
+  std::string refine_note;
+  if (kino_check.passed && !o.no_refine) {
+    RefinementOptions ropts;
+    ropts.intervals = o.nodes;
+    ropts.condition = parseCondition(o.condition);
+    refined = refineTrajectory(map, kinodynamic, ropts);
+    if (refined->success) {
+      final_trajectory = refined->trajectory;
+      final_check = refined->verification;
+      final_trajectory.verification = final_check.toJson();
+      final_trajectory.planner = kinodynamic.planner;
+      final_trajectory.seed = kinodynamic.seed;
+      final_trajectory.planning_time = kinodynamic.planning_time;
+    } else {
+      refine_note = "refinement failed (" + refined->ipopt_status +
+                    (refined->message.empty() ? "" : ": " + refined->message) +
+                    "); keeping the kinodynamic trajectory";
+    }
+  }
+
+  if (final_check.passed) writeTrajectoryFile(o.out, final_trajectory);
+  if (!o.report.empty()) writeReport(o.report, map, final_trajectory, final_check);
+
+  if (o.json) {
+    nlohmann::json j = summaryJson(o, map, planned, &kino_check, refined ? &*refined : nullptr);
+    j["stage"] = final_trajectory.stage;
+    j["duration"] = final_trajectory.duration();
+    j["verification"] = final_check.toJson();
+    j["out"] = final_check.passed ? nlohmann::json(o.out) : nlohmann::json();
+    j["report"] = o.report.empty() ? nlohmann::json() : nlohmann::json(o.report);
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << "map " << map.name << " (" << map.source << ")\n"
+              << "planner " << planned.planner << ", seed " << o.seed << ": first solution after "
+              << seconds(planned.first_solution_time) << " s, search ended after "
+              << seconds(planned.planning_time) << " s, " << planned.iterations << " iterations"
+              << (planned.stopped_by_time_limit ? " (time limit: not reproducible)" : "") << "\n"
+              << "kinodynamic trajectory: " << seconds(kinodynamic.duration()) << " s, "
+              << kinodynamic.t.size() << " knots (zero-order hold)\n";
+    printVerification("verification (kinodynamic)", kino_check);
+    if (refined && refined->success) {
+      std::cout << "refined trajectory: " << seconds(final_trajectory.duration()) << " s, "
+                << final_trajectory.t.size() << " knots (" << refined->iterations
+                << " Ipopt iterations, " << seconds(refined->solve_time) << " s)\n";
+      printVerification("verification (refined)", final_check);
+    }
+    if (!refine_note.empty()) std::cout << refine_note << "\n";
+    if (final_check.passed) std::cout << "trajectory: " << o.out << "\n";
+    if (!o.report.empty()) std::cout << "report: " << o.report << "\n";
+  }
+  if (!final_check.passed) {
+    std::cerr << "omniplan plan: the trajectory failed verification\n";
+    return kVerificationFailed;
+  }
+  return kOk;
+}
+
+}  // namespace
+
+void addPlanCommand(CLI::App& app, Runner& run) {
+  auto opts = std::make_shared<PlanOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "plan", "Plan a time-optimal, no-overturn trajectory on a map (default: the slalom map)");
+  sub->add_option("MAP", opts->map, "map file, or the name of a shipped map (default slalom)");
+  sub->add_option("--planner", opts->planner, "SST (default), RRT, KPIECE1, EST or PDST");
+  sub->add_option("--time-limit", opts->time_limit, "wall-clock limit of the search [s] (30)");
+  sub->add_option("--seed", opts->seed, "random seed; same seed, same result (1)");
+  sub->add_option("--max-iterations", opts->max_iterations,
+                  "deterministic cap on planner iterations (0: none)");
+  sub->add_option("--out", opts->out, "trajectory file (default out/trajectory.json)");
+  sub->add_option("--report", opts->report, "SVG report (default out/report.svg; '' for none)");
+  sub->add_flag("--no-refine", opts->no_refine, "skip the collocation refinement");
+  sub->add_option("--nodes", opts->nodes, "collocation intervals K (100)");
+  sub->add_option("--condition", opts->condition,
+                  "reaction constraint in the refinement: exact (Theorem 1) or ball (Theorem 2)");
+  sub->add_flag("--json", opts->json, "print one JSON summary object");
+  sub->add_flag("--quiet", opts->quiet, "no progress lines on stderr");
+  sub->callback([opts, &run] { run = [opts] { return runPlan(*opts); }; });
+}
+
+}  // namespace omniplan::cli
