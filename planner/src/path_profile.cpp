@@ -419,6 +419,9 @@ SpeedProfile PathProfiler::solve() const {
     double x_next =
         std::isfinite(interval.hi) ? std::min(x + 2 * delta * interval.hi, reach) : reach;
     x_next = std::max(x_next, 0.0);
+    if (!std::isfinite(x_next))
+      throw NoProfileError("no constraint limits the speed near s = " +
+                           std::to_string(points[k + 1].s) + " (set a voltage limit)");
     profile.accel[k] = (x_next - x) / (2 * delta);
     profile.rate[k + 1] = std::sqrt(x_next);
     const double sum = profile.rate[k] + profile.rate[k + 1];

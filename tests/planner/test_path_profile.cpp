@@ -323,4 +323,13 @@ TEST_CASE("bad paths are rejected with the field named", "[profile]") {
   const Path path = Path::fromPoses(sCurvePoses(20), false, vehicle.lambda());
   const PathProfiler profiler(vehicle, path, limitsWith(24.0, 20.0));
   REQUIRE_THROWS_AS(profiler.solve(), NoProfileError);
+  // Turning in place with no voltage limit: nothing limits the speed (N does not depend on it
+  // for the symmetric vehicle), which is reported rather than returned as an infinite profile.
+  std::vector<Vec3> spin;
+  for (int k = 0; k < 10; ++k) spin.emplace_back(0, 0, 0.1 * k);
+  const Path spin_path = Path::fromPoses(spin, false, vehicle.lambda());
+  const PathProfiler unbounded(vehicle, spin_path, limitsWith(INFINITY, 0.0));
+  REQUIRE_THROWS_AS(unbounded.solve(), NoProfileError);
+  REQUIRE(
+      std::isfinite(PathProfiler(vehicle, spin_path, limitsWith(24.0, 0.0)).solve().duration()));
 }
