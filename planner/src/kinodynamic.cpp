@@ -190,12 +190,23 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
         (result.trajectory.states[k].head<2>() - result.trajectory.states[k - 1].head<2>()).norm();
   const PlanarState& end = result.trajectory.states.back();
   result.goal_error = goalError(*map.vehicle, map.goal, end);
-  // The rollout repeats the planner's own propagation, so it must land where the planner did.
+  // The rollout repeats the planner's own propagation, so it must land where the planner did
+  // (up to rounding: the planner's states hold θ wrapped, the rollout's θ is continuous).
   const PlanarState planner_end = ko::readPlanar(path->getStates().back());
   const double mismatch = std::hypot(end(0) - planner_end(0), end(1) - planner_end(1));
-  if (!(mismatch < 1e-6) || !result.margins.holds() ||
+  constexpr double kRounding = 1e-9;
+  const bool margins_hold = result.margins.reaction >= -kRounding &&
+                            result.margins.friction >= -kRounding &&
+                            result.margins.clearance >= -kRounding;
+  if (!(mismatch < 1e-6) || !margins_hold ||
       !goalSatisfied(result.goal_error, problem.goal->tolerance(), map.goal.stop))
-    throw std::logic_error("kinodynamic: the rollout of the planner's controls disagrees with it");
+    throw std::logic_error(
+        "kinodynamic: the rollout of the planner's controls disagrees with the planner (end "
+        "position off by " +
+        std::to_string(mismatch) + " m, margins " + std::to_string(result.margins.reaction) +
+        " N, " + std::to_string(result.margins.friction) + " N, " +
+        std::to_string(result.margins.clearance) + " m, goal error " +
+        std::to_string(result.goal_error.position) + " m)");
   result.solved = true;
   result.trajectory.planner = result.planner;
   result.trajectory.seed = options.seed;

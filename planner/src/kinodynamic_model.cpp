@@ -71,6 +71,23 @@ PlanarState KinodynamicModel::propagate(const PlanarState& s, const Vec3& U, dou
   return x;
 }
 
+Vec3 KinodynamicModel::steeringControl(const PlanarState& from, const PlanarState& to,
+                                       double horizon) const {
+  const double lambda = vehicle().lambda();
+  const Vec3 rate = poseRate(vehicle(), from(2), from.tail<3>());  // (ẋ, ẏ, θ̇) now
+  const Vec3 target_rate = poseRate(vehicle(), to(2), to.tail<3>());
+  Vec3 position_error(from(0) + rate(0) * horizon - to(0), from(1) + rate(1) * horizon - to(1),
+                      std::remainder(from(2) + rate(2) * horizon - to(2), 2 * M_PI));
+  // argmin_a |e_p + ½T²a|² + |T(e_v + T a)|² = −(½ e_p + T e_v) / (1.25 T²), per coordinate.
+  const Vec3 accel =
+      -(0.5 * position_error + horizon * (rate - target_rate)) / (1.25 * horizon * horizon);
+  // (ẍ, ÿ, θ̈) → v̇: v12 = R(θ)ᵀ ṗ gives v̇12 = R(θ)ᵀ p̈ + θ̇ (v2, −v1); v̇3 = Λ θ̈.
+  const double c = std::cos(from(2)), s = std::sin(from(2));
+  const Vec3 vdot_wanted(c * accel(0) + s * accel(1) + rate(2) * from(4),
+                         -s * accel(0) + c * accel(1) - rate(2) * from(3), lambda * accel(2));
+  return inverseDynamics(vehicle(), from.tail<3>(), vdot_wanted);
+}
+
 ControlPolytope KinodynamicModel::admissibleControls(const Vec3& v) const {
   ControlPolytope p;
   p.voltage_limit = box_.limit();
@@ -174,6 +191,24 @@ bool sampleAdmissibleControl(const ControlPolytope& polytope, UniformSource& rng
     if (polytope.contains(candidate)) inside = candidate;
   }
   U = inside;
+  return true;
+}
+
+bool clampToPolytope(const ControlPolytope& polytope, const Vec3& U, Vec3& clamped) {
+  if (polytope.contains(U)) {
+    clamped = U;
+    return true;
+  }
+  Vec3 inside;
+  if (!findAdmissibleControl(polytope, inside)) return false;
+  const Vec3 d = U - inside;
+  const double length = d.norm();
+  clamped = inside;
+  if (!(length > 0)) return true;
+  double t_lo, t_hi;
+  chord(polytope, inside, d / length, t_lo, t_hi);
+  // A hair inside the boundary, so that rounding in a later evaluation cannot put it outside.
+  if (t_hi > 0) clamped = inside + std::min(t_hi * (1 - 1e-6), length) * (d / length);
   return true;
 }
 

@@ -126,6 +126,39 @@ class KdSST : public oc::SST {
     if (!witnesses_) witnesses_ = std::make_shared<Kd>(locate, StateGeometry{metric_});
     oc::SST::setup();
   }
+  ~KdSST() override { freeWitnessStates(); }
+  void clear() override {
+    freeWitnessStates();
+    oc::SST::clear();
+  }
+
+ private:
+  // OMPL 1.5.2's SST::freeMemory deletes its witnesses but not their state and control (found by
+  // LeakSanitizer): free those first, the base class then deletes the witnesses themselves.
+  void freeWitnessStates() {
+    if (!witnesses_) return;
+    std::vector<Motion*> witnesses;
+    witnesses_->list(witnesses);
+    for (Motion* witness : witnesses) {
+      if (witness->state_) si_->freeState(witness->state_);
+      if (witness->control_) siC_->freeControl(witness->control_);
+      witness->state_ = nullptr;
+      witness->control_ = nullptr;
+    }
+  }
+  StateMetric metric_;
+};
+
+// RRT with the same k-d tree nearest neighbours.
+class KdRRT : public oc::RRT {
+ public:
+  KdRRT(const oc::SpaceInformationPtr& si, StateMetric metric) : oc::RRT(si), metric_(metric) {}
+  void setup() override {
+    using Kd = KdNearestNeighbors<Motion*, PlanarState, StateGeometry>;
+    auto locate = [](Motion* const& m) { return readPlanar(m->state); };
+    if (!nn_) nn_ = std::make_shared<Kd>(locate, StateGeometry{metric_});
+    oc::RRT::setup();
+  }
 
  private:
   StateMetric metric_;
@@ -169,6 +202,8 @@ void validateOptions(const KinodynamicOptions& o) {
     throw InputError("selection_radius", "SST radii must be positive");
   if (!(o.blind_fine_fraction >= 0 && o.blind_fine_fraction <= 1))
     throw InputError("blind_fine_fraction", "must be in [0, 1]");
+  if (!(o.goal_steering_fraction >= 0 && o.goal_steering_fraction <= 1))
+    throw InputError("goal_steering_fraction", "must be in [0, 1]");
 }
 
 template <typename Planner>
@@ -268,24 +303,35 @@ bool ValidityChecker::isValid(const ob::State* state) const {
 
 AdmissibleControlSampler::AdmissibleControlSampler(const oc::ControlSpace* space,
                                                    std::shared_ptr<const KinodynamicModel> model,
-                                                   double fine_fraction)
-    : oc::ControlSampler(space), model_(std::move(model)), fine_fraction_(fine_fraction) {}
+                                                   const Settings& settings)
+    : oc::ControlSampler(space), model_(std::move(model)), settings_(settings) {}
 
 void AdmissibleControlSampler::sample(oc::Control* control) {
   double* u = control->as<oc::RealVectorControlSpace::ControlType>()->values;
   double limit = model_->voltageBox().limit();
   // Blind to the state, SST gets no braking or fine correction on purpose; a share of box
   // samples shrunk by a uniform factor gives it small voltages often enough to settle at rest.
-  if (rng_.uniform01() < fine_fraction_) limit *= rng_.uniform01();
+  if (rng_.uniform01() < settings_.fine_fraction) limit *= rng_.uniform01();
   for (int i = 0; i < 3; ++i) u[i] = rng_.uniformReal(-limit, limit);
 }
 
 void AdmissibleControlSampler::sample(oc::Control* control, const ob::State* state) {
-  const double* v = velocity(state);
-  const ControlPolytope polytope = model_->admissibleControls(Vec3(v[0], v[1], v[2]));
-  OmplUniform uniform(rng_);
+  const PlanarState s = readPlanar(state);
+  const ControlPolytope polytope = model_->admissibleControls(s.tail<3>());
   Vec3 U;
-  sampleAdmissibleControl(polytope, uniform, U);
+  bool steered = false;
+  if (rng_.uniform01() < settings_.goal_fraction) {
+    const MapGoal& goal = model_->map().goal;
+    PlanarState target;
+    target << goal.x, goal.y, goal.theta, 0, 0, 0;
+    const double horizon =
+        settings_.step * rng_.uniformInt(settings_.min_steps, settings_.max_steps);
+    steered = clampToPolytope(polytope, model_->steeringControl(s, target, horizon), U);
+  }
+  if (!steered) {
+    OmplUniform uniform(rng_);
+    sampleAdmissibleControl(polytope, uniform, U);
+  }
   double* u = control->as<oc::RealVectorControlSpace::ControlType>()->values;
   for (int i = 0; i < 3; ++i) u[i] = U(i);
 }
@@ -297,6 +343,64 @@ void AdmissibleControlSampler::sampleNext(oc::Control* control, const oc::Contro
 void AdmissibleControlSampler::sampleNext(oc::Control* control, const oc::Control*,
                                           const ob::State* state) {
   sample(control, state);
+}
+
+// ---- Steering directed sampler ----
+
+SteeringControlSampler::SteeringControlSampler(const oc::SpaceInformation* si,
+                                               std::shared_ptr<const KinodynamicModel> model,
+                                               unsigned random_candidates)
+    : oc::DirectedControlSampler(si),
+      model_(std::move(model)),
+      random_(si->allocControlSampler()),
+      random_candidates_(random_candidates),
+      candidate_(si->allocControl()),
+      reached_(si->allocState()),
+      best_(si->allocState()) {}
+
+SteeringControlSampler::~SteeringControlSampler() {
+  si_->freeControl(candidate_);
+  si_->freeState(reached_);
+  si_->freeState(best_);
+}
+
+unsigned int SteeringControlSampler::sampleTo(oc::Control* control, const ob::State* source,
+                                              ob::State* dest) {
+  return sampleTo(control, nullptr, source, dest);
+}
+
+unsigned int SteeringControlSampler::sampleTo(oc::Control* control, const oc::Control*,
+                                              const ob::State* source, ob::State* dest) {
+  const unsigned min_steps = si_->getMinControlDuration(), max_steps = si_->getMaxControlDuration();
+  const PlanarState from = readPlanar(source), to = readPlanar(dest);
+  double best_distance = std::numeric_limits<double>::infinity();
+  unsigned best_steps = 0;
+  for (unsigned k = 0; k <= random_candidates_; ++k) {
+    const unsigned steps = random_->sampleStepCount(min_steps, max_steps);
+    bool ready = false;
+    if (k == 0) {  // the steering candidate
+      const ControlPolytope polytope = model_->admissibleControls(from.tail<3>());
+      Vec3 U;
+      if (clampToPolytope(polytope,
+                          model_->steeringControl(from, to, steps * si_->getPropagationStepSize()),
+                          U)) {
+        double* u = candidate_->as<oc::RealVectorControlSpace::ControlType>()->values;
+        for (int i = 0; i < 3; ++i) u[i] = U(i);
+        ready = true;
+      }
+    }
+    if (!ready) random_->sample(candidate_, source);
+    const unsigned reached = si_->propagateWhileValid(source, candidate_, steps, reached_);
+    const double distance = si_->distance(reached_, dest);
+    if (distance < best_distance) {
+      best_distance = distance;
+      best_steps = reached;
+      si_->copyControl(control, candidate_);
+      si_->copyState(best_, reached_);
+    }
+  }
+  si_->copyState(dest, best_);
+  return best_steps;
 }
 
 // ---- Goal ----
@@ -425,9 +529,14 @@ Problem makeProblem(const Map& map, const KinodynamicOptions& options) {
   voltage.setLow(-map.limits.voltage);
   voltage.setHigh(map.limits.voltage);
   controls->setBounds(voltage);
-  const double fine_fraction = options.blind_fine_fraction;
-  controls->setControlSamplerAllocator([model, fine_fraction](const oc::ControlSpace* cs) {
-    return std::make_shared<AdmissibleControlSampler>(cs, model, fine_fraction);
+  AdmissibleControlSampler::Settings sampling;
+  sampling.fine_fraction = options.blind_fine_fraction;
+  sampling.goal_fraction = options.goal_steering_fraction;
+  sampling.step = options.propagation_step;
+  sampling.min_steps = options.min_control_steps;
+  sampling.max_steps = options.max_control_steps;
+  controls->setControlSamplerAllocator([model, sampling](const oc::ControlSpace* cs) {
+    return std::make_shared<AdmissibleControlSampler>(cs, model, sampling);
   });
 
   auto si = std::make_shared<oc::SpaceInformation>(space, controls);
@@ -435,6 +544,10 @@ Problem makeProblem(const Map& map, const KinodynamicOptions& options) {
   si->setStateValidityChecker(std::make_shared<ValidityChecker>(si, model));
   si->setPropagationStepSize(options.propagation_step);
   si->setMinMaxControlDuration(options.min_control_steps, options.max_control_steps);
+  const unsigned candidates = options.random_candidates;
+  si->setDirectedControlSamplerAllocator([model, candidates](const oc::SpaceInformation* s) {
+    return std::make_shared<SteeringControlSampler>(s, model, candidates);
+  });
   si->setup();
   problem.si = si;
 
@@ -484,7 +597,9 @@ ob::PlannerPtr makePlanner(const Problem& problem, const std::string& name,
     sst->setPruningRadius(options.pruning_radius);
     planner = sst;
   } else if (canonical == "RRT") {
-    planner = withGoalBias<oc::RRT>(problem, options.goal_bias);
+    auto rrt = std::make_shared<KdRRT>(problem.si, StateMetric{options.velocity_weight});
+    rrt->setGoalBias(options.goal_bias);
+    planner = rrt;
   } else if (canonical == "KPIECE1") {
     planner = withGoalBias<oc::KPIECE1>(problem, options.goal_bias);
   } else if (canonical == "EST") {

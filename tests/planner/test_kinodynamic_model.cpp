@@ -209,3 +209,65 @@ TEST_CASE("goal errors wrap the heading and use |(v1, v2)| and |theta_dot|", "[k
   CHECK(goalSatisfied(e, tol, false));  // a non-stop goal ignores the speeds
   CHECK(angleDistance(M_PI - 0.05, -M_PI + 0.05) == Approx(0.1));
 }
+
+TEST_CASE("the steering control produces the least-squares acceleration", "[kinodynamic]") {
+  const Map map = testMap("tiny.json");
+  const KinodynamicModel model(map, 0.001);
+  PlanarState from, to;
+  from << 0.7, -0.2, 0.6, 0.4, -0.3, 0.5;
+  to << 1.9, 0.3, -0.4, 0.1, 0.2, -0.1;
+  const double T = 0.4;
+  const Vec3 U = model.steeringControl(from, to, T);
+  // The world-frame acceleration under U, by differentiating a short simulation (independent of
+  // the formula's frame change), against argmin_a |e_p + ½T²a|² + |T(e_v + T a)|².
+  const double h = 1e-5;
+  const PlanarState later = model.propagate(from, U, h);
+  const Vec3 rate0 = poseRate(*map.vehicle, from(2), from.tail<3>());
+  const Vec3 rate1 = poseRate(*map.vehicle, later(2), later.tail<3>());
+  const Vec3 accel = (rate1 - rate0) / h;
+  const Vec3 target_rate = poseRate(*map.vehicle, to(2), to.tail<3>());
+  auto cost = [&](const Vec3& a) {
+    Vec3 e_p = from.head<3>() + rate0 * T + 0.5 * T * T * a - to.head<3>();
+    e_p(2) = std::remainder(e_p(2), 2 * M_PI);
+    const Vec3 e_v = T * (rate0 + T * a - target_rate);
+    return e_p.squaredNorm() + e_v.squaredNorm();
+  };
+  const double best = cost(accel);
+  for (int i = 0; i < 3; ++i)
+    for (double step : {-0.05, 0.05}) {
+      Vec3 a = accel;
+      a(i) += step;
+      CHECK(cost(a) > best);
+    }
+  // The gradient vanishes at the optimum (to the finite-difference accuracy of `accel`).
+  for (int i = 0; i < 3; ++i) {
+    Vec3 a = accel, b = accel;
+    a(i) += 1e-4;
+    b(i) -= 1e-4;
+    CHECK(std::abs(cost(a) - cost(b)) / 2e-4 < 1e-3);
+  }
+}
+
+TEST_CASE("clamping into the polytope stays on the segment from its centroid", "[kinodynamic]") {
+  const Map map = testMap("high_margin.json");
+  const KinodynamicModel model(map, 0.005);
+  const ControlPolytope p = model.admissibleControls(Vec3(1.0, -0.5, 1.2));
+  Vec3 centroid;
+  REQUIRE(findAdmissibleControl(p, centroid));
+  StdUniform rng(3);
+  for (int k = 0; k < 2000; ++k) {
+    Vec3 U;
+    for (int i = 0; i < 3; ++i) U(i) = 120 * (2 * rng.uniform01() - 1);
+    Vec3 c;
+    REQUIRE(clampToPolytope(p, U, c));
+    REQUIRE(p.contains(c));
+    if (p.contains(U)) {
+      REQUIRE(c == U);
+      continue;
+    }
+    // On the segment, and just inside its exit point: a little further is outside.
+    const Vec3 d = (U - centroid).normalized();
+    REQUIRE(((c - centroid) - (c - centroid).dot(d) * d).norm() < 1e-9);
+    REQUIRE_FALSE(p.contains(c + 1e-3 * d));
+  }
+}

@@ -312,3 +312,35 @@ TEST_CASE("k-d tree nearest neighbours equal brute force under adds and removals
     REQUIRE(geometry.lowerBound(q, lo, hi) <= geometry.distance(q, inside) + 1e-12);
   }
 }
+
+TEST_CASE("the steering directed sampler returns a control, its steps and where they lead",
+          "[kinodynamic]") {
+  const Map map = testMap("high_margin.json");
+  const ko::Problem p = ko::makeProblem(map, KinodynamicOptions{});
+  oc::DirectedControlSamplerPtr sampler = p.si->allocDirectedControlSampler();
+  oc::Control* control = p.si->allocControl();
+  ob::State* source = makeState(p, atRest(1.0, 0.0), {});
+  ob::State* dest = p.si->allocState();
+  ob::State* replay = p.si->allocState();
+  ob::StateSamplerPtr states = p.si->allocStateSampler();
+  double closer = 0;
+  const int trials = 300;
+  for (int k = 0; k < trials; ++k) {
+    states->sampleUniform(dest);
+    ob::State* target = p.si->cloneState(dest);
+    const unsigned steps = sampler->sampleTo(control, source, dest);
+    REQUIRE(steps <= p.si->getMaxControlDuration());
+    if (steps > 0) {
+      // dest is where the control leads in `steps` steps, and every step on the way is valid.
+      REQUIRE(p.si->propagateWhileValid(source, control, steps, replay) == steps);
+      REQUIRE(p.si->distance(replay, dest) < 1e-12);
+      const double* u = control->as<oc::RealVectorControlSpace::ControlType>()->values;
+      REQUIRE(p.model->admissibleControls(Vec3::Zero()).contains(Vec3(u[0], u[1], u[2])));
+      closer += p.si->distance(dest, target) < p.si->distance(source, target);
+    }
+    p.si->freeState(target);
+  }
+  CHECK(closer > 0.8 * trials);  // it heads for the target
+  for (ob::State* s : {source, dest, replay}) p.si->freeState(s);
+  p.si->freeControl(control);
+}

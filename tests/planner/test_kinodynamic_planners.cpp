@@ -40,7 +40,8 @@ TEST_CASE("every planner's trajectories keep N_i >= eps, on a map where full vol
     CHECK(report.passed);
     CHECK(report.min_reaction_margin >= 0);
     CHECK(report.min_friction_margin >= 0);
-    CHECK(result.margins.holds());
+    CHECK(result.margins.reaction >= -1e-9);  // slack already subtracted: N_i − ε ≥ 0.05 N
+    CHECK(result.margins.friction >= -1e-9);
     CHECK(result.trajectory.stage == "kinodynamic");
     CHECK(result.trajectory.planner == name);
   }

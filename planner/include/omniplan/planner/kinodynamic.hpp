@@ -31,6 +31,11 @@ struct KinodynamicOptions {
   // SST's control sampler sees no state: this share of its box samples is shrunk by a uniform
   // factor, so that small corrections (needed to come to rest in the goal) are common.
   double blind_fine_fraction = 0.5;
+  // Where the planner shows the state: this share of the control samples steers towards the goal
+  // at rest (clamped into the admissible polytope) instead of sampling the polytope.
+  double goal_steering_fraction = 0.5;
+  // RRT, EST, PDST: random candidates beside the steering control towards the planner's target.
+  unsigned random_candidates = 2;
   // Deterministic budget. 0: none. Counted in planner iterations (termination-condition checks).
   unsigned long max_iterations = 0;
   // SST keeps improving the duration after its first exact solution, for

@@ -63,6 +63,10 @@ bool findAdmissibleControl(const ControlPolytope& polytope, Vec3& U);
 bool sampleAdmissibleControl(const ControlPolytope& polytope, UniformSource& rng, Vec3& U,
                              int rejection_tries = 16);
 
+// The point of the segment from the polytope's vertex centroid to U that is inside and farthest
+// along (U itself when admissible); false when the polytope is empty.
+bool clampToPolytope(const ControlPolytope& polytope, const Vec3& U, Vec3& clamped);
+
 class KinodynamicModel {
  public:
   // `substep`: longest RK4 step [s].
@@ -91,6 +95,11 @@ class KinodynamicModel {
 
   // The half-spaces of the admissible polytope at pseudovelocity v (slack included).
   ControlPolytope admissibleControls(const Vec3& v) const;
+
+  // Voltages that steer `from` towards `to` over `horizon` seconds (not yet clamped to any limit):
+  // the constant acceleration (x, y, θ) minimising |Δposition|² + |horizon · Δvelocity|² at the
+  // end, through inverse dynamics. A heuristic for the planners' proposals.
+  Vec3 steeringControl(const PlanarState& from, const PlanarState& to, double horizon) const;
 
  private:
   const Map* map_;

@@ -22,6 +22,7 @@
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/control/ControlSampler.h>
+#include <ompl/control/DirectedControlSampler.h>
 #include <ompl/control/SpaceInformation.h>
 #include <ompl/control/StatePropagator.h>
 
@@ -117,11 +118,19 @@ class ValidityChecker : public ob::StateValidityChecker {
 // sample(control): in the voltage box (SST; the validity checker rejects bad segments), with a
 // share `fine_fraction` of the samples from the box shrunk by a uniform factor.
 // sample(control, state) and sampleNext(…, state): from the admissible polytope at the state's v
-// (RRT, EST, PDST through SimpleDirectedControlSampler; KPIECE1 directly).
+// (RRT, EST, PDST through SteeringControlSampler; KPIECE1 directly); a share `goal_fraction` of
+// them is instead the steering control towards the goal at rest (over a random control
+// duration), clamped into the polytope.
 class AdmissibleControlSampler : public oc::ControlSampler {
  public:
+  struct Settings {
+    double fine_fraction = 0;
+    double goal_fraction = 0;
+    double step = 0.05;  // s, propagation step
+    unsigned min_steps = 1, max_steps = 1;
+  };
   AdmissibleControlSampler(const oc::ControlSpace* space,
-                           std::shared_ptr<const KinodynamicModel> model, double fine_fraction);
+                           std::shared_ptr<const KinodynamicModel> model, const Settings& settings);
   void sample(oc::Control* control) override;
   void sample(oc::Control* control, const ob::State* state) override;
   void sampleNext(oc::Control* control, const oc::Control* previous) override;
@@ -130,7 +139,27 @@ class AdmissibleControlSampler : public oc::ControlSampler {
 
  private:
   std::shared_ptr<const KinodynamicModel> model_;
-  double fine_fraction_;
+  Settings settings_;
+};
+
+// For RRT, EST and PDST: of a steering control towards the planner's target (clamped into the
+// admissible polytope) and `random_candidates` samples of the control sampler, each propagated
+// for a random number of steps, the one that ends closest to the target.
+class SteeringControlSampler : public oc::DirectedControlSampler {
+ public:
+  SteeringControlSampler(const oc::SpaceInformation* si,
+                         std::shared_ptr<const KinodynamicModel> model, unsigned random_candidates);
+  ~SteeringControlSampler() override;
+  unsigned int sampleTo(oc::Control* control, const ob::State* source, ob::State* dest) override;
+  unsigned int sampleTo(oc::Control* control, const oc::Control* previous, const ob::State* source,
+                        ob::State* dest) override;
+
+ private:
+  std::shared_ptr<const KinodynamicModel> model_;
+  oc::ControlSamplerPtr random_;
+  unsigned random_candidates_;
+  oc::Control* candidate_;
+  ob::State *reached_, *best_;
 };
 
 // The map's goal region, tolerances scaled; at a stop goal also |(v1, v2)| and |θ̇| small.
