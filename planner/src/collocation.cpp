@@ -80,6 +80,59 @@ CollocationGuess resample(const Map& map, const Trajectory& initial, int interva
   return guess;
 }
 
+// The initial trajectory's path retimed: positions along its arc length with a rest-to-rest
+// smoothstep r(s) = 3s² − 2s³ over `duration`, the course turned by the same r from the start's to
+// `goal_course`, pseudovelocities from those, voltages by inverse dynamics (clamped to U_max).
+// OMPL's own timing and headings are exploratory (pauses, spins); this keeps only its route.
+CollocationGuess retime(const Map& map, const Trajectory& initial, int intervals, double duration,
+                        double goal_course) {
+  const Vehicle& vehicle = *map.vehicle;
+  std::vector<double> arc{0.0};
+  for (std::size_t j = 1; j < initial.states.size(); ++j)
+    arc.push_back(arc.back() +
+                  (initial.states[j].head<2>() - initial.states[j - 1].head<2>()).norm());
+  const double length = arc.back();
+  const std::vector<double> s = pointTimes(std::vector<double>(intervals, 1.0 / intervals));
+  const double theta0 = map.start.theta;
+  CollocationGuess guess;
+  guess.duration = duration;
+  guess.points.resize(s.size());
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const double r = 3 * s[p] * s[p] - 2 * s[p] * s[p] * s[p];
+    const double r_dot = (6 * s[p] - 6 * s[p] * s[p]) / duration;
+    Eigen::Vector2d position = initial.states.front().head<2>(),
+                    direction = Eigen::Vector2d::Zero();
+    if (length > 1e-9) {
+      const double sigma = r * length;
+      const std::size_t j = segmentOf(arc, sigma);
+      const double a = arc[j + 1] > arc[j]
+                           ? std::clamp((sigma - arc[j]) / (arc[j + 1] - arc[j]), 0.0, 1.0)
+                           : 0.0;
+      const Eigen::Vector2d pa = initial.states[j].head<2>(), pb = initial.states[j + 1].head<2>();
+      position = (1 - a) * pa + a * pb;
+      if ((pb - pa).norm() > 0) direction = (pb - pa).normalized();
+    }
+    const double theta = theta0 + r * (goal_course - theta0);
+    const Eigen::Vector2d world_velocity = direction * length * r_dot;
+    const double c = std::cos(theta), sn = std::sin(theta);
+    CollocationPoint& z = guess.points[p];
+    z << position, theta, world_velocity(0) * c + world_velocity(1) * sn,
+        -world_velocity(0) * sn + world_velocity(1) * c,
+        vehicle.lambda() * r_dot * (goal_course - theta0), 0.0, 0.0, 0.0;
+  }
+  // Voltages from v̇ by finite differences over the points.
+  const double U_max = map.limits.voltage;
+  for (std::size_t p = 0; p < s.size(); ++p) {
+    const std::size_t a = p == 0 ? 0 : p - 1, b = std::min(p + 1, s.size() - 1);
+    const Vec3 v = guess.points[p].segment<3>(3);
+    const Vec3 v_dot = (guess.points[b].segment<3>(3) - guess.points[a].segment<3>(3)) /
+                       ((s[b] - s[a]) * duration);
+    guess.points[p].tail<3>() = inverseDynamics(vehicle, v, v_dot).cwiseMax(-U_max).cwiseMin(U_max);
+  }
+  guess.points.front().head<6>() << map.start.x, map.start.y, map.start.theta, map.start.v;
+  return guess;
+}
+
 // Replays one interval's piecewise-linear voltages (knot, midpoint, knot) with classical RK4
 // from the knot state; returns the largest deviation from the collocation states at the
 // midpoint and the next knot, per unit of a state-scaled norm (m, rad, m/s alike).
@@ -210,7 +263,23 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
   const Vehicle& vehicle = *map.vehicle;
 
   std::vector<double> fractions(options.intervals, 1.0 / options.intervals);
-  CollocationGuess guess = resample(map, initial, options.intervals);
+  auto nearestCourse = [&](double course) {  // the goal course's representative nearest `course`
+    return map.goal.theta + 2 * kPi * std::round((course - map.goal.theta) / (2 * kPi));
+  };
+  CollocationGuess guess;
+  double goal_course = 0;
+  if (options.initial_guess == InitialGuessKind::Resampled) {
+    guess = resample(map, initial, options.intervals);
+    goal_course = nearestCourse(guess.points.back()(2));
+  } else {
+    goal_course = nearestCourse(map.start.theta);
+    double length = 0;
+    for (std::size_t j = 1; j < initial.states.size(); ++j)
+      length += (initial.states[j].head<2>() - initial.states[j - 1].head<2>()).norm();
+    // A deliberately slow start: the bang-bang time of the route at 1 m/s², at least 1 s.
+    const double duration = std::max(1.0, 2 * std::sqrt(length / 1.0));
+    guess = retime(map, initial, options.intervals, duration, goal_course);
+  }
 
   CollocationSetup setup;
   setup.interval_fractions = fractions;
@@ -221,12 +290,12 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
   // The replay drifts slightly from the nodes: aim at the inner half of the goal region.
   setup.goal_position_tolerance = 0.5 * map.goal.position_tolerance;
   setup.goal_theta_tolerance = 0.5 * map.goal.theta_tolerance;
-  const double final_course = guess.points.back()(2);
-  setup.goal_theta =
-      map.goal.theta + 2 * kPi * std::round((final_course - map.goal.theta) / (2 * kPi));
+  setup.goal_theta = goal_course;
   setup.control_rate_weight = options.control_rate_weight;
-  setup.min_duration = 1e-3 * initial.duration();
-  setup.max_duration = options.max_duration > 0 ? options.max_duration : 10 * initial.duration();
+  setup.tangent_circle_radius = options.tangent_circle_radius;
+  setup.min_duration = 1e-3 * std::min(initial.duration(), guess.duration);
+  setup.max_duration = options.max_duration > 0 ? options.max_duration
+                                                : 10 * std::max(initial.duration(), guess.duration);
 
   IpoptSettings ipopt;
   ipopt.exact_hessian = options.exact_hessian;
@@ -234,12 +303,18 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
   ipopt.max_iterations = options.max_iterations;
   ipopt.max_cpu_time = options.max_cpu_time;
   ipopt.verbose = options.verbose;
+  ipopt.options = options.ipopt_options;
+  ipopt.user_scaling = options.user_scaling;
 
   RefinementResult result;
   for (int round = 0;; ++round) {
     setup.interval_fractions = fractions;
     guess.duration = std::min(std::max(guess.duration, setup.min_duration), setup.max_duration);
-    const CollocationSolution solution = solveCollocation(map, setup, guess, ipopt);
+    IpoptSettings round_ipopt = ipopt;
+    // A re-solve starts next to its answer: keep the barrier small so Ipopt does not push the
+    // iterate back into the interior and rediscover the active set.
+    if (round > 0) round_ipopt.options = options.warm_start_ipopt_options + "\n" + ipopt.options;
+    const CollocationSolution solution = solveCollocation(map, setup, guess, round_ipopt);
     result.ipopt_status = solution.status;
     result.iterations += solution.iterations;
     result.mesh_rounds = round;

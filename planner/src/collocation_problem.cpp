@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "omniplan/constraints/clearance.hpp"
 #include "omniplan/dynamics/error.hpp"
@@ -191,6 +192,8 @@ struct CollocationTranscription::Impl {
   int interval_rows = 12;   // 6 Simpson, 6 Hermite
   int reaction_rows = 3, friction_rows = 0, clearance_rows = 0;
   int n = 0, m = 0, jac_nonzeros = 0, hess_nonzeros = 0;
+  int goal_row = 0;
+  int circle_first_point = 0, circle_last_point = -1;  // points with the tangent-circle rows
 
   // Scratch reused by every evaluation (sized once).
   mutable std::vector<Vec6> F;
@@ -368,13 +371,29 @@ void CollocationTranscription::Impl::rows(const double* x, Sink& out) const {
   }
   // Goal disk at the last knot: (‖p − goal‖² − tol²)/(2 tol) ≤ 0.
   {
-    const int row = m - 1;
+    const int row = goal_row;
     const int base = pointIndex(P - 1);
     const double tol = setup.goal_position_tolerance;
     const Vector2d d(x[base + kX] - goal(0), x[base + kY] - goal(1));
     out.add(row, base + kX, d(0) / tol);
     out.add(row, base + kY, d(1) / tol);
     out.value(row, (d.squaredNorm() - tol * tol) / (2 * tol));
+  }
+  // Tangent-heading circle through the start (cross-checks only): v1 = 0 and v3 = (Λ/R) v2, so
+  // θ̇ = v2/R and S stays on the circle of radius R that the start state is tangent to. At the
+  // knots only: with voltages linear on each interval, rows at the midpoints too would leave
+  // more equations than unknowns.
+  int row = goal_row + 1;
+  for (int p = circle_first_point; p <= circle_last_point; p += 2) {
+    const int base = pointIndex(p);
+    const double ratio = vehicle->lambda() / setup.tangent_circle_radius;
+    out.add(row, base + kV, 1.0);
+    out.value(row, x[base + kV]);
+    ++row;
+    out.add(row, base + kV + 1, -ratio);
+    out.add(row, base + kV + 2, 1.0);
+    out.value(row, x[base + kV + 2] - ratio * x[base + kV + 1]);
+    ++row;
   }
 }
 
@@ -453,7 +472,7 @@ void CollocationTranscription::Impl::accumulateHessian(const double* x, double s
     }
   }
   {
-    const double lg = lambda[m - 1] / setup.goal_position_tolerance;
+    const double lg = lambda[goal_row] / setup.goal_position_tolerance;
     H[P - 1](kX, kX) += lg;
     H[P - 1](kY, kY) += lg;
   }
@@ -553,7 +572,15 @@ CollocationTranscription::CollocationTranscription(const Map& map, const Colloca
   d.clearance_rows = static_cast<int>(d.circles.size());
   for (const auto& hull : d.hulls) d.clearance_rows += static_cast<int>(hull.size());
   d.n = d.durationIndex() + 1 + (d.P - 1) * d.Q;
-  d.m = d.pathRowStart(d.P - 1) + d.reaction_rows + d.friction_rows + d.clearance_rows + 1;
+  d.goal_row = d.pathRowStart(d.P - 1) + d.reaction_rows + d.friction_rows + d.clearance_rows;
+  if (setup.tangent_circle_radius > 0) {
+    d.circle_first_point = 2;
+    d.circle_last_point = d.goal_stop ? d.P - 3 : d.P - 1;  // knots where v is not fixed
+  }
+  const int circle_knots = d.circle_last_point >= d.circle_first_point
+                               ? (d.circle_last_point - d.circle_first_point) / 2 + 1
+                               : 0;
+  d.m = d.goal_row + 1 + 2 * circle_knots;
 
   d.F.resize(d.P);
   d.J.resize(d.P);
@@ -587,6 +614,20 @@ int CollocationTranscription::jacobianNonzeros() const {
 }
 int CollocationTranscription::hessianNonzeros() const {
   return impl_->hess_nonzeros;
+}
+
+void CollocationTranscription::scaling(double* x_scaling, double* g_scaling) const {
+  const Impl& d = *impl_;
+  std::fill(x_scaling, x_scaling + d.n, 1.0);
+  for (int k = 0; k <= d.K; ++k)
+    for (int a = 0; a < 3; ++a) x_scaling[d.knotIndex(k) + kU + a] = 1.0 / d.voltage_limit;
+  std::fill(g_scaling, g_scaling + d.m, 1.0);
+  // Reaction and no-slip rows are in newtons: per unit of the static wheel load m g / 3.
+  const double load = d.vehicle->params().mass * d.vehicle->params().gravity / 3;
+  for (int p = 0; p < d.P; ++p) {
+    const int row = d.pathRowStart(p);
+    for (int r = 0; r < d.reaction_rows + d.friction_rows; ++r) g_scaling[row + r] = 1.0 / load;
+  }
 }
 
 void CollocationTranscription::bounds(double* xl, double* xu, double* gl, double* gu) const {
@@ -627,12 +668,13 @@ void CollocationTranscription::bounds(double* xl, double* xu, double* gl, double
     xu[i] = kInfinity;
   }
   for (int r = 0; r < d.interval_rows * d.K; ++r) gl[r] = gu[r] = 0.0;
-  for (int r = d.interval_rows * d.K; r < d.m - 1; ++r) {
+  for (int r = d.interval_rows * d.K; r < d.goal_row; ++r) {
     gl[r] = 0.0;
     gu[r] = kInfinity;
   }
-  gl[d.m - 1] = -kInfinity;
-  gu[d.m - 1] = 0.0;
+  gl[d.goal_row] = -kInfinity;
+  gu[d.goal_row] = 0.0;
+  for (int r = d.goal_row + 1; r < d.m; ++r) gl[r] = gu[r] = 0.0;
 }
 
 std::vector<double> CollocationTranscription::pack(const CollocationGuess& guess) const {
@@ -811,6 +853,14 @@ class CollocationNlp : public Ipopt::TNLP {
     problem_.bounds(x_l, x_u, g_l, g_u);
     return true;
   }
+  bool get_scaling_parameters(Ipopt::Number& obj_scaling, bool& use_x_scaling, Ipopt::Index,
+                              Ipopt::Number* x_scaling, bool& use_g_scaling, Ipopt::Index,
+                              Ipopt::Number* g_scaling) override {
+    obj_scaling = 1.0;
+    use_x_scaling = use_g_scaling = true;
+    problem_.scaling(x_scaling, g_scaling);
+    return true;
+  }
   bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z,
                           Ipopt::Number*, Ipopt::Number*, Ipopt::Index, bool init_lambda,
                           Ipopt::Number*) override {
@@ -886,6 +936,7 @@ CollocationSolution solveCollocation(const Map& map, const CollocationSetup& set
   options.SetIntegerValue("max_iter", ipopt.max_iterations);
   options.SetNumericValue("max_cpu_time", ipopt.max_cpu_time);
   options.SetStringValue("linear_solver", "mumps");
+  if (ipopt.user_scaling) options.SetStringValue("nlp_scaling_method", "user-scaling");
   options.SetStringValue("hessian_approximation", ipopt.exact_hessian ? "exact" : "limited-memory");
   if (ipopt.finite_difference_jacobian)
     options.SetStringValue("jacobian_approximation", "finite-difference-values");
@@ -904,7 +955,10 @@ CollocationSolution solveCollocation(const Map& map, const CollocationSetup& set
   solution.constraints = problem.constraints();
   solution.jacobian_nonzeros = problem.jacobianNonzeros();
   solution.hessian_nonzeros = problem.hessianNonzeros();
-  Ipopt::ApplicationReturnStatus status = app->Initialize();
+  // Options come only from here and `ipopt.options` (never from an ipopt.opt in the working
+  // directory, which Initialize() would read).
+  std::istringstream options_text(ipopt.options);
+  Ipopt::ApplicationReturnStatus status = app->Initialize(options_text);
   if (status != Ipopt::Solve_Succeeded) {
     solution.status = applicationStatusName(status);
     return solution;

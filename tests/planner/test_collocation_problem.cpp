@@ -1,9 +1,11 @@
 // The Hermite–Simpson transcription: every analytic derivative against finite differences
 // (our own and Ipopt's derivative checker), and a small minimum-time solve replayed by RK4.
+#include <unistd.h>
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -166,8 +168,10 @@ TEST_CASE("collocation: Ipopt's second-order derivative checker finds no error",
     ipopt.derivative_test = "second-order";
     ipopt.derivative_test_tolerance = 1e-4;
     ipopt.max_iterations = 0;
-    ipopt.output_file = std::string("collocation_derivative_check_") +
-                        (kind == ReactionConstraintKind::Exact ? "exact" : "ball") + ".log";
+    ipopt.output_file = (std::filesystem::temp_directory_path() /
+                         ("omniplan_derivative_check_" + std::to_string(::getpid()) +
+                          (kind == ReactionConstraintKind::Exact ? "_exact" : "_ball") + ".log"))
+                            .string();
     std::remove(ipopt.output_file.c_str());
     solveCollocation(map, setup, guess, ipopt);
     const std::string log = readFile(ipopt.output_file);
@@ -175,6 +179,7 @@ TEST_CASE("collocation: Ipopt's second-order derivative checker finds no error",
     REQUIRE(log.find("Starting derivative checker for second derivatives") != std::string::npos);
     CHECK(log.find("Derivative checker detected") == std::string::npos);
     CHECK(log.find("No errors detected by derivative checker.") != std::string::npos);
+    std::remove(ipopt.output_file.c_str());
   }
 }
 

@@ -11,19 +11,36 @@ namespace omniplan {
 
 enum class ReactionConstraintKind { Exact, Ball };  // Theorem 1, or the Theorem 2 ball
 
+// How the initial trajectory becomes the first guess.
+enum class InitialGuessKind {
+  Retimed,    // its route (positions along arc length), retimed rest-to-rest, the course turned
+              // the short way to the goal's, voltages by inverse dynamics (default)
+  Resampled,  // its states and voltages as they are, sampled at the collocation points; the goal
+              // course is the representative nearest its final (unwrapped) course
+};
+
 struct RefinementOptions {
   int intervals = 100;  // K
+  InitialGuessKind initial_guess = InitialGuessKind::Retimed;
   ReactionConstraintKind condition = ReactionConstraintKind::Exact;
-  bool exact_hessian = true;                // false: L-BFGS
-  int max_mesh_rounds = 4;                  // verification-driven mesh refinement rounds
-  int max_iterations = 3000;                // Ipopt iterations per solve
-  double max_cpu_time = 60;                 // s per solve
-  double control_rate_weight = 1e-6;        // regularisation of control rate (README states effect)
-  bool verbose = false;                     // Ipopt's own output
+  bool exact_hessian = true;          // false: L-BFGS
+  int max_mesh_rounds = 4;            // verification-driven mesh refinement rounds
+  int max_iterations = 3000;          // Ipopt iterations per solve
+  double max_cpu_time = 60;           // s per solve
+  double control_rate_weight = 1e-6;  // regularisation of control rate (README states effect)
+  bool verbose = false;               // Ipopt's own output
+  bool user_scaling = false;          // Ipopt user scaling (see collocation_problem.hpp)
+  // Ipopt options of the re-solves after a mesh refinement (warm starts).
+  std::string warm_start_ipopt_options =
+      "mu_strategy monotone\nmu_init 1e-4\nbound_push 1e-6\nbound_frac 1e-6";
+  std::string ipopt_options;                // more Ipopt options, "name value" per line
   bool finite_difference_jacobian = false;  // for benchmarks: Ipopt's FD Jacobian instead
   double max_duration = 0;                  // s, upper bound on T (0: 10 × the initial duration)
   double reaction_margin_extra = 0.005;     // N added to ε (and to μN ± F ≥ 0) at the nodes
   double clearance_margin = 0.001;          // m added to the footprint at the nodes
+  // Path constraint hook: > 0 holds the vehicle on the tangent-heading circle of this radius
+  // through the start (v1 = 0, v3 = (Λ/R) v2); see collocation_circle.hpp.
+  double tangent_circle_radius = 0;
   VerificationOptions verification;
 };
 

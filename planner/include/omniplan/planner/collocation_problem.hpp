@@ -12,7 +12,7 @@
 //   per interval k: 6 Simpson defects, then 6 Hermite (midpoint) defects;
 //   per point p: reactions (3 exact, or 6 for the Theorem 2 ball), no-slip (6, when μ is set),
 //     and, for p ≥ 1, one row per circle and one row per vertex of every box/polygon;
-//   the goal disk at the last knot.
+//   the goal disk at the last knot; the tangent-circle rows when asked for.
 #include <Eigen/Core>
 #include <memory>
 #include <string>
@@ -36,7 +36,10 @@ struct CollocationSetup {
   double goal_theta = 0;                  // rad, the goal course (the representative to reach)
   double goal_theta_tolerance = 0.1;      // rad
   double control_rate_weight = 0;  // w in T + w Σ_k ‖U_{k+1} − U_k‖² / (U_max² τ_k)
-  double min_duration = 1e-2;      // s, bounds of T
+  // > 0: also v1 = 0 and v3 = (Λ/R) v2 at every knot where v is free (tangent heading on the
+  // circle of radius R through the start; for cross-checks with the circle profiles).
+  double tangent_circle_radius = 0;
+  double min_duration = 1e-2;  // s, bounds of T
   double max_duration = 1e3;
 };
 
@@ -58,7 +61,9 @@ struct IpoptSettings {
   bool verbose = false;                // Ipopt's output on stdout
   std::string derivative_test;         // "", "first-order" or "second-order"
   double derivative_test_tolerance = 1e-4;
-  std::string output_file;  // Ipopt's log (print level 5) is also written here
+  std::string output_file;    // Ipopt's log (print level 5) is also written here
+  bool user_scaling = false;  // scaling() instead of Ipopt's gradient-based scaling
+  std::string options;        // more Ipopt options, one "name value" per line (ipopt.opt format)
 };
 
 struct CollocationSolution {
@@ -90,6 +95,8 @@ class CollocationTranscription {
   int durationIndex() const { return 9 * points(); }
 
   void bounds(double* x_lower, double* x_upper, double* g_lower, double* g_upper) const;
+  // Ipopt's user scaling: voltages per U_max, reaction and no-slip rows per m g / 3.
+  void scaling(double* x_scaling, double* g_scaling) const;
   std::vector<double> pack(const CollocationGuess& guess) const;
   void unpack(const double* x, CollocationSolution& solution) const;
 
