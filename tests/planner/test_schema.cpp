@@ -1,9 +1,10 @@
-// The published JSON Schemas (maps/map.schema.json, maps/vehicles/vehicle.schema.json) against
-// the shipped files and the loaders: every key of every shipped map and vehicle is in the schema
-// with the right type; every required key is required by the loader (removing it is refused,
+// The published JSON Schemas (maps/schema/map.schema.json, maps/schema/vehicle.schema.json)
+// against the shipped files and the loaders: every key of every shipped map and vehicle is in the
+// schema with the right type; every required key is required by the loader (removing it is refused,
 // naming it) and every optional key is optional there, with the schema's default.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "omniplan/dynamics/json_fields.hpp"
@@ -16,6 +17,9 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::string kMaps = std::string(OMNIPLAN_SOURCE_DIR) + "/maps";
+// The schemas live in their own folder, so that maps/*.json (`omniplan bench maps/*.json`) and
+// maps/vehicles/*.json are maps and vehicles only.
+const std::string kSchemas = kMaps + "/schema";
 
 // A small subset of JSON Schema 2020-12, enough for these two schemas: $ref (local and to the
 // vehicle schema), oneOf, type, const, properties/required/additionalProperties, items,
@@ -23,8 +27,8 @@ const std::string kMaps = std::string(OMNIPLAN_SOURCE_DIR) + "/maps";
 class Checker {
  public:
   Checker()
-      : map_(json_fields::readFile(kMaps + "/map.schema.json", "schema")),
-        vehicle_(json_fields::readFile(kMaps + "/vehicles/vehicle.schema.json", "schema")) {}
+      : map_(json_fields::readFile(kSchemas + "/map.schema.json", "schema")),
+        vehicle_(json_fields::readFile(kSchemas + "/vehicle.schema.json", "schema")) {}
   const json& mapSchema() const { return map_; }
   const json& vehicleSchema() const { return vehicle_; }
 
@@ -32,7 +36,7 @@ class Checker {
   const json& resolve(const json& node, const json*& doc) const {
     if (!node.contains("$ref")) return node;
     const std::string ref = node["$ref"];
-    if (ref == "vehicles/vehicle.schema.json") {
+    if (ref == "vehicle.schema.json") {
       doc = &vehicle_;
       return vehicle_;
     }
@@ -128,12 +132,13 @@ class Checker {
   json map_, vehicle_;
 };
 
-std::vector<fs::path> shippedMaps() {
+// Every maps/*.json, as a shell glob takes them: no schema or other file is skipped.
+std::vector<fs::path> jsonFilesIn(const std::string& dir) {
   std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(kMaps))
-    if (entry.path().extension() == ".json" &&
-        entry.path().filename().string().find(".schema.") == std::string::npos)
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.is_regular_file() && entry.path().extension() == ".json")
       files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
   return files;
 }
 
@@ -183,7 +188,7 @@ void objectsWithSchemas(
 TEST_CASE("every shipped map and vehicle file is described by its schema", "[schema]") {
   const Checker checker;
   REQUIRE(checker.mapSchema()["$schema"] == "https://json-schema.org/draft/2020-12/schema");
-  const std::vector<fs::path> maps = shippedMaps();
+  const std::vector<fs::path> maps = jsonFilesIn(kMaps);
   REQUIRE(maps.size() >= 6);
   for (const fs::path& file : maps) {
     const json j = json_fields::readFile(file.string(), "map");
@@ -191,11 +196,12 @@ TEST_CASE("every shipped map and vehicle file is described by its schema", "[sch
     INFO(file.filename().string() << ": " << (errors.empty() ? "" : errors.front()));
     REQUIRE(errors.empty());
   }
-  for (const auto& entry : fs::directory_iterator(kMaps + "/vehicles")) {
-    if (entry.path().filename().string().find(".schema.") != std::string::npos) continue;
-    const json j = json_fields::readFile(entry.path().string(), "vehicle");
+  const std::vector<fs::path> vehicles = jsonFilesIn(kMaps + "/vehicles");
+  REQUIRE(vehicles.size() >= 2);
+  for (const fs::path& file : vehicles) {
+    const json j = json_fields::readFile(file.string(), "vehicle");
     const auto errors = checker.errorsOfVehicle(j);
-    INFO(entry.path().filename().string() << ": " << (errors.empty() ? "" : errors.front()));
+    INFO(file.filename().string() << ": " << (errors.empty() ? "" : errors.front()));
     REQUIRE(errors.empty());
   }
   // The checker can fail: a key the schema does not know, and a wrong type.
@@ -205,6 +211,21 @@ TEST_CASE("every shipped map and vehicle file is described by its schema", "[sch
   j = json_fields::readFile(kMaps + "/slalom.json", "map");
   j["obstacles"][0]["type"] = "triangle";
   REQUIRE(!checker.errorsOfMap(j).empty());
+}
+
+// `omniplan bench maps/*.json` (and `omniplan plan` on any of them) takes every file the glob
+// gives: each must be a map that loads, so no schema or other JSON may sit next to the maps.
+TEST_CASE("every maps/*.json is a map that loads; the schemas are in maps/schema", "[schema]") {
+  for (const fs::path& file : jsonFilesIn(kMaps)) {
+    INFO(file.string());
+    REQUIRE_NOTHROW(loadMap(file.string()));
+  }
+  const std::vector<fs::path> schemas = jsonFilesIn(kSchemas);
+  REQUIRE(schemas.size() == 2);
+  for (const fs::path& file : schemas) {
+    INFO(file.string());
+    REQUIRE_THROWS_AS(loadMap(file.string()), InputError);
+  }
 }
 
 TEST_CASE("the schemas' required keys are exactly the loader's", "[schema]") {
