@@ -164,7 +164,7 @@ void addBenchCommand(CLI::App& app, Runner& run) {
                   "timeout (0: time limit + 150 s)")
       ->capture_default_str();
   sub->add_option("--plan-args", a->plan_args,
-                  "Extra arguments for every `omniplan plan` run, e.g. \"--intervals 50\"");
+                  "Extra arguments for every `omniplan plan` run, e.g. \"--nodes 50\"");
   sub->add_flag("--merge", a->merge,
                 "Merge logs instead of running: the positional arguments are bench logs (shards, "
                 "or shards concatenated); writes one log per map with all their runs, the "

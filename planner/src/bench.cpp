@@ -109,18 +109,12 @@ std::string svgFileFor(const std::string& out, const std::string& name) {
 std::vector<std::string> planCommand(const std::string& executable, const std::string& map_file,
                                      const RunSpec& spec, const BenchmarkOptions& options,
                                      const std::string& trajectory_file) {
-  std::vector<std::string> argv = {executable,
-                                   "plan",
-                                   map_file,
-                                   "--planner",
-                                   spec.planner,
-                                   "--seed",
-                                   std::to_string(spec.seed),
-                                   "--time-limit",
-                                   seconds(options.time_limit),
-                                   "--json",
-                                   "--out",
-                                   trajectory_file};
+  std::vector<std::string> argv = {
+      executable, "plan", map_file, "--planner", spec.planner, "--seed", std::to_string(spec.seed),
+      "--time-limit", seconds(options.time_limit), "--json", "--quiet", "--out", trajectory_file,
+      // No SVG per run: it costs time and would land in the
+      // working directory (plan's default out/report.svg).
+      "--report", ""};
   argv.insert(argv.end(), options.plan_arguments.begin(), options.plan_arguments.end());
   return argv;
 }

@@ -49,9 +49,11 @@ using Status = ompl::base::PlannerStatus;
 
 // The `plan --json` summary (README "omniplan plan"), the fields the benchmark needs:
 //   planner: {solved, approximate, first_solution_time, planning_time, duration,
-//             path_length, segments, min_reaction_margin}
-//   refinement: {ran, success, ipopt_status, duration, solve_time, min_reaction_margin,
-//                verification_passed}
+//             path_length, segments, min_reaction_margin, verification: {passed}}
+//   refinement: {ran, success, ipopt_status, message, duration, solve_time,
+//                min_reaction_margin, verification_passed}
+// plan refines only a planner trajectory that passed its own verification, so a solved run
+// whose planner trajectory failed it is "verification failed", not "refinement failed".
 void readPlanSummary(const nlohmann::json& summary, RunRecord& record) {
   if (!summary.is_object()) throw std::runtime_error("summary: not a JSON object");
   const auto& planner = memberOrNull(summary, "planner");
@@ -70,6 +72,8 @@ void readPlanSummary(const nlohmann::json& summary, RunRecord& record) {
     record.solution_segments = static_cast<long>(numberOr(planner, "segments", -1));
     record.min_margin_kinodynamic = numberOr(planner, "min_reaction_margin", kNaN);
   }
+  const bool kinodynamic_failed_verification =
+      exact && !boolOr(memberOrNull(planner, "verification"), "passed", true);
   const auto& refinement = memberOrNull(summary, "refinement");
   const bool refined = refinement.is_object() && boolOr(refinement, "ran", true);
   if (refined) {
@@ -83,6 +87,8 @@ void readPlanSummary(const nlohmann::json& summary, RunRecord& record) {
   }
   if (!exact)
     record.outcome = Outcome::NoSolution;
+  else if (kinodynamic_failed_verification)
+    record.outcome = Outcome::VerificationFailed;
   else if (!refined || !std::isfinite(record.refined_duration))
     record.outcome = Outcome::RefinementFailed;
   else if (!record.verification_passed)
@@ -148,7 +154,17 @@ RunRecord recordFromProcess(const RunSpec& spec, const ProcessResult& process, d
   }
   if (r.outcome != Outcome::Verified) {
     r.message = outcomeName(r.outcome);
-    if (!stderr_line.empty()) r.message += ": " + stderr_line;
+    // Why the refinement failed is in the summary; plan's last stderr line says the rest.
+    const auto& refinement = memberOrNull(summary, "refinement");
+    const std::string why = r.outcome == Outcome::RefinementFailed && refinement.is_object() &&
+                                    refinement.contains("message") &&
+                                    refinement.at("message").is_string()
+                                ? refinement.at("message").get<std::string>()
+                                : std::string();
+    if (!why.empty())
+      r.message += ": " + why;
+    else if (!stderr_line.empty())
+      r.message += ": " + stderr_line;
   }
   return r;
 }

@@ -335,6 +335,163 @@ TEST_CASE("recordFromProcess: every failure kind is recorded, none dropped", "[b
   }
 }
 
+namespace {
+
+// The summary as `omniplan plan --json` prints it (planner/cli/plan_cmd.cpp, summaryJson), with
+// the parts a case changes.
+nlohmann::json planSummary() {
+  return nlohmann::json::parse(R"({
+    "map": "m", "seed": 3, "time_limit": 10,
+    "planner": {"name": "SST", "solved": true, "approximate": false, "planning_time": 2.5,
+                "iterations": 1000, "stopped_by_time_limit": false,
+                "first_solution_time": 0.75, "duration": 12.5, "path_length": 6.25,
+                "segments": 40, "min_reaction_margin": 0.125,
+                "verification": {"passed": true, "min_reaction_margin": 0.125}},
+    "refinement": {"ran": true, "success": true, "ipopt_status": "Solve_Succeeded",
+                   "message": "", "solve_time": 4.5, "iterations": 80, "mesh_rounds": 1,
+                   "verification_passed": true, "duration": 6.5,
+                   "min_reaction_margin": 0.0625},
+    "stage": "collocation", "duration": 6.5})");
+}
+
+RunRecord recordOf(const nlohmann::json& summary, int exit_code, const std::string& err = "") {
+  ProcessResult p;
+  p.started = true;
+  p.exit_code = exit_code;
+  p.out = summary.dump(2) + "\n";
+  p.err_tail = err;
+  return recordFromProcess(RunSpec{0, "SST", 3}, p, 10);
+}
+
+}  // namespace
+
+TEST_CASE("readPlanSummary takes every field the log needs from plan --json", "[bench]") {
+  SECTION("verified") {
+    const RunRecord r = recordOf(planSummary(), 0);
+    CHECK(r.outcome == Outcome::Verified);
+    CHECK(r.solved);
+    CHECK_FALSE(r.approximate);
+    CHECK(plannerStatusNames().at(r.planner_status) == "Exact solution");
+    CHECK(r.time == 0.75);  // first solution, not the whole search
+    CHECK(r.kinodynamic_duration == 12.5);
+    CHECK(r.solution_length == 6.25);
+    CHECK(r.solution_segments == 40);
+    CHECK(r.min_margin_kinodynamic == 0.125);
+    CHECK(r.refined_duration == 6.5);
+    CHECK(r.refinement_time == 4.5);
+    CHECK(r.ipopt_status == "Solve_Succeeded");
+    CHECK(r.min_margin_refined == 0.0625);
+    CHECK(r.verification_passed);
+    CHECK(r.message.empty());
+  }
+  SECTION("no solution: exit 3, the search time, nothing refined") {
+    nlohmann::json j = planSummary();
+    j["planner"] = {{"name", "SST"},   {"solved", false},        {"approximate", true},
+                    {"iterations", 9}, {"planning_time", 10.25}, {"stopped_by_time_limit", true}};
+    j["refinement"] = {{"ran", false}};
+    const RunRecord r = recordOf(j, 3, "omniplan plan: no solution within 10 s\n");
+    CHECK(r.outcome == Outcome::NoSolution);
+    CHECK(r.solved);  // as OMPL counts an approximate solution
+    CHECK(r.approximate);
+    CHECK(r.time == 10.25);
+    CHECK(std::isnan(r.kinodynamic_duration));
+    CHECK(r.ipopt_status == "not run");
+    CHECK(r.message == "no solution: omniplan plan: no solution within 10 s");
+  }
+  SECTION("the planner's trajectory failed verification: not refined, verification failed") {
+    nlohmann::json j = planSummary();
+    j["planner"]["verification"]["passed"] = false;
+    j["refinement"] = {{"ran", false}};
+    const RunRecord r = recordOf(j, 4, "omniplan plan: the trajectory failed verification\n");
+    CHECK(r.outcome == Outcome::VerificationFailed);
+    CHECK_FALSE(r.verification_passed);
+    CHECK(r.kinodynamic_duration == 12.5);
+    CHECK(r.message.find("failed verification") != std::string::npos);
+  }
+  SECTION("the refinement failed: its status and reason, no refined numbers") {
+    nlohmann::json j = planSummary();
+    j["refinement"] = {{"ran", true},
+                       {"success", false},
+                       {"ipopt_status", "Maximum_Iterations_Exceeded"},
+                       {"message", "Ipopt failed: Maximum_Iterations_Exceeded"},
+                       {"solve_time", 7.5},
+                       {"verification_passed", false}};
+    const RunRecord r = recordOf(j, 0);
+    CHECK(r.outcome == Outcome::RefinementFailed);
+    CHECK(r.ipopt_status == "Maximum_Iterations_Exceeded");
+    CHECK(r.refinement_time == 7.5);
+    CHECK(std::isnan(r.refined_duration));
+    CHECK(std::isnan(r.min_margin_refined));
+    CHECK(r.message == "refinement failed: Ipopt failed: Maximum_Iterations_Exceeded");
+  }
+  SECTION("a wrong type is invalid output, with nothing half-read") {
+    nlohmann::json j = planSummary();
+    j["refinement"]["duration"] = "6.5";
+    const RunRecord r = recordOf(j, 0);
+    CHECK(r.outcome == Outcome::InvalidOutput);
+    CHECK(std::isnan(r.kinodynamic_duration));
+    CHECK(r.message.find("duration") != std::string::npos);
+  }
+}
+
+TEST_CASE("planCommand: summary on stdout, no report, no progress, the plan arguments last",
+          "[bench]") {
+  BenchmarkOptions options;
+  options.time_limit = 2.5;
+  options.plan_arguments = {"--nodes", "50"};
+  const auto argv =
+      planCommand("/bin/omniplan", "/maps/a.json", RunSpec{0, "RRT", 7}, options, "/tmp/run0.json");
+  REQUIRE(argv.size() >= 4);
+  CHECK(argv[0] == "/bin/omniplan");
+  CHECK(argv[1] == "plan");
+  CHECK(argv[2] == "/maps/a.json");
+  auto valueOf = [&](const std::string& option) {
+    const auto it = std::find(argv.begin(), argv.end(), option);
+    REQUIRE(it != argv.end());
+    REQUIRE(it + 1 != argv.end());
+    return *(it + 1);
+  };
+  CHECK(valueOf("--planner") == "RRT");
+  CHECK(valueOf("--seed") == "7");
+  CHECK(std::stod(valueOf("--time-limit")) == 2.5);
+  CHECK(valueOf("--out") == "/tmp/run0.json");
+  CHECK(valueOf("--report").empty());
+  CHECK(std::count(argv.begin(), argv.end(), "--json") == 1);
+  CHECK(std::count(argv.begin(), argv.end(), "--quiet") == 1);
+  CHECK(argv[argv.size() - 2] == "--nodes");
+  CHECK(argv.back() == "50");
+}
+
+TEST_CASE("every outcome is a row of the log, never dropped", "[bench]") {
+  Experiment e;
+  e.name = "all_outcomes";
+  e.planners = {"SST"};
+  for (std::size_t k = 0; k < outcomeNames().size(); ++k) {
+    const auto o = static_cast<Outcome>(k);
+    e.runs.push_back(o == Outcome::Verified ? verifiedRun(0, "SST", k + 1, 0.5)
+                                            : failedRun(0, "SST", k + 1, o));
+  }
+  const auto log = writeLog(e, header(static_cast<int>(e.runs.size())));
+  const auto db = loadIntoSqlite({log});
+  std::string expected;
+  for (std::size_t k = 0; k < outcomeNames().size(); ++k)
+    expected += (k ? "," : "") + std::to_string(k + 1) + ":" + outcomeNames()[k];
+  CHECK(query(db,
+              "select group_concat(r.seed || ':' || o.description) from (select * from runs "
+              "order by seed) r join enums o on o.name = 'outcome' and o.value = r.outcome") ==
+        expected);
+  CHECK(query(db, "select count(*) from runs where solved = 1") == "1");
+  // Read back, every run is there with its outcome.
+  std::ifstream in(log);
+  const auto back = readOmplLog(in, log.string());
+  REQUIRE(back.size() == 1);
+  REQUIRE(back[0].experiment.runs.size() == e.runs.size());
+  for (std::size_t k = 0; k < e.runs.size(); ++k)
+    CHECK(back[0].experiment.runs[k].outcome == e.runs[k].outcome);
+  fs::remove(log);
+  fs::remove(db);
+}
+
 TEST_CASE("ipopt status names map to the log's enum", "[bench]") {
   const auto& names = ipoptStatusNames();
   CHECK(names.at(ipoptStatusIndex("Solve_Succeeded")) == "Solve_Succeeded");

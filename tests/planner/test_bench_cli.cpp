@@ -50,10 +50,8 @@ struct TempDir {
 
 }  // namespace
 
-// The cases tagged [.needs-plan] need a working `omniplan plan` (planner + refinement); they are
-// hidden until it lands: run them with `test_planner "[needs-plan]"`.
-TEST_CASE("bench: two planners, two seeds, two jobs, loaded into SQLite",
-          "[bench][cli][.needs-plan]") {
+// Real `omniplan plan` runs (planner, refinement, verification) on a tiny map.
+TEST_CASE("bench: two planners, two seeds, two jobs, loaded into SQLite", "[bench][cli]") {
   TempDir dir;
   const auto r = runCli("bench '" + kData + "/bench_tiny.json' --planners SST,RRT --runs 2 " +
                         "--time-limit 2 --jobs 2 --out '" + (dir.path / "r.log").string() + "'");
@@ -83,6 +81,10 @@ TEST_CASE("bench: two planners, two seeds, two jobs, loaded into SQLite",
                         "verification_passed", "outcome", "status", "time", "solved"})
     CHECK(columns.find(c) != std::string::npos);
   CHECK(query(db, "select count(*) from runs where outcome is null") == "0");
+  // The refinement ran: on this open map at least one run ends verified.
+  CHECK(std::stoi(query(db,
+                        "select count(*) from runs r join enums e on e.name = 'outcome' and "
+                        "e.value = r.outcome where e.description = 'verified'")) >= 1);
   // A verified run carries the numbers that back it.
   CHECK(query(db,
               "select count(*) from runs r join enums e on e.name = 'outcome' and e.value = "
@@ -91,8 +93,7 @@ TEST_CASE("bench: two planners, two seeds, two jobs, loaded into SQLite",
               "r.solved = 0)") == "0");
 }
 
-TEST_CASE("bench: failed and killed runs are recorded, never dropped",
-          "[bench][cli][.needs-plan]") {
+TEST_CASE("bench: failed, killed and invalid runs are recorded, never dropped", "[bench][cli]") {
   TempDir dir;
   SECTION("a goal behind a wall: no solution") {
     const auto r = runCli("bench '" + kData + "/bench_walled_off.json' --planners RRT --runs 2 " +
@@ -101,7 +102,14 @@ TEST_CASE("bench: failed and killed runs are recorded, never dropped",
     REQUIRE(r.exit_code == 0);
     const auto db = load("'" + (dir.path / "w.log").string() + "'", dir.path);
     CHECK(query(db, "select count(*) from runs") == "2");
-    CHECK(query(db, "select count(*) from runs where solved = 0") == "2");
+    // As OMPL logs it, "solved" counts RRT's approximate solution (the closest approach); the
+    // run is no solution all the same: no exact one, nothing refined or verified.
+    CHECK(query(db,
+                "select group_concat(solved || approximate_solution || verification_passed || "
+                "ifnull(refined_duration, 'NULL')) from runs") == "110NULL,110NULL");
+    CHECK(query(db,
+                "select group_concat(e.description) from runs r join enums e on e.name = "
+                "'status' and e.value = r.status") == "Approximate solution,Approximate solution");
     CHECK(query(db,
                 "select group_concat(e.description) from runs r join enums e on e.name = "
                 "'outcome' and e.value = r.outcome") == "no solution,no solution");
@@ -118,6 +126,20 @@ TEST_CASE("bench: failed and killed runs are recorded, never dropped",
                 "select e.description, r.solved from runs r join enums e on e.name = 'outcome' "
                 "and e.value = r.outcome") == "timeout|0");
     CHECK(r.err.find("watchdog") != std::string::npos);
+  }
+  SECTION("every run refuses its arguments: error, with plan's one line") {
+    const auto r = runCli("bench '" + kData + "/bench_tiny.json' --planners SST,RRT --runs 1 " +
+                          "--time-limit 1 --plan-args '--nodes 1' --out '" +
+                          (dir.path / "e.log").string() + "'");
+    INFO(r.out << r.err);
+    REQUIRE(r.exit_code == 0);
+    const auto db = load("'" + (dir.path / "e.log").string() + "'", dir.path);
+    CHECK(query(db,
+                "select group_concat(e.description || '|' || r.solved || '|' || r.exit_code) "
+                "from runs r join enums e on e.name = 'outcome' and e.value = r.outcome") ==
+          "error|0|1,error|0|1");
+    CHECK(r.err.find("--nodes: must be at least 2") != std::string::npos);
+    CHECK(r.out.find("| SST | 1 | 0 | 0 |") != std::string::npos);
   }
 }
 

@@ -246,7 +246,7 @@ std::vector<std::string> writeResults(const std::vector<LoggedExperiment>& exper
 BenchmarkResult mergeLogs(const std::vector<std::string>& logs, const std::string& out);
 
 // The argument vector of one run's `omniplan plan` (summary on stdout, trajectory to
-// `trajectory_file`).
+// `trajectory_file`, no SVG report, no progress lines), `plan_arguments` last.
 std::vector<std::string> planCommand(const std::string& executable, const std::string& map_file,
                                      const RunSpec& spec, const BenchmarkOptions& options,
                                      const std::string& trajectory_file);
