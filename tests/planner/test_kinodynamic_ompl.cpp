@@ -4,6 +4,8 @@
 #include <random>
 
 #include <ompl/base/ScopedState.h>
+#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
+#include <ompl/control/PlannerData.h>
 #include <ompl/control/spaces/RealVectorControlSpace.h>
 #include <ompl/datastructures/NearestNeighborsLinear.h>
 
@@ -343,4 +345,91 @@ TEST_CASE("the steering directed sampler returns a control, its steps and where 
   CHECK(closer > 0.8 * trials);  // it heads for the target
   for (ob::State* s : {source, dest, replay}) p.si->freeState(s);
   p.si->freeControl(control);
+}
+
+namespace {
+
+// Counts the states the planners' shared validity checker refuses because the step behind them
+// broke N_i >= eps at some sub-step (the checker itself is the problem's own).
+class CountingChecker : public ob::StateValidityChecker {
+ public:
+  CountingChecker(const oc::SpaceInformationPtr& si, ob::StateValidityCheckerPtr inner)
+      : ob::StateValidityChecker(si.get()), inner_(std::move(inner)) {}
+  bool isValid(const ob::State* state) const override {
+    const bool valid = inner_->isValid(state);
+    if (!valid && ko::readMargins(state).reaction < 0) ++reaction_rejections;
+    return valid;
+  }
+  mutable long reaction_rejections = 0;
+
+ private:
+  ob::StateValidityCheckerPtr inner_;
+};
+
+}  // namespace
+
+// Every planner, on a map where many voltages of the box would tip the vehicle at rest: each
+// edge of its whole search tree (not only the solution), replayed step by step with the
+// reaction condition evaluated independently at every RK4 sub-step, keeps N_i >= eps.
+TEST_CASE("no planner's tree holds a segment that violates N_i >= eps", "[kinodynamic]") {
+  const Map map = testMap("high_margin.json");  // ε = 6 N, U_max = 40 V, μ = 1
+  const ReactionCondition reaction(*map.vehicle, map.limits.reaction_margin);
+  long replayed_total = 0;
+  for (const std::string& name : kinodynamicPlannerNames()) {
+    KinodynamicOptions options;
+    options.planner = name;
+    const ko::Problem p = ko::makeProblem(map, options);
+    auto counting = std::make_shared<CountingChecker>(p.si, p.si->getStateValidityChecker());
+    p.si->setStateValidityChecker(counting);
+    const ob::PlannerPtr planner = ko::makePlanner(p, name, options);
+    planner->solve(ob::IterationTerminationCondition(3000));
+
+    oc::PlannerData data(p.si);
+    planner->getPlannerData(data);
+    const double step = p.si->getPropagationStepSize();
+    const double substep = p.model->substep();
+    long edges = 0, replayed = 0, substeps = 0;
+    double worst = INFINITY;  // min over replayed sub-steps of min_i N_i − ε
+    for (unsigned i = 0; i < data.numVertices(); ++i) {
+      std::vector<unsigned> children;
+      data.getEdges(i, children);
+      for (unsigned j : children) {
+        const auto& edge = static_cast<const oc::PlannerDataEdgeControl&>(data.getEdge(i, j));
+        // PDST adds an edge from its root motion, which has no control, to the start of a
+        // motion it split: no step was taken there.
+        if (edge.getControl() == nullptr) continue;
+        ++edges;
+        const double* u = edge.getControl()->as<oc::RealVectorControlSpace::ControlType>()->values;
+        const Vec3 U(u[0], u[1], u[2]);
+        const long steps = std::lround(edge.getDuration() / step);
+        PlanarState s = ko::readPlanar(data.getVertex(i).getState());
+        double edge_worst = reaction.minValue(s.tail<3>(), U);
+        for (long k = 0; k < steps; ++k) {
+          const int n = static_cast<int>(std::ceil(step / substep - 1e-9));
+          for (int q = 0; q < n; ++q) {
+            s = p.model->propagate(s, U, step / n);
+            edge_worst = std::min(edge_worst, reaction.minValue(s.tail<3>(), U));
+            ++substeps;
+          }
+        }
+        // Only where the replay reproduces the tree's child (PDST may re-parent split motions).
+        const PlanarState child = ko::readPlanar(data.getVertex(j).getState());
+        if ((s.head<2>() - child.head<2>()).norm() > 1e-6 ||
+            (s.tail<3>() - child.tail<3>()).norm() > 1e-6)
+          continue;
+        ++replayed;
+        worst = std::min(worst, edge_worst);
+      }
+    }
+    INFO(name << ": " << data.numVertices() << " vertices, " << edges << " edges, " << replayed
+              << " replayed (" << substeps << " sub-steps), min N_i - eps " << worst << " N, "
+              << counting->reaction_rejections << " states refused for the reactions");
+    CHECK(replayed >= 1);  // RRT and EST stop at their first solution, which may come early
+    CHECK(replayed >= edges / 2);
+    replayed_total += replayed;
+    CHECK(worst >= 0.05 - 1e-6);  // the planner's slack: N_i − ε ≥ 0.05 N
+    // The map is one where proposals do break the condition: the checker refused some.
+    if (name == "SST") CHECK(counting->reaction_rejections > 0);
+  }
+  CHECK(replayed_total >= 500);
 }

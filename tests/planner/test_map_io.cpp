@@ -2,6 +2,7 @@
 // the round trip through JSON, and the start-feasibility LP against a brute-force grid.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <fstream>
 #include <random>
 
@@ -57,6 +58,14 @@ TEST_CASE("the reference map loads with every field", "[map]") {
 TEST_CASE("every reference bad map is refused with one line naming its field", "[map]") {
   const json expected = json_fields::readFile(kData + "/bad_maps/expected.json", "expected");
   REQUIRE(expected.size() >= 30);
+  // No bad map goes untested: every file of the folder has its expected message.
+  for (const auto& entry : std::filesystem::directory_iterator(kData + "/bad_maps")) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_regular_file() || entry.path().extension() != ".json" || name == "expected.json")
+      continue;
+    INFO(name);
+    CHECK(expected.contains(name));
+  }
   for (auto it = expected.begin(); it != expected.end(); ++it) {
     const std::string message = loadError(kData + "/bad_maps/" + it.key());
     const std::string want = it.value().get<std::string>();
