@@ -215,7 +215,8 @@ TEST_CASE("every shipped map and vehicle file is described by its schema", "[sch
 
 // `omniplan bench maps/*.json` (and `omniplan plan` on any of them) takes every file the glob
 // gives: each must be a map that loads, so no schema or other JSON may sit next to the maps.
-TEST_CASE("every maps/*.json is a map that loads; the schemas are in maps/schema", "[schema]") {
+TEST_CASE("every JSON file in maps is a map that loads, and the schemas are in maps/schema",
+          "[schema]") {
   for (const fs::path& file : jsonFilesIn(kMaps)) {
     INFO(file.string());
     REQUIRE_NOTHROW(loadMap(file.string()));
