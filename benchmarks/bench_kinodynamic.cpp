@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "arguments.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/planner/kinodynamic.hpp"
 #include "omniplan/planner/map_io.hpp"
@@ -25,14 +26,6 @@
 using namespace omniplan;
 
 namespace {
-
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> parts;
-  std::stringstream in(text);
-  for (std::string part; std::getline(in, part, ',');)
-    if (!part.empty()) parts.push_back(part);
-  return parts;
-}
 
 std::string cell(const std::vector<double>& values, int runs) {
   if (values.empty()) return "-";
@@ -54,9 +47,9 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
     if (flag == "--maps")
-      maps = split(value);
+      maps = bench_args::splitList(value);
     else if (flag == "--planners")
-      planners = split(value);
+      planners = bench_args::splitList(value);
     else if (flag == "--seeds")
       seeds = std::atoi(value.c_str());
     else if (flag == "--time-limit")

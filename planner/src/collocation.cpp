@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <set>
 
+#include "omniplan/constraints/clearance.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "omniplan/planner/collocation_problem.hpp"
@@ -244,6 +246,36 @@ double activeFraction(const Trajectory& trajectory, double margin) {
   return double(active) / double(trajectory.reactions.size());
 }
 
+// The obstacles that get clearance rows at each point (numbered as in CollocationSetup): those
+// that come within `window` of the footprint along the guess near that point, a fifth of the
+// points either side, since the optimum retimes the route.
+std::vector<std::vector<int>> nearbyObstacles(const Map& map, const CollocationGuess& guess,
+                                              double window) {
+  const int P = static_cast<int>(guess.points.size());
+  const double reach = window + map.vehicle->params().footprint_radius;
+  std::vector<std::vector<char>> near(P);
+  const int O = static_cast<int>(map.circles.size() + map.boxes.size() + map.polygons.size());
+  for (int p = 0; p < P; ++p) {
+    const Eigen::Vector2d position = guess.points[p].head<2>();
+    std::vector<char>& row = near[p];
+    for (const CircleObstacle& c : map.circles)
+      row.push_back(signedDistance(c, position).value < reach);
+    for (const BoxObstacle& b : map.boxes) row.push_back(signedDistance(b, position).value < reach);
+    for (const PolygonObstacle& g : map.polygons)
+      row.push_back(signedDistance(g, position).value < reach);
+  }
+  const int spread = P / 5 + 1;
+  std::vector<std::vector<int>> selected(P);
+  for (int p = 0; p < P; ++p)
+    for (int o = 0; o < O; ++o)
+      for (int j = std::max(0, p - spread); j <= std::min(P - 1, p + spread); ++j)
+        if (near[j][o]) {
+          selected[p].push_back(o);
+          break;
+        }
+  return selected;
+}
+
 const char* conditionName(ReactionConstraintKind kind) {
   return kind == ReactionConstraintKind::Exact ? "exact" : "ball";
 }
@@ -307,10 +339,29 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
   ipopt.user_scaling = options.user_scaling;
 
   RefinementResult result;
+  bool every_obstacle = !(options.clearance_window > 0);
   for (int round = 0;; ++round) {
     setup.interval_fractions = fractions;
+    setup.clearance_obstacles.clear();
+    if (!every_obstacle)
+      setup.clearance_obstacles = nearbyObstacles(map, guess, options.clearance_window);
     guess.duration = std::min(std::max(guess.duration, setup.min_duration), setup.max_duration);
     IpoptSettings round_ipopt = ipopt;
+    if (options.time_limit > 0) {
+      const double left =
+          options.time_limit -
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+      if (left <= 0) {
+        result.ipopt_status = "Maximum_CpuTime_Exceeded";
+        char text[96];
+        std::snprintf(text, sizeof text,
+                      "the refinement time limit (%g s) ran out before mesh round %d",
+                      options.time_limit, round);
+        result.message = text;
+        break;
+      }
+      round_ipopt.max_cpu_time = std::min(round_ipopt.max_cpu_time, left);
+    }
     // A re-solve starts next to its answer: keep the barrier small so Ipopt does not push the
     // iterate back into the interior and rediscover the active set.
     if (round > 0) round_ipopt.options = options.warm_start_ipopt_options + "\n" + ipopt.options;
@@ -363,6 +414,7 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
         reaction_excess = std::max(reaction_excess, violation.amount);
       if (violation.what == "clearance" || violation.what == "bounds")
         clearance_excess = std::max(clearance_excess, violation.amount);
+      if (violation.what == "clearance") every_obstacle = true;  // perhaps one left out
       if (violation.what == "friction")
         friction_excess = std::max(friction_excess, violation.amount);
     }
@@ -406,6 +458,8 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
         {"refine_time", result.solve_time},
         {"initial_duration", initial.duration()},
     };
+  } else if (!result.message.empty()) {
+    // the time limit: said above
   } else if (result.ipopt_status == "Solve_Succeeded" ||
              result.ipopt_status == "Solved_To_Acceptable_Level") {
     result.message = "the refined trajectory failed verification after " +

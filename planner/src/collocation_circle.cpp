@@ -61,6 +61,9 @@ RefinementResult refineCircleLaps(const Vehicle& vehicle, const CircleLapOptions
   }
   RefinementOptions refinement = options.refinement;
   refinement.tangent_circle_radius = R;
+  // The guess as it is: its course already winds up to the goal's (a retimed route back to the
+  // start would turn the short way, not round the laps).
+  refinement.initial_guess = InitialGuessKind::Resampled;
   return refineTrajectory(map, initial, refinement);
 }
 

@@ -190,10 +190,15 @@ struct CollocationTranscription::Impl {
 
   int K = 0, P = 0, Q = 0;  // intervals, points, hulls
   int interval_rows = 12;   // 6 Simpson, 6 Hermite
-  int reaction_rows = 3, friction_rows = 0, clearance_rows = 0;
+  int reaction_rows = 3, friction_rows = 0;
   int n = 0, m = 0, jac_nonzeros = 0, hess_nonzeros = 0;
   int goal_row = 0;
   int circle_first_point = 0, circle_last_point = -1;  // points with the tangent-circle rows
+  // Per point: the circles and hulls with clearance rows there, and the first path row (one
+  // entry more: the goal row). Angles of hulls without rows at a point are fixed at 0.
+  std::vector<std::vector<int>> point_circles, point_hulls;
+  std::vector<int> row_start;
+  std::vector<char> angle_used;  // per (p − 1) Q + q
 
   // Scratch reused by every evaluation (sized once).
   mutable std::vector<Vec6> F;
@@ -210,10 +215,7 @@ struct CollocationTranscription::Impl {
   int knotIndex(int k) const { return kIntervalSize * k; }
   int durationIndex() const { return kIntervalSize * K + kPointSize; }
   int angleIndex(int p, int q) const { return durationIndex() + 1 + (p - 1) * Q + q; }
-  int pathRowStart(int p) const {
-    const int first = reaction_rows + friction_rows;
-    return interval_rows * K + (p == 0 ? 0 : first + (p - 1) * (first + clearance_rows));
-  }
+  int pathRowStart(int p) const { return row_start[p]; }
   CollocationPoint point(const double* x, int p) const {
     CollocationPoint z;
     z.head<6>() = Eigen::Map<const Vec6>(x + pointIndex(p));
@@ -345,7 +347,8 @@ void CollocationTranscription::Impl::rows(const double* x, Sink& out) const {
     }
     if (p == 0) continue;  // the start is fixed: its clearance is the map's business
     const Vector2d position(z(kX), z(kY));
-    for (const CircleObstacle& circle : circles) {
+    for (int circle_id : point_circles[p]) {
+      const CircleObstacle& circle = circles[circle_id];
       // (‖p − c‖² − ρ²)/(2ρ) ≥ 0 with ρ = r + footprint + margin: smooth everywhere, ≈ distance.
       const double rho = circle.radius + keep_out;
       const Vector2d d = position - circle.center;
@@ -354,7 +357,7 @@ void CollocationTranscription::Impl::rows(const double* x, Sink& out) const {
       out.value(row, (d.squaredNorm() - rho * rho) / (2 * rho));
       ++row;
     }
-    for (int q = 0; q < Q; ++q) {
+    for (int q : point_hulls[p]) {
       // Separating line with normal n(φ) = (cos φ, sin φ): n·(p − V_j) ≥ footprint + margin for
       // every vertex V_j. Feasible in φ iff the distance from p to the convex hull is ≥ that.
       const int phi_col = angleIndex(p, q);
@@ -453,13 +456,13 @@ void CollocationTranscription::Impl::accumulateHessian(const double* x, double s
     }
     H[p].block<3, 3>(kV, kV) += Hv;
     if (p == 0) continue;
-    for (const CircleObstacle& circle : circles) {
-      const double rho = circle.radius + keep_out;
+    for (int circle_id : point_circles[p]) {
+      const double rho = circles[circle_id].radius + keep_out;
       H[p](kX, kX) += *l / rho;
       H[p](kY, kY) += *l / rho;
       ++l;
     }
-    for (int q = 0; q < Q; ++q) {
+    for (int q : point_hulls[p]) {
       const double phi = x[angleIndex(p, q)], c = std::cos(phi), s = std::sin(phi);
       Vec3& block = angle_block[(p - 1) * Q + q];
       for (const Vector2d& vertex : hulls[q]) {
@@ -569,10 +572,39 @@ CollocationTranscription::CollocationTranscription(const Map& map, const Colloca
   d.Q = static_cast<int>(d.hulls.size());
   d.reaction_rows = setup.condition == ReactionConstraintKind::Exact ? 3 : 6;
   d.friction_rows = d.friction ? 6 : 0;
-  d.clearance_rows = static_cast<int>(d.circles.size());
-  for (const auto& hull : d.hulls) d.clearance_rows += static_cast<int>(hull.size());
+  const int C = static_cast<int>(d.circles.size());
+  if (!setup.clearance_obstacles.empty() &&
+      static_cast<int>(setup.clearance_obstacles.size()) != d.P)
+    throw InputError("refinement.clearance_obstacles", "needs one list per point (2K+1)");
+  d.point_circles.assign(d.P, {});
+  d.point_hulls.assign(d.P, {});
+  d.angle_used.assign((d.P - 1) * d.Q, 0);
+  d.row_start.assign(d.P + 1, 0);
+  d.row_start[0] = d.interval_rows * d.K;
+  for (int p = 0; p < d.P; ++p) {
+    int rows = d.reaction_rows + d.friction_rows;
+    if (p > 0) {
+      std::vector<int> all(C + d.Q);
+      for (int o = 0; o < C + d.Q; ++o) all[o] = o;
+      const std::vector<int>& ids =
+          setup.clearance_obstacles.empty() ? all : setup.clearance_obstacles[p];
+      for (int o : ids) {
+        if (o < 0 || o >= C + d.Q)
+          throw InputError("refinement.clearance_obstacles", "obstacle index out of range");
+        if (o < C) {
+          d.point_circles[p].push_back(o);
+          ++rows;
+        } else {
+          d.point_hulls[p].push_back(o - C);
+          d.angle_used[(p - 1) * d.Q + (o - C)] = 1;
+          rows += static_cast<int>(d.hulls[o - C].size());
+        }
+      }
+    }
+    d.row_start[p + 1] = d.row_start[p] + rows;
+  }
   d.n = d.durationIndex() + 1 + (d.P - 1) * d.Q;
-  d.goal_row = d.pathRowStart(d.P - 1) + d.reaction_rows + d.friction_rows + d.clearance_rows;
+  d.goal_row = d.row_start[d.P];
   if (setup.tangent_circle_radius > 0) {
     d.circle_first_point = 2;
     d.circle_last_point = d.goal_stop ? d.P - 3 : d.P - 1;  // knots where v is not fixed
@@ -664,8 +696,9 @@ void CollocationTranscription::bounds(double* xl, double* xu, double* gl, double
   xl[d.durationIndex()] = d.setup.min_duration;
   xu[d.durationIndex()] = d.setup.max_duration;
   for (int i = d.durationIndex() + 1; i < d.n; ++i) {
-    xl[i] = -kInfinity;
-    xu[i] = kInfinity;
+    const bool used = d.angle_used[i - d.durationIndex() - 1];
+    xl[i] = used ? -kInfinity : 0.0;  // an angle without rows is fixed (Ipopt drops it)
+    xu[i] = used ? kInfinity : 0.0;
   }
   for (int r = 0; r < d.interval_rows * d.K; ++r) gl[r] = gu[r] = 0.0;
   for (int r = d.interval_rows * d.K; r < d.goal_row; ++r) {
@@ -691,6 +724,8 @@ std::vector<double> CollocationTranscription::pack(const CollocationGuess& guess
   if (guess.separation_angles.size() == angles) {
     std::copy(guess.separation_angles.begin(), guess.separation_angles.end(),
               x.begin() + d.durationIndex() + 1);
+    for (std::size_t a = 0; a < angles; ++a)
+      if (!d.angle_used[a]) x[d.durationIndex() + 1 + a] = 0.0;
     return x;
   }
   // Normal of the separating line: the nearest-point direction (gradient of the signed
@@ -698,6 +733,7 @@ std::vector<double> CollocationTranscription::pack(const CollocationGuess& guess
   for (int p = 1; p < d.P; ++p) {
     const Vector2d position = guess.points[p].head<2>();
     for (int q = 0; q < d.Q; ++q) {
+      if (!d.angle_used[(p - 1) * d.Q + q]) continue;  // fixed at 0
       Vector2d direction = Vector2d::Zero();
       PolygonObstacle polygon;
       polygon.vertices = d.hulls[q];

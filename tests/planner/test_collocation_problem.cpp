@@ -68,9 +68,21 @@ Eigen::VectorXd lagrangianGradient(const CollocationTranscription& problem,
   return sigma * grad + denseJacobian(problem, x).transpose() * lambda;
 }
 
-void checkDerivatives(const Map& map, ReactionConstraintKind kind) {
+// Clearance rows for some obstacles only: obstacle o at point p when p + o is even.
+std::vector<std::vector<int>> alternatingObstacles(const Map& map, int points) {
+  const int obstacles =
+      static_cast<int>(map.circles.size() + map.boxes.size() + map.polygons.size());
+  std::vector<std::vector<int>> selected(points);
+  for (int p = 0; p < points; ++p)
+    for (int o = 0; o < obstacles; ++o)
+      if ((p + o) % 2 == 0) selected[p].push_back(o);
+  return selected;
+}
+
+void checkDerivatives(const Map& map, ReactionConstraintKind kind, bool some_obstacles = false) {
   const int K = 3;
-  const CollocationSetup setup = setupFor(map, K, kind);
+  CollocationSetup setup = setupFor(map, K, kind);
+  if (some_obstacles) setup.clearance_obstacles = alternatingObstacles(map, 2 * K + 1);
   const CollocationTranscription problem(map, setup);
   const CollocationGuess guess = straightGuess(map, K, 3.0);
   const std::vector<double> x = perturbed(problem, guess, 7);
@@ -151,6 +163,45 @@ TEST_CASE("collocation: Jacobian and Hessian match finite differences", "[planne
   }
   SECTION("exact reactions, no friction") {
     checkDerivatives(testMap(false), ReactionConstraintKind::Exact);
+  }
+  SECTION("clearance rows for some obstacles only") {
+    checkDerivatives(testMap(true), ReactionConstraintKind::Exact, true);
+  }
+}
+
+TEST_CASE("collocation: clearance rows for some obstacles are those rows of the full problem",
+          "[planner][collocation]") {
+  const Map map = testMap(true);
+  const int K = 4, P = 2 * K + 1;
+  const CollocationSetup full_setup = setupFor(map, K, ReactionConstraintKind::Exact);
+  CollocationSetup some_setup = full_setup;
+  some_setup.clearance_obstacles = alternatingObstacles(map, P);
+  const CollocationTranscription full(map, full_setup), some(map, some_setup);
+  REQUIRE(full.variables() == some.variables());
+  // Rows left out: per point p >= 1, the obstacles with p + o odd (a circle is one row, a hull
+  // one row per vertex).
+  std::vector<int> rows_of;
+  for (std::size_t c = 0; c < map.circles.size(); ++c) rows_of.push_back(1);
+  for (std::size_t b = 0; b < map.boxes.size(); ++b) rows_of.push_back(4);
+  for (const PolygonObstacle& polygon : map.polygons)
+    rows_of.push_back(static_cast<int>(polygon.vertices.size()));
+  int left_out = 0;
+  for (int p = 1; p < P; ++p)
+    for (std::size_t o = 0; o < rows_of.size(); ++o)
+      if ((p + static_cast<int>(o)) % 2 == 1) left_out += rows_of[o];
+  REQUIRE(left_out > 0);
+  CHECK(some.constraints() == full.constraints() - left_out);
+
+  const std::vector<double> x = perturbed(full, straightGuess(map, K, 3.0), 11);
+  std::vector<double> g_full(full.constraints()), g_some(some.constraints());
+  full.constraintValues(x.data(), g_full.data());
+  some.constraintValues(x.data(), g_some.data());
+  // Every row of the smaller problem is a row of the full one, in the same order.
+  std::size_t j = 0;
+  for (double value : g_some) {
+    while (j < g_full.size() && std::abs(g_full[j] - value) > 1e-12) ++j;
+    REQUIRE(j < g_full.size());
+    ++j;
   }
 }
 

@@ -27,6 +27,7 @@ struct RefinementOptions {
   int max_mesh_rounds = 4;            // verification-driven mesh refinement rounds
   int max_iterations = 3000;          // Ipopt iterations per solve
   double max_cpu_time = 60;           // s per solve
+  double time_limit = 120;            // s for the whole refinement, every round (0: none)
   double control_rate_weight = 1e-6;  // regularisation of control rate (README states effect)
   bool verbose = false;               // Ipopt's own output
   bool user_scaling = false;          // Ipopt user scaling (see collocation_problem.hpp)
@@ -38,6 +39,9 @@ struct RefinementOptions {
   double max_duration = 0;                  // s, upper bound on T (0: 10 × the initial duration)
   double reaction_margin_extra = 0.005;     // N added to ε (and to μN ± F ≥ 0) at the nodes
   double clearance_margin = 0.001;          // m added to the footprint at the nodes
+  // m: clearance rows only for obstacles this near the guess's footprint around each point
+  // (0: every obstacle at every point). After a clearance violation, every obstacle.
+  double clearance_window = 1.0;
   // Path constraint hook: > 0 holds the vehicle on the tangent-heading circle of this radius
   // through the start (v1 = 0, v3 = (Λ/R) v2); see collocation_circle.hpp.
   double tangent_circle_radius = 0;

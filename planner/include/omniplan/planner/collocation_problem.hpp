@@ -39,6 +39,10 @@ struct CollocationSetup {
   // > 0: also v1 = 0 and v3 = (Λ/R) v2 at every knot where v is free (tangent heading on the
   // circle of radius R through the start; for cross-checks with the circle profiles).
   double tangent_circle_radius = 0;
+  // Per point (2K + 1 lists, or none: every obstacle everywhere), the obstacles that get
+  // clearance rows there, numbered circles first, then boxes, then polygons. Leaving out the
+  // obstacles far from a point keeps the NLP small; the dense verification checks them all.
+  std::vector<std::vector<int>> clearance_obstacles;
   double min_duration = 1e-2;  // s, bounds of T
   double max_duration = 1e3;
 };

@@ -1,0 +1,222 @@
+// Collocation refinement benchmark (not a test). Per map: the OMPL trajectory (SST, seeds 1..N),
+// then the refinement from it, reporting
+//   - solve time of the first Ipopt solve and of the whole refinement (mesh rounds included) for
+//     K = 50, 100, 200 (how the cost grows with K);
+//   - the same K = 100 problem with Ipopt's finite-difference Jacobian, as a ratio in this run;
+//   - the refined duration against the OMPL one, its spread over the seeds, the share of nodes
+//     where the reaction constraint is active (N_i − ε < 0.05 N), and the Theorem 2 ball's time.
+//
+//   bench_collocation [--maps slalom,pillar,...] [--seeds N] [--intervals 50,100,200]
+//                     [--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value']
+//
+// It ends with one Markdown table per figure group; the README quotes them.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "arguments.hpp"
+#include "omniplan/dynamics/error.hpp"
+#include "omniplan/planner/collocation.hpp"
+#include "omniplan/planner/kinodynamic.hpp"
+#include "omniplan/planner/map_io.hpp"
+#include "omniplan/planner/verify.hpp"
+#include "timing.hpp"
+
+using namespace omniplan;
+
+namespace {
+
+std::string format(double value, int digits = 2) {
+  if (!std::isfinite(value)) return "-";
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%.*f", digits, value);
+  return buffer;
+}
+
+double medianOr(const std::vector<double>& values) {
+  return values.empty() ? std::nan("") : timing::median(values);
+}
+
+struct MapFigures {
+  std::vector<double> ompl_duration, refined_duration, active_fraction, first_solve_time,
+      refine_time, ball_duration;
+  std::map<int, std::vector<double>> solve_time_by_k, refine_time_by_k;
+  double fd_time = std::nan(""), fd_analytic_time = std::nan("");
+  std::string fd_status;
+  int failures = 0;
+};
+
+void printRefinement(const std::string& label, const RefinementResult& r) {
+  std::printf("  %s: %s, %s, %d rounds, %d iterations, %.3f s, duration %.3f s, active %.0f%%\n",
+              label.c_str(), r.success ? "verified" : "FAILED", r.ipopt_status.c_str(),
+              static_cast<int>(r.rounds.size()), r.iterations, r.solve_time,
+              r.success ? r.trajectory.duration() : std::nan(""), 100 * r.active_fraction);
+  for (const RefinementRound& round : r.rounds)
+    std::printf(
+        "      K %d: %s, %d it, %.3f s, T %.4f s%s%s\n", round.intervals,
+        round.ipopt_status.c_str(), round.iterations, round.ipopt_time, round.duration,
+        round.verified ? ", verified" : "",
+        round.worst_violation.empty()
+            ? ""
+            : (", worst " + round.worst_violation + " " + format(round.worst_amount, 4)).c_str());
+  if (!r.success && !r.message.empty()) std::printf("      %s\n", r.message.c_str());
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> maps = {"open_field", "pillar",    "slalom",
+                                   "corridor",   "cluttered", "hairpin"};
+  int seeds = 5;
+  std::vector<int> intervals = {50, 100, 200};
+  bool finite_differences = true, ball = true, verbose = false, user_scaling = false,
+       resampled = false, warm_start = true;
+  std::string ipopt_options;  // "name value" lines passed to every solve
+  double rate_weight = RefinementOptions{}.control_rate_weight;
+  double time_limit = 30;
+  for (int i = 1; i < argc; ++i) {
+    const std::string flag = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (flag == "--user-scaling") {
+      user_scaling = true;
+    } else if (flag == "--resampled") {
+      resampled = true;
+    } else if (flag == "--rate-weight" && has_value) {
+      rate_weight = std::atof(argv[++i]);
+    } else if (flag == "--no-warm-start") {
+      warm_start = false;
+    } else if (flag == "--verbose") {
+      verbose = true;
+    } else if (flag == "--ipopt" && has_value) {
+      ipopt_options += std::string(argv[++i]) + "\n";
+    } else if (flag == "--no-fd") {
+      finite_differences = false;
+    } else if (flag == "--no-ball") {
+      ball = false;
+    } else if (flag == "--maps" && has_value) {
+      maps = bench_args::splitList(argv[++i]);
+    } else if (flag == "--seeds" && has_value) {
+      seeds = std::atoi(argv[++i]);
+    } else if (flag == "--time-limit" && has_value) {
+      time_limit = std::atof(argv[++i]);
+    } else if (flag == "--intervals" && has_value) {
+      intervals.clear();
+      for (const std::string& k : bench_args::splitList(argv[++i]))
+        intervals.push_back(std::atoi(k.c_str()));
+    } else {
+      std::fprintf(stderr,
+                   "usage: bench_collocation [--maps a,b] [--seeds N] [--intervals 50,100,200] "
+                   "[--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value']\n");
+      return 2;
+    }
+  }
+
+  std::map<std::string, MapFigures> figures;
+  try {
+    for (const std::string& name : maps) {
+      const Map map = loadMap(resolveMapFile(name));
+      MapFigures& f = figures[name];
+      std::printf("map %s\n", name.c_str());
+      for (int seed = 1; seed <= seeds; ++seed) {
+        KinodynamicOptions kino;
+        kino.seed = seed;
+        kino.time_limit = time_limit;
+        const KinodynamicResult planned = planKinodynamic(map, kino);
+        if (!planned.solved || !verifyTrajectory(map, planned.trajectory).passed) {
+          std::printf("  seed %d: no verified OMPL trajectory\n", seed);
+          continue;
+        }
+        const double ompl = planned.trajectory.duration();
+        std::printf(" seed %d: OMPL %.3f s\n", seed, ompl);
+        for (int K : intervals) {
+          if (K != 100 && seed > 1) continue;  // the growth with K: from the first seed
+          RefinementOptions options;
+          options.intervals = K;
+          options.verbose = verbose;
+          options.user_scaling = user_scaling;
+          options.control_rate_weight = rate_weight;
+          if (!warm_start) options.warm_start_ipopt_options.clear();
+          if (resampled) options.initial_guess = InitialGuessKind::Resampled;
+          options.ipopt_options = ipopt_options;
+          const RefinementResult r = refineTrajectory(map, planned.trajectory, options);
+          printRefinement("exact K " + std::to_string(K), r);
+          if (!r.rounds.empty()) f.solve_time_by_k[K].push_back(r.rounds.front().ipopt_time);
+          f.refine_time_by_k[K].push_back(r.solve_time);
+          if (K != 100) continue;
+          if (!r.success) {
+            ++f.failures;
+            continue;
+          }
+          f.ompl_duration.push_back(ompl);
+          f.refined_duration.push_back(r.trajectory.duration());
+          f.active_fraction.push_back(r.active_fraction);
+          if (seed == 1 && finite_differences) {
+            RefinementOptions fd = options;
+            fd.finite_difference_jacobian = true;
+            fd.max_mesh_rounds = 0;
+            const RefinementResult slow = refineTrajectory(map, planned.trajectory, fd);
+            printRefinement("finite-difference Jacobian K 100", slow);
+            if (!slow.rounds.empty()) {
+              f.fd_time = slow.rounds.front().ipopt_time;
+              f.fd_analytic_time = r.rounds.front().ipopt_time;
+              f.fd_status = slow.rounds.front().ipopt_status;
+            }
+          }
+          if (ball) {
+            RefinementOptions b = options;
+            b.condition = ReactionConstraintKind::Ball;
+            const RefinementResult rb = refineTrajectory(map, planned.trajectory, b);
+            printRefinement("ball K 100", rb);
+            if (rb.success) f.ball_duration.push_back(rb.trajectory.duration());
+          }
+        }
+      }
+    }
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "bench_collocation: %s\n", e.what());
+    return 1;
+  }
+
+  std::printf(
+      "\n| map | OMPL duration [s] | refined [s] | shorter by | spread over seeds | "
+      "active nodes | ball [s] | ball longer by | failures |\n"
+      "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const std::string& name : maps) {
+    const MapFigures& f = figures[name];
+    const double ompl = medianOr(f.ompl_duration), refined = medianOr(f.refined_duration);
+    double spread = std::nan("");
+    if (!f.refined_duration.empty()) {
+      const auto [lo, hi] =
+          std::minmax_element(f.refined_duration.begin(), f.refined_duration.end());
+      spread = (*hi - *lo) / *lo;
+    }
+    const double ball_time = medianOr(f.ball_duration);
+    std::printf("| %s | %s | %s | %s %% | %s %% | %s %% | %s | %s %% | %d |\n", name.c_str(),
+                format(ompl).c_str(), format(refined, 3).c_str(),
+                format(100 * (1 - refined / ompl), 0).c_str(), format(100 * spread, 2).c_str(),
+                format(100 * medianOr(f.active_fraction), 0).c_str(), format(ball_time, 3).c_str(),
+                format(100 * (ball_time / refined - 1), 1).c_str(), f.failures);
+  }
+  std::printf(
+      "\nSolve time (first Ipopt solve / whole refinement with mesh rounds), median over "
+      "seeds [s]:\n\n| map |");
+  for (int K : intervals) std::printf(" K = %d |", K);
+  std::printf(" FD Jacobian K = 100 | FD / analytic |\n|---|");
+  for (std::size_t i = 0; i < intervals.size(); ++i) std::printf("---:|");
+  std::printf("---:|---:|\n");
+  for (const std::string& name : maps) {
+    MapFigures& f = figures[name];
+    std::printf("| %s |", name.c_str());
+    for (int K : intervals)
+      std::printf(" %s / %s |", format(medianOr(f.solve_time_by_k[K]), 3).c_str(),
+                  format(medianOr(f.refine_time_by_k[K]), 3).c_str());
+    std::printf(" %s (%s) | %s |\n", format(f.fd_time, 2).c_str(), f.fd_status.c_str(),
+                format(f.fd_time / f.fd_analytic_time, 0).c_str());
+  }
+  return 0;
+}
