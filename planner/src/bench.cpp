@@ -16,6 +16,7 @@
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/planner/bench.hpp"
 #include "omniplan/planner/file_io.hpp"
+#include "omniplan/planner/kinodynamic.hpp"
 #include "omniplan/planner/map_io.hpp"
 #include "omniplan/planner/version.hpp"
 
@@ -50,15 +51,15 @@ std::string isoNow() {
   return buffer;
 }
 
-// The planners `omniplan plan --planner` takes (README "Planning"), by their canonical names.
-// (`plan` checks again; bench checks first so that a typo fails before hours of runs.)
+// The planners `omniplan plan --planner` takes, by their canonical names. (`plan` checks again;
+// bench checks first so that a typo fails before hours of runs.)
 std::string benchPlannerName(const std::string& name) {
-  static const char* const kPlanners[] = {"SST", "RRT", "KPIECE1", "EST", "PDST"};
-  std::string upper = name;
-  for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  for (const char* p : kPlanners)
-    if (upper == p) return p;
-  throw InputError("--planners", "unknown planner '" + name + "' (SST, RRT, KPIECE1, EST, PDST)");
+  try {
+    return canonicalPlannerName(name);
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    throw InputError("--planners", what.substr(e.field().size() + 2));  // the reason, renamed
+  }
 }
 
 std::string seconds(double value) {

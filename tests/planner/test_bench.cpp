@@ -434,6 +434,23 @@ TEST_CASE("readPlanSummary takes every field the log needs from plan --json", "[
   }
 }
 
+TEST_CASE("validate takes planner names as plan does, and names --planners", "[bench]") {
+  BenchmarkOptions options;
+  options.maps = {"m.json"};
+  options.planners = {"sst", "Kpiece1", "PDST"};
+  CHECK_NOTHROW(validate(options));
+  options.planners = {"SST", "RRTstar"};
+  try {
+    validate(options);
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()) ==
+          "--planners: unknown planner 'RRTstar' (SST, RRT, KPIECE1, EST, PDST)");
+  }
+  options.planners = {"SST", "sst"};
+  CHECK_THROWS_WITH(validate(options), "--planners: 'sst' given twice");
+}
+
 TEST_CASE("planCommand: summary on stdout, no report, no progress, the plan arguments last",
           "[bench]") {
   BenchmarkOptions options;
