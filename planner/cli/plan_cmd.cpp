@@ -28,6 +28,7 @@ struct PlanOptions {
   std::string report = "out/report.svg";
   bool no_refine = false;
   int nodes = 100;
+  double refine_time_limit = 120;
   std::string condition = "exact";
   bool json = false;
   bool quiet = false;
@@ -50,6 +51,8 @@ void validate(const PlanOptions& o) {
   if (!(std::isfinite(o.time_limit) && o.time_limit > 0))
     throw InputError("--time-limit", "must be a positive number of seconds");
   if (o.nodes < 2) throw InputError("--nodes", "must be at least 2");
+  if (!(std::isfinite(o.refine_time_limit) && o.refine_time_limit > 0))
+    throw InputError("--refine-time-limit", "must be a positive number of seconds");
   parseCondition(o.condition);
   canonicalPlannerName(o.planner);
 }
@@ -87,10 +90,12 @@ nlohmann::json summaryJson(const PlanOptions& o, const Map& map, const Kinodynam
     refinement["solve_time"] = refined->solve_time;
     refinement["iterations"] = refined->iterations;
     refinement["mesh_rounds"] = refined->mesh_rounds;
+    refinement["condition"] = o.condition;
     refinement["verification_passed"] = refined->verification.passed;
     if (refined->success) {
       refinement["duration"] = refined->trajectory.duration();
       refinement["min_reaction_margin"] = refined->verification.min_reaction_margin;
+      refinement["active_fraction"] = refined->active_fraction;
     }
   }
   return {{"map", map.name},    {"map_file", map.source},
@@ -140,6 +145,10 @@ int runPlan(const PlanOptions& o) {
     RefinementOptions ropts;
     ropts.intervals = o.nodes;
     ropts.condition = parseCondition(o.condition);
+    ropts.time_limit = o.refine_time_limit;
+    if (!o.quiet)
+      std::cerr << "plan: refining by collocation (K = " << o.nodes << ", " << o.condition
+                << " reaction condition)\n";
     refined = refineTrajectory(map, kinodynamic, ropts);
     if (refined->success) {
       final_trajectory = refined->trajectory;
@@ -155,6 +164,7 @@ int runPlan(const PlanOptions& o) {
     }
   }
 
+  if (!refine_note.empty()) std::cerr << "omniplan plan: warning: " << refine_note << "\n";
   if (final_check.passed) writeTrajectoryFile(o.out, final_trajectory);
   if (!o.report.empty()) writeReport(o.report, map, final_trajectory, final_check);
 
@@ -178,10 +188,14 @@ int runPlan(const PlanOptions& o) {
     if (refined && refined->success) {
       std::cout << "refined trajectory: " << seconds(final_trajectory.duration()) << " s, "
                 << final_trajectory.t.size() << " knots (" << refined->iterations
-                << " Ipopt iterations, " << seconds(refined->solve_time) << " s)\n";
+                << " Ipopt iterations, " << refined->rounds.size() << " mesh round"
+                << (refined->rounds.size() == 1 ? "" : "s") << ", " << seconds(refined->solve_time)
+                << " s), "
+                << seconds(100 * (1 - final_trajectory.duration() / kinodynamic.duration()), 0)
+                << " % shorter; reaction constraint active (N_i - eps < 0.05 N) at "
+                << seconds(100 * refined->active_fraction, 0) << " % of the knots\n";
       printVerification("verification (refined)", final_check);
     }
-    if (!refine_note.empty()) std::cout << refine_note << "\n";
     if (final_check.passed) std::cout << "trajectory: " << o.out << "\n";
     if (!o.report.empty()) std::cout << "report: " << o.report << "\n";
   }
@@ -208,6 +222,8 @@ void addPlanCommand(CLI::App& app, Runner& run) {
   sub->add_option("--report", opts->report, "SVG report (default out/report.svg; '' for none)");
   sub->add_flag("--no-refine", opts->no_refine, "skip the collocation refinement");
   sub->add_option("--nodes", opts->nodes, "collocation intervals K (100)");
+  sub->add_option("--refine-time-limit", opts->refine_time_limit,
+                  "wall-clock limit of the refinement, every mesh round [s] (120)");
   sub->add_option("--condition", opts->condition,
                   "reaction constraint in the refinement: exact (Theorem 1) or ball (Theorem 2)");
   sub->add_flag("--json", opts->json, "print one JSON summary object");

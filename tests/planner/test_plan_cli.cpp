@@ -94,16 +94,36 @@ TEST_CASE("plan: refinement is on by default", "[plan][cli]") {
   REQUIRE(r.exit_code == 0);
   const nlohmann::json summary = nlohmann::json::parse(r.out);
   REQUIRE(summary.at("refinement").at("ran") == true);
-  if (summary.at("refinement").at("success") == true) {
-    CHECK(summary.at("stage") == "refined");
-    CHECK(readTrajectoryFile(out.string()).stage == "refined");
-    CHECK(summary.at("duration").get<double>() <=
-          summary.at("planner").at("duration").get<double>() + 1e-9);
-  } else {
-    // A failed refinement keeps the verified kinodynamic trajectory, and says so.
-    CHECK(summary.at("stage") == "kinodynamic");
-  }
+  REQUIRE(summary.at("refinement").at("success") == true);
+  CHECK(summary.at("stage") == "refined");
+  const Trajectory refined = readTrajectoryFile(out.string());
+  CHECK(refined.stage == "refined");
+  CHECK(refined.control_interpolation == ControlInterpolation::Linear);
+  CHECK(summary.at("duration").get<double>() <
+        0.7 * summary.at("planner").at("duration").get<double>());
   CHECK(summary.at("verification").at("passed") == true);
+  // The file is the contract: what it stores, replayed, passes.
+  CHECK(verifyTrajectory(loadMap(dataFile("kinodynamic/tiny.json")), refined).passed);
+}
+
+TEST_CASE("plan: a failed refinement keeps the verified OMPL trajectory, warns, exits 0",
+          "[plan][cli]") {
+  const fs::path out = scratch("kept.json");
+  // Far too little time for Ipopt: it stops with Maximum_CpuTime_Exceeded.
+  const CliResult r =
+      plan("'" + dataFile("kinodynamic/tiny.json") + "' --seed 3 --refine-time-limit 0.0001" +
+           " --quiet --report '' --json --out '" + out.string() + "'");
+  INFO(r.err << r.out);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json summary = nlohmann::json::parse(r.out);
+  CHECK(summary.at("refinement").at("ran") == true);
+  CHECK(summary.at("refinement").at("success") == false);
+  CHECK(summary.at("refinement").at("ipopt_status") == "Maximum_CpuTime_Exceeded");
+  CHECK(summary.at("stage") == "kinodynamic");
+  CHECK(r.err.find("warning: refinement failed (Maximum_CpuTime_Exceeded") != std::string::npos);
+  const Trajectory kept = readTrajectoryFile(out.string());
+  CHECK(kept.stage == "kinodynamic");
+  CHECK(verifyTrajectory(loadMap(dataFile("kinodynamic/tiny.json")), kept).passed);
 }
 
 TEST_CASE("plan: no solution exits 3 with one line", "[plan][cli]") {
