@@ -153,7 +153,7 @@ int runPlan(const PlanOptions& o) {
     if (refined->success) {
       final_trajectory = refined->trajectory;
       final_check = refined->verification;
-      final_trajectory.verification = final_check.toJson();
+      // verification: the figures and, under "refinement", the rounds (set by refineTrajectory)
       final_trajectory.planner = kinodynamic.planner;
       final_trajectory.seed = kinodynamic.seed;
       final_trajectory.planning_time = kinodynamic.planning_time;

@@ -972,6 +972,9 @@ CollocationSolution solveCollocation(const Map& map, const CollocationSetup& set
   options.SetIntegerValue("max_iter", ipopt.max_iterations);
   options.SetNumericValue("max_cpu_time", ipopt.max_cpu_time);
   options.SetStringValue("linear_solver", "mumps");
+  // One fixed ordering (AMF): MUMPS's automatic choice switched between AMF and METIS from run
+  // to run, and the path of a nonconvex solve depends on the last bits (same seed, same result).
+  options.SetIntegerValue("mumps_pivot_order", 2);
   if (ipopt.user_scaling) options.SetStringValue("nlp_scaling_method", "user-scaling");
   options.SetStringValue("hessian_approximation", ipopt.exact_hessian ? "exact" : "limited-memory");
   if (ipopt.finite_difference_jacobian)

@@ -60,6 +60,19 @@ TEST_CASE("plan: same seed in two processes, the same trajectory file", "[plan][
   CHECK(nlohmann::json::parse(readText(c)).at("controls") != ja.at("controls"));
 }
 
+TEST_CASE("plan: same seed in two processes, the same refined trajectory", "[plan][cli]") {
+  const fs::path a = scratch("refined_a.json"), b = scratch("refined_b.json");
+  const std::string map = "'" + dataFile("kinodynamic/tiny.json") + "'";
+  const std::string common = " --seed 3 --nodes 30 --report '' --quiet --out ";
+  REQUIRE(plan(map + common + "'" + a.string() + "'").exit_code == 0);
+  REQUIRE(plan(map + common + "'" + b.string() + "'").exit_code == 0);
+  nlohmann::json ja = withoutTimes(nlohmann::json::parse(readText(a))),
+                 jb = withoutTimes(nlohmann::json::parse(readText(b)));
+  REQUIRE(ja.at("stage") == "refined");
+  for (nlohmann::json* j : {&ja, &jb}) (*j)["verification"]["refinement"].erase("refine_time");
+  CHECK(ja == jb);
+}
+
 TEST_CASE("plan: the trajectory file round-trips and re-verifies", "[plan][cli]") {
   const fs::path out = scratch("roundtrip.json"), report = scratch("roundtrip.svg");
   const CliResult r =
