@@ -2,6 +2,7 @@
 #include <ompl/base/PlannerStatus.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -20,6 +21,12 @@ std::string lastLine(const std::string& text) {
   while (!t.empty() && (t.back() == '\n' || t.back() == '\r' || t.back() == ' ')) t.pop_back();
   const auto newline = t.find_last_of('\n');
   return newline == std::string::npos ? t : t.substr(newline + 1);
+}
+
+std::string shortNumber(double value) {  // 10, not 10.000000
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", value);
+  return buffer;
 }
 
 double numberOr(const nlohmann::json& object, const char* key, double fallback) {
@@ -121,7 +128,7 @@ RunRecord recordFromProcess(const RunSpec& spec, const ProcessResult& process, d
     r.outcome = Outcome::Timeout;
     r.planner_status = Status::UNKNOWN;
     r.message = "killed by the watchdog after " + std::to_string(std::lround(process.wall_time)) +
-                " s (time limit " + std::to_string(time_limit) + " s)";
+                " s (time limit " + shortNumber(time_limit) + " s)";
     return r;
   }
   if (process.signal != 0) {

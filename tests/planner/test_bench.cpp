@@ -296,7 +296,7 @@ TEST_CASE("recordFromProcess: every failure kind is recorded, none dropped", "[b
     const RunRecord r = recordFromProcess(spec, p, 2);
     CHECK(r.outcome == Outcome::Timeout);
     CHECK_FALSE(r.solved);
-    CHECK(r.message.find("watchdog") != std::string::npos);
+    CHECK(r.message == "killed by the watchdog after 4 s (time limit 2 s)");
     CHECK(r.memory_mb == 50);
   }
   SECTION("crash") {
