@@ -161,7 +161,7 @@ void addBenchCommand(CLI::App& app, Runner& run) {
       ->capture_default_str();
   sub->add_option("--watchdog", a->watchdog,
                   "Wall-clock limit per run [s] after which it is killed and logged as a "
-                  "timeout (0: time limit + 150 s)")
+                  "timeout (0: time limit + 270 s)")
       ->capture_default_str();
   sub->add_option("--plan-args", a->plan_args,
                   "Extra arguments for every `omniplan plan` run, e.g. \"--nodes 50\"");

@@ -24,8 +24,10 @@ namespace omniplan::bench {
 namespace fs = std::filesystem;
 namespace {
 
-// Refinement and verification after the planner's time limit: the watchdog's allowance.
-constexpr double kRefinementAllowance = 120;  // s
+// Refinement and verification after the planner's time limit: the watchdog's allowance. Twice
+// plan's --refine-time-limit (120 s): that limit is checked between mesh rounds and Ipopt's own
+// is CPU time, so on a loaded machine the wall clock runs past it.
+constexpr double kRefinementAllowance = 240;  // s
 constexpr double kWatchdogSlack = 30;         // s: process start, map loading, writing
 
 // The experiment name must be one word (the log grammar takes the line's last word).
