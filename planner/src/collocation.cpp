@@ -340,11 +340,14 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
 
   RefinementResult result;
   bool every_obstacle = !(options.clearance_window > 0);
+  const CollocationGuess first_guess = guess;
+  const std::vector<double> first_fractions = fractions;
+  bool cold_start = true;  // from the first guess (else from the previous round's answer)
   for (int round = 0;; ++round) {
     setup.interval_fractions = fractions;
     setup.clearance_obstacles.clear();
-    if (!every_obstacle)
-      setup.clearance_obstacles = nearbyObstacles(map, guess, options.clearance_window);
+    const bool selected = !every_obstacle;
+    if (selected) setup.clearance_obstacles = nearbyObstacles(map, guess, options.clearance_window);
     guess.duration = std::min(std::max(guess.duration, setup.min_duration), setup.max_duration);
     IpoptSettings round_ipopt = ipopt;
     if (options.time_limit > 0) {
@@ -364,7 +367,8 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
     }
     // A re-solve starts next to its answer: keep the barrier small so Ipopt does not push the
     // iterate back into the interior and rediscover the active set.
-    if (round > 0) round_ipopt.options = options.warm_start_ipopt_options + "\n" + ipopt.options;
+    if (!cold_start) round_ipopt.options = options.warm_start_ipopt_options + "\n" + ipopt.options;
+    cold_start = false;
     const CollocationSolution solution = solveCollocation(map, setup, guess, round_ipopt);
     result.ipopt_status = solution.status;
     result.iterations += solution.iterations;
@@ -438,6 +442,14 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
     if (marked.empty())
       for (int k = 0; k < K; ++k) marked.insert(k);
 
+    if (selected && every_obstacle) {
+      // A clearance violation with obstacles left out: the answer may run through one of them,
+      // a poor start. Solve again from the first guess with every obstacle.
+      guess = first_guess;
+      fractions = first_fractions;
+      cold_start = true;
+      continue;
+    }
     guess.points = solution.points;
     guess.duration = solution.duration;
     bisect(vehicle, marked, fractions, guess, solution.duration);
