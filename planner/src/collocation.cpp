@@ -246,6 +246,10 @@ double activeFraction(const Trajectory& trajectory, double margin) {
   return double(active) / double(trajectory.reactions.size());
 }
 
+int obstacleCount(const Map& map) {
+  return static_cast<int>(map.circles.size() + map.boxes.size() + map.polygons.size());
+}
+
 // The obstacles that get clearance rows at each point (numbered as in CollocationSetup): those
 // that come within `window` of the footprint along the guess near that point, a fifth of the
 // points either side, since the optimum retimes the route.
@@ -253,17 +257,11 @@ std::vector<std::vector<int>> nearbyObstacles(const Map& map, const CollocationG
                                               double window) {
   const int P = static_cast<int>(guess.points.size());
   const double reach = window + map.vehicle->params().footprint_radius;
-  std::vector<std::vector<char>> near(P);
-  const int O = static_cast<int>(map.circles.size() + map.boxes.size() + map.polygons.size());
-  for (int p = 0; p < P; ++p) {
-    const Eigen::Vector2d position = guess.points[p].head<2>();
-    std::vector<char>& row = near[p];
-    for (const CircleObstacle& c : map.circles)
-      row.push_back(signedDistance(c, position).value < reach);
-    for (const BoxObstacle& b : map.boxes) row.push_back(signedDistance(b, position).value < reach);
-    for (const PolygonObstacle& g : map.polygons)
-      row.push_back(signedDistance(g, position).value < reach);
-  }
+  const int O = obstacleCount(map);
+  std::vector<std::vector<char>> near(P, std::vector<char>(O));
+  for (int p = 0; p < P; ++p)
+    for (int o = 0; o < O; ++o)
+      near[p][o] = obstacleDistance(map, o, guess.points[p].head<2>()) < reach;
   const int spread = P / 5 + 1;
   std::vector<std::vector<int>> selected(P);
   for (int p = 0; p < P; ++p)
@@ -281,6 +279,30 @@ const char* conditionName(ReactionConstraintKind kind) {
 }
 
 }  // namespace
+
+double obstacleDistance(const Map& map, int o, const Eigen::Vector2d& position) {
+  const int circles = static_cast<int>(map.circles.size());
+  const int boxes = static_cast<int>(map.boxes.size());
+  if (o < circles) return signedDistance(map.circles[o], position).value;
+  if (o < circles + boxes) return signedDistance(map.boxes[o - circles], position).value;
+  return signedDistance(map.polygons[o - circles - boxes], position).value;
+}
+
+bool clearanceRowsCover(const Map& map, const std::vector<std::vector<int>>& selection,
+                        const Eigen::Vector2d& position, int first_point, int last_point,
+                        double band) {
+  const double footprint = map.vehicle->params().footprint_radius;
+  bool any = false;
+  for (int o = 0; o < obstacleCount(map); ++o) {
+    if (obstacleDistance(map, o, position) - footprint >= band) continue;
+    any = true;
+    for (int p = first_point; p <= last_point; ++p) {
+      const std::vector<int>& rows = selection[p];
+      if (std::find(rows.begin(), rows.end(), o) == rows.end()) return false;
+    }
+  }
+  return any;  // none near: cannot tell which, so not covered
+}
 
 RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
                                   const RefinementOptions& options) {
@@ -418,7 +440,18 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
         reaction_excess = std::max(reaction_excess, violation.amount);
       if (violation.what == "clearance" || violation.what == "bounds")
         clearance_excess = std::max(clearance_excess, violation.amount);
-      if (violation.what == "clearance") every_obstacle = true;  // perhaps one left out
+      if (violation.what == "clearance" && selected) {
+        // An obstacle left out of the rows there: the answer may run through it.
+        const std::size_t j = segmentOf(candidate.t, violation.t);
+        const double a = std::clamp(
+            (violation.t - candidate.t[j]) / (candidate.t[j + 1] - candidate.t[j]), 0.0, 1.0);
+        const Eigen::Vector2d position =
+            (1 - a) * candidate.states[j].head<2>() + a * candidate.states[j + 1].head<2>();
+        constexpr double kBand = 0.05;  // m: the replay may drift this far from the knots
+        if (!clearanceRowsCover(map, setup.clearance_obstacles, position, 2 * intervalAt(begin),
+                                2 * intervalAt(end) + 2, kBand))
+          every_obstacle = true;
+      }
       if (violation.what == "friction")
         friction_excess = std::max(friction_excess, violation.amount);
     }

@@ -4,7 +4,9 @@
 
 #include <cmath>
 
+#include "omniplan/constraints/clearance.hpp"
 #include "omniplan/planner/collocation.hpp"
+#include "omniplan/planner/collocation_problem.hpp"
 #include "omniplan/planner/verify.hpp"
 #include "test_collocation_support.hpp"
 
@@ -98,4 +100,36 @@ TEST_CASE("refinement: an infeasible instance reports Ipopt's status", "[planner
   CHECK_FALSE(result.ipopt_status.empty());
   CHECK(result.message.find("Ipopt") != std::string::npos);
   CHECK(result.trajectory.t.empty());
+}
+
+TEST_CASE("refinement: a clearance violation restarts only when an obstacle was left out",
+          "[planner][collocation]") {
+  const Map map = test::collocationTestMap(true, false);  // circle 0, box 1, triangle 2
+  const double footprint = map.vehicle->params().footprint_radius;
+  // The numbering is CollocationSetup's: circles, then boxes, then polygons.
+  const Eigen::Vector2d probe(2.7, -0.4);
+  CHECK(obstacleDistance(map, 0, probe) == signedDistance(map.circles[0], probe).value);
+  CHECK(obstacleDistance(map, 1, probe) == signedDistance(map.boxes[0], probe).value);
+  CHECK(obstacleDistance(map, 2, probe) == signedDistance(map.polygons[0], probe).value);
+
+  // The footprint 2 mm into the circle, clear of the box and the triangle by far more than 5 cm.
+  const CircleObstacle& circle = map.circles[0];
+  const Eigen::Vector2d into_circle =
+      circle.center - Eigen::Vector2d(0, circle.radius + footprint - 0.002);
+  REQUIRE(obstacleDistance(map, 0, into_circle) - footprint < 0);
+  REQUIRE(obstacleDistance(map, 1, into_circle) - footprint > 0.05);
+  REQUIRE(obstacleDistance(map, 2, into_circle) - footprint > 0.05);
+  const double band = 0.05;
+  std::vector<std::vector<int>> selection(7, std::vector<int>{0});
+  CHECK(clearanceRowsCover(map, selection, into_circle, 2, 4, band));
+  selection[3].clear();  // the circle left out at one point of the violation's span
+  CHECK_FALSE(clearanceRowsCover(map, selection, into_circle, 2, 4, band));
+  CHECK(clearanceRowsCover(map, selection, into_circle, 4, 6, band));  // not in this span
+  // Within the band but not overlapping still counts: the replay drifts from the knots.
+  const Eigen::Vector2d near_circle =
+      circle.center - Eigen::Vector2d(0, circle.radius + footprint + 0.03);
+  std::vector<std::vector<int>> boxes_only(7, std::vector<int>{1});
+  CHECK_FALSE(clearanceRowsCover(map, boxes_only, near_circle, 0, 6, band));
+  // No obstacle near the violation: nothing tells which one, so not covered.
+  CHECK_FALSE(clearanceRowsCover(map, selection, Eigen::Vector2d(0, 0), 0, 6, band));
 }

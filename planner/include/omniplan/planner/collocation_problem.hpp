@@ -124,6 +124,19 @@ class CollocationTranscription {
 CollocationSolution solveCollocation(const Map& map, const CollocationSetup& setup,
                                      const CollocationGuess& guess, const IpoptSettings& ipopt);
 
+// Signed distance from S at `position` to obstacle o, numbered as in CollocationSetup (circles,
+// then boxes, then polygons).
+double obstacleDistance(const Map& map, int o, const Eigen::Vector2d& position);
+
+// Whether every obstacle within `band` of the footprint at `position` has clearance rows at every
+// point of [first_point, last_point] of `selection` (false when none is that near). The
+// refinement asks this of a clearance violation of the replay: covered, it is the mesh's (between
+// nodes) and a finer mesh fixes it; not covered, the answer may run through a left-out obstacle
+// and the refinement solves again from the first guess with every obstacle.
+bool clearanceRowsCover(const Map& map, const std::vector<std::vector<int>>& selection,
+                        const Eigen::Vector2d& position, int first_point, int last_point,
+                        double band);
+
 // Right-hand side of (x, y, θ, v) for point variables z: (ẋ, ẏ, θ̇, v̇).
 Eigen::Matrix<double, 6, 1> collocationDynamics(const Vehicle& vehicle, const CollocationPoint& z);
 
