@@ -7,7 +7,7 @@
 //
 // Runs are in-process, one after the other: planKinodynamic re-seeds OMPL for every run, so a
 // run's result depends on its seed only (unless its time limit was hit). The refinement stage is
-// not part of this benchmark (see `omniplan bench`).
+// not part of this benchmark (see `omniplan bench`). First: the cost of one propagation step.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +19,7 @@
 #include "arguments.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/planner/kinodynamic.hpp"
+#include "omniplan/planner/kinodynamic_model.hpp"
 #include "omniplan/planner/map_io.hpp"
 #include "omniplan/planner/verify.hpp"
 #include "timing.hpp"
@@ -60,6 +61,28 @@ int main(int argc, char** argv) {
     }
   }
   try {
+    {
+      // One OMPL propagation step: the state propagator's call, RK4 sub-steps with the margins
+      // (reactions, voltages, clearance) at every sub-step end, as the validity check needs them.
+      const Map map = loadMap(resolveMapFile(maps.front()));
+      const KinodynamicOptions defaults;
+      const KinodynamicModel model(map, defaults.substep);
+      PlanarState state;
+      state << map.start.x, map.start.y, map.start.theta, 0.3, -0.2, 0.1;
+      const Vec3 U(6.0, -4.0, 2.0);
+      MotionMargins margins;
+      const timing::Summary step = timing::measurePerCall([&] {
+        const PlanarState next = model.propagate(state, U, defaults.propagation_step, &margins);
+        timing::doNotOptimize(next);
+        timing::doNotOptimize(margins);
+      });
+      char name[160];
+      std::snprintf(name, sizeof name,
+                    "propagation step, %s (%.3f s, RK4 sub-steps of %.3f s, margins at each)",
+                    maps.front().c_str(), defaults.propagation_step, defaults.substep);
+      timing::printFigure(name, step, 1e9, "ns");
+      std::printf("\n");
+    }
     std::printf(
         "| map | planner | solved | verified | median time to first solution [s] | "
         "median duration [s] | median search time [s] |\n");

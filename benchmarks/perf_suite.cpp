@@ -143,16 +143,31 @@ int main(int argc, char** argv) {
                 << result.err_tail << "```\n\n";
       continue;
     }
-    std::cout << "| figure | median | unit | repetitions, spread |\n|---|---:|---|---|\n";
+    // Figure lines go into a figure table, headings into bold rows of it; a program's own
+    // Markdown table rows ("| ... |") pass through as they are, as a table of their own.
+    enum class Block { None, Figures, Table } block = Block::None;
+    auto enter = [&](Block next) {
+      if (block == next) return;
+      if (block != Block::None) std::cout << "\n";
+      if (next == Block::Figures)
+        std::cout << "| figure | median | unit | repetitions, spread |\n|---|---:|---|---|\n";
+      block = next;
+    };
     std::istringstream lines(result.out);
     for (std::string line; std::getline(lines, line);) {
       if (trim(line).empty()) continue;
       Figure f;
-      if (parseFigure(line, f))
+      if (trim(line).front() == '|') {
+        enter(Block::Table);
+        std::cout << trim(line) << "\n";
+      } else if (parseFigure(line, f)) {
+        enter(Block::Figures);
         std::cout << "| " << escapeCell(f.name) << " | " << f.value << " | " << f.unit << " | "
                   << escapeCell(f.detail) << " |\n";
-      else
+      } else {
+        enter(Block::Figures);
         std::cout << "| **" << escapeCell(trim(line)) << "** | | | |\n";
+      }
     }
     std::cout << "\n(" << name << " took " << took << ")\n\n";
   }
