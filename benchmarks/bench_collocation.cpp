@@ -4,7 +4,9 @@
 //     K = 50, 100, 200 (how the cost grows with K);
 //   - the same K = 100 problem with Ipopt's finite-difference Jacobian, as a ratio in this run;
 //   - the refined duration against the OMPL one, its spread over the seeds, the share of nodes
-//     where the reaction constraint is active (N_i − ε < 0.05 N), and the Theorem 2 ball's time.
+//     where the reaction constraint is active (N_i − ε < 0.05 N), and the Theorem 2 ball's time;
+//   - where the K = 100 first solve's time goes: NLP size, iterations, ms per iteration and the
+//     share in Ipopt's linear-system solves (MUMPS), also for the FD solve.
 //
 //   bench_collocation [--maps slalom,pillar,...] [--seeds N] [--intervals 50,100,200]
 //                     [--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value']
@@ -46,6 +48,9 @@ struct MapFigures {
       refine_time, ball_duration;
   std::map<int, std::vector<double>> solve_time_by_k, refine_time_by_k;
   double fd_time = std::nan(""), fd_analytic_time = std::nan("");
+  // K = 100 first solves: where the time goes (per seed), and the FD solve's cost per iteration.
+  std::vector<double> iterations, ms_per_iteration, linear_share, variables, constraints;
+  double fd_ms_per_iteration = std::nan(""), fd_linear_share = std::nan("");
   std::string fd_status;
   int failures = 0;
 };
@@ -148,6 +153,14 @@ int main(int argc, char** argv) {
           if (!r.rounds.empty()) f.solve_time_by_k[K].push_back(r.rounds.front().ipopt_time);
           f.refine_time_by_k[K].push_back(r.solve_time);
           if (K != 100) continue;
+          if (!r.rounds.empty() && r.rounds.front().iterations > 0) {
+            const RefinementRound& first = r.rounds.front();
+            f.iterations.push_back(first.iterations);
+            f.ms_per_iteration.push_back(1e3 * first.ipopt_time / first.iterations);
+            f.linear_share.push_back(first.linear_system_time / first.ipopt_time);
+            f.variables.push_back(first.variables);
+            f.constraints.push_back(first.constraints);
+          }
           if (!r.success) {
             ++f.failures;
             continue;
@@ -165,6 +178,11 @@ int main(int argc, char** argv) {
               f.fd_time = slow.rounds.front().ipopt_time;
               f.fd_analytic_time = r.rounds.front().ipopt_time;
               f.fd_status = slow.rounds.front().ipopt_status;
+              const RefinementRound& first = slow.rounds.front();
+              if (first.iterations > 0) {
+                f.fd_ms_per_iteration = 1e3 * first.ipopt_time / first.iterations;
+                f.fd_linear_share = first.linear_system_time / first.ipopt_time;
+              }
             }
           }
           if (ball) {
@@ -217,6 +235,23 @@ int main(int argc, char** argv) {
                   format(medianOr(f.refine_time_by_k[K]), 3).c_str());
     std::printf(" %s (%s) | %s |\n", format(f.fd_time, 2).c_str(), f.fd_status.c_str(),
                 format(f.fd_time / f.fd_analytic_time, 0).c_str());
+  }
+  // Why the K = 100 solves take seconds: iterations times the cost of one, most of it MUMPS's.
+  // The FD / analytic ratio per iteration is 1 + (FD Jacobian time) / (the rest of an iteration).
+  std::printf(
+      "\nK = 100 first solve, where the time goes (medians over seeds; linear system: Ipopt's "
+      "primal-dual solves, i.e. MUMPS factorisations with inertia corrections, and back-solves):"
+      "\n\n| map | variables | constraints | Ipopt iterations | ms per iteration | in linear "
+      "system | FD Jacobian: ms per iteration | FD: in linear system |\n"
+      "|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const std::string& name : maps) {
+    MapFigures& f = figures[name];
+    std::printf(
+        "| %s | %s | %s | %s | %s | %s %% | %s | %s %% |\n", name.c_str(),
+        format(medianOr(f.variables), 0).c_str(), format(medianOr(f.constraints), 0).c_str(),
+        format(medianOr(f.iterations), 0).c_str(), format(medianOr(f.ms_per_iteration), 1).c_str(),
+        format(100 * medianOr(f.linear_share), 0).c_str(), format(f.fd_ms_per_iteration, 1).c_str(),
+        format(100 * f.fd_linear_share, 0).c_str());
   }
   return 0;
 }

@@ -149,6 +149,15 @@ int runPlan(const PlanOptions& o) {
     if (!o.quiet)
       std::cerr << "plan: refining by collocation (K = " << o.nodes << ", " << o.condition
                 << " reaction condition)\n";
+    if (!o.quiet)
+      ropts.progress = [](const RefinementProgress& p) {
+        char line[160];
+        std::snprintf(line, sizeof line,
+                      "plan: refining, %.1f s, mesh round %d (K = %d): %d Ipopt iterations, T %.3f "
+                      "s, infeasibility %.1e\n",
+                      p.elapsed, p.round, p.intervals, p.iterations, p.objective, p.infeasibility);
+        std::cerr << line;
+      };
     refined = refineTrajectory(map, kinodynamic, ropts);
     if (refined->success) {
       final_trajectory = refined->trajectory;

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <set>
 
 #include "omniplan/constraints/clearance.hpp"
@@ -391,6 +392,22 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
     // iterate back into the interior and rediscover the active set.
     if (!cold_start) round_ipopt.options = options.warm_start_ipopt_options + "\n" + ipopt.options;
     cold_start = false;
+    double last_report = -std::numeric_limits<double>::infinity();
+    if (options.progress)
+      round_ipopt.on_iteration = [&, round](int iteration, double objective, double infeasibility) {
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+        if (elapsed - last_report < options.progress_interval) return;
+        last_report = elapsed;
+        RefinementProgress progress;
+        progress.elapsed = elapsed;
+        progress.round = round;
+        progress.intervals = static_cast<int>(fractions.size());
+        progress.iterations = iteration;
+        progress.objective = objective;
+        progress.infeasibility = infeasibility;
+        options.progress(progress);
+      };
     const CollocationSolution solution = solveCollocation(map, setup, guess, round_ipopt);
     result.ipopt_status = solution.status;
     result.iterations += solution.iterations;
@@ -400,6 +417,9 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
     summary.ipopt_status = solution.status;
     summary.iterations = solution.iterations;
     summary.ipopt_time = solution.solve_time;
+    summary.linear_system_time = solution.linear_system_time;
+    summary.variables = solution.variables;
+    summary.constraints = solution.constraints;
     summary.duration = solution.duration;
     if (!solution.solved) {
       result.rounds.push_back(summary);

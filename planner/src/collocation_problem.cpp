@@ -4,6 +4,7 @@
 #include "omniplan/planner/collocation_problem.hpp"
 
 #include <IpIpoptApplication.hpp>
+#include <IpIpoptData.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 #include <algorithm>
@@ -872,8 +873,21 @@ const char* applicationStatusName(Ipopt::ApplicationReturnStatus status) {
 
 class CollocationNlp : public Ipopt::TNLP {
  public:
-  CollocationNlp(const CollocationTranscription& problem, std::vector<double> start)
-      : problem_(problem), start_(std::move(start)), best_(start_) {}
+  CollocationNlp(const CollocationTranscription& problem, std::vector<double> start,
+                 std::function<void(int, double, double)> on_iteration)
+      : problem_(problem),
+        start_(std::move(start)),
+        best_(start_),
+        on_iteration_(std::move(on_iteration)) {}
+
+  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index iteration, Ipopt::Number objective,
+                             Ipopt::Number primal_infeasibility, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities*) override {
+    if (on_iteration_) on_iteration_(iteration, objective, primal_infeasibility);
+    return true;
+  }
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
                     Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) override {
@@ -939,19 +953,29 @@ class CollocationNlp : public Ipopt::TNLP {
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number obj_value,
-                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+                         const Ipopt::IpoptData* data, Ipopt::IpoptCalculatedQuantities*) override {
     best_.assign(x, x + n);
     objective_ = obj_value;
+    // Where the solve's time went: the primal-dual system solves (factorisations, inertia
+    // corrections, back-solves) are the linear solver's. TimingStats() is a non-const accessor.
+    if (data != nullptr)
+      linear_system_time_ = const_cast<Ipopt::IpoptData*>(data)
+                                ->TimingStats()
+                                .PDSystemSolverTotal()
+                                .TotalWallclockTime();
   }
 
   const std::vector<double>& solution() const { return best_; }
   double objectiveValue() const { return objective_; }
+  double linearSystemTime() const { return linear_system_time_; }
 
  private:
   const CollocationTranscription& problem_;
   std::vector<double> start_;
   std::vector<double> best_;
   double objective_ = 0;
+  double linear_system_time_ = 0;
+  std::function<void(int, double, double)> on_iteration_;
 };
 
 }  // namespace
@@ -959,7 +983,8 @@ class CollocationNlp : public Ipopt::TNLP {
 CollocationSolution solveCollocation(const Map& map, const CollocationSetup& setup,
                                      const CollocationGuess& guess, const IpoptSettings& ipopt) {
   const CollocationTranscription problem(map, setup);
-  Ipopt::SmartPtr<CollocationNlp> nlp = new CollocationNlp(problem, problem.pack(guess));
+  Ipopt::SmartPtr<CollocationNlp> nlp =
+      new CollocationNlp(problem, problem.pack(guess), ipopt.on_iteration);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   Ipopt::OptionsList& options = *app->Options();
   options.SetIntegerValue("print_level", ipopt.verbose ? 5 : 0);
@@ -1011,6 +1036,7 @@ CollocationSolution solveCollocation(const Map& map, const CollocationSetup& set
   if (Ipopt::IsValid(app->Statistics())) solution.iterations = app->Statistics()->IterationCount();
   problem.unpack(nlp->solution().data(), solution);
   solution.objective = nlp->objectiveValue();
+  solution.linear_system_time = nlp->linearSystemTime();
   return solution;
 }
 

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <vector>
 
 #include "omniplan/constraints/clearance.hpp"
 #include "omniplan/planner/collocation.hpp"
@@ -18,9 +19,25 @@ TEST_CASE("refinement: straight rest-to-rest move at the reaction limit",
   const Trajectory initial = test::straightInitialTrajectory(map, 8.0, 81);
   RefinementOptions options;
   options.intervals = 40;
+  std::vector<RefinementProgress> reports;
+  options.progress_interval = 0;  // every iteration
+  options.progress = [&](const RefinementProgress& p) { reports.push_back(p); };
   const RefinementResult result = refineTrajectory(map, initial, options);
   INFO(result.ipopt_status << " " << result.message);
   REQUIRE(result.success);
+  // Progress: one report per Ipopt iteration (and its iteration 0) of every round, in order.
+  REQUIRE(!result.rounds.empty());
+  std::size_t expected = 0;
+  for (const RefinementRound& round : result.rounds) expected += round.iterations + 1;
+  CHECK(reports.size() == expected);
+  for (std::size_t i = 1; i < reports.size(); ++i) {
+    CHECK(reports[i].elapsed >= reports[i - 1].elapsed);
+    if (reports[i].round == reports[i - 1].round)
+      CHECK(reports[i].iterations == reports[i - 1].iterations + 1);
+  }
+  CHECK(reports.back().round == result.mesh_rounds);
+  CHECK(reports.back().iterations == result.rounds.back().iterations);
+  CHECK(reports.back().objective == Approx(result.trajectory.duration()).epsilon(1e-3));
   const Trajectory& tr = result.trajectory;
   CHECK(tr.stage == "refined");
   CHECK(tr.control_interpolation == ControlInterpolation::Linear);

@@ -248,6 +248,9 @@ TEST_CASE("collocation: a straight rest-to-rest move gets much faster", "[planne
   INFO(solution.status << " after " << solution.iterations << " iterations");
   REQUIRE(solution.solved);
   CHECK(solution.duration < 0.5 * slow);
+  // Ipopt's own timing of its linear-system solves: part of the solve, and not nothing.
+  CHECK(solution.linear_system_time > 0);
+  CHECK(solution.linear_system_time <= solution.solve_time);
   WARN("K=30 straight 4 m: T = " << solution.duration << " s, " << solution.iterations
                                  << " iterations, " << solution.solve_time << " s");
 }

@@ -1,5 +1,6 @@
 #pragma once
 // Minimum-time refinement by Hermite–Simpson direct collocation with Ipopt (README "Refinement").
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,16 @@ enum class InitialGuessKind {
               // the short way to the goal's, voltages by inverse dynamics (default)
   Resampled,  // its states and voltages as they are, sampled at the collocation points; the goal
               // course is the representative nearest its final (unwrapped) course
+};
+
+// Where a running refinement is (RefinementOptions::progress).
+struct RefinementProgress {
+  double elapsed = 0;        // s, wall, since the refinement began
+  int round = 0;             // mesh round (0: the first solve)
+  int intervals = 0;         // K of this round's mesh
+  int iterations = 0;        // Ipopt iterations of this round so far
+  double objective = 0;      // Ipopt's objective: T (s) plus the small control-rate term
+  double infeasibility = 0;  // Ipopt's primal infeasibility (largest scaled constraint violation)
 };
 
 struct RefinementOptions {
@@ -46,6 +57,9 @@ struct RefinementOptions {
   // through the start (v1 = 0, v3 = (Λ/R) v2); see collocation_circle.hpp.
   double tangent_circle_radius = 0;
   VerificationOptions verification;
+  // Called from Ipopt's iterations at most every progress_interval seconds (0: every iteration).
+  std::function<void(const RefinementProgress&)> progress;
+  double progress_interval = 2.0;
 };
 
 // One solve and its verification.
@@ -53,8 +67,10 @@ struct RefinementRound {
   int intervals = 0;  // K of this round's mesh
   std::string ipopt_status;
   int iterations = 0;
-  double ipopt_time = 0;  // s, wall
-  double duration = 0;    // T found
+  double ipopt_time = 0;               // s, wall
+  double linear_system_time = 0;       // s of it in Ipopt's primal-dual system solves (MUMPS)
+  int variables = 0, constraints = 0;  // of this round's NLP
+  double duration = 0;                 // T found
   bool verified = false;
   std::string worst_violation;  // what of the worst violation ("" when verified)
   double worst_amount = 0;

@@ -14,6 +14,7 @@
 //     and, for p ≥ 1, one row per circle and one row per vertex of every box/polygon;
 //   the goal disk at the last knot; the tangent-circle rows when asked for.
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -68,14 +69,18 @@ struct IpoptSettings {
   std::string output_file;    // Ipopt's log (print level 5) is also written here
   bool user_scaling = false;  // scaling() instead of Ipopt's gradient-based scaling
   std::string options;        // more Ipopt options, one "name value" per line (ipopt.opt format)
+  // Called after every Ipopt iteration (Ipopt's intermediate callback): iteration, objective,
+  // primal infeasibility.
+  std::function<void(int, double, double)> on_iteration;
 };
 
 struct CollocationSolution {
   bool solved = false;  // Solve_Succeeded or Solved_To_Acceptable_Level
   std::string status;   // Ipopt's ApplicationReturnStatus name
   int iterations = 0;
-  double solve_time = 0;  // s, wall clock of Ipopt's OptimizeTNLP
-  double duration = 0;    // T
+  double solve_time = 0;          // s, wall clock of Ipopt's OptimizeTNLP
+  double linear_system_time = 0;  // s of it in the primal-dual system solves (MUMPS)
+  double duration = 0;            // T
   double objective = 0;
   std::vector<CollocationPoint> points;
   std::vector<double> separation_angles;
