@@ -31,6 +31,11 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 include(GNUInstallDirs)
+# The shipped maps and vehicles, where the programs look for them: share/omniplan/maps next to
+# their bin folder. The build tree gets a copy at every build (installed: the same relative place).
+add_custom_target(omniplan_data ALL
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/maps
+          ${PROJECT_BINARY_DIR}/share/omniplan/maps)
 add_subdirectory(dynamics)
 add_subdirectory(constraints)
 add_subdirectory(planner)
@@ -44,13 +49,17 @@ if(OMNIPLAN_BUILD_BENCHMARKS)
 endif()
 
 # Installation with an exported CMake package: find_package(omniplan) gives omniplan::dynamics,
-# omniplan::constraints.
+# ::constraints, ::core, ::profile and ::report, none of which needs OMPL or Ipopt. The OMPL and
+# Ipopt stages are the omniplan program's.
 include(CMakePackageConfigHelpers)
-install(TARGETS omniplan_dynamics omniplan_constraints omniplan_warnings EXPORT omniplanTargets
+install(TARGETS omniplan_dynamics omniplan_constraints omniplan_core omniplan_profile
+                omniplan_report omniplan_warnings EXPORT omniplanTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY dynamics/include/ constraints/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY dynamics/include/ constraints/include/ planner/core/include/
+                  planner/profile/include/ planner/report/include/
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT omniplanTargets NAMESPACE omniplan:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/omniplan)
 configure_package_config_file(cmake/omniplanConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/omniplanConfig.cmake
@@ -60,4 +69,4 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/omniplanConfigVersi
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/omniplanConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/omniplanConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/omniplan)
-install(DIRECTORY maps/ DESTINATION ${CMAKE_INSTALL_DATADIR}/omniplan/maps)
+install(DIRECTORY maps/ DESTINATION ${CMAKE_INSTALL_DATADIR}/omniplan/maps PATTERN tools EXCLUDE)

@@ -21,11 +21,11 @@
 #include <vector>
 
 #include "arguments.hpp"
+#include "omniplan/collocation/collocation.hpp"
+#include "omniplan/core/map_io.hpp"
+#include "omniplan/core/verify.hpp"
 #include "omniplan/dynamics/error.hpp"
-#include "omniplan/planner/collocation.hpp"
-#include "omniplan/planner/kinodynamic.hpp"
-#include "omniplan/planner/map_io.hpp"
-#include "omniplan/planner/verify.hpp"
+#include "omniplan/kinodynamic/kinodynamic.hpp"
 #include "timing.hpp"
 
 using namespace omniplan;

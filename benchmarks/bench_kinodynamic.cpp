@@ -17,11 +17,11 @@
 #include <vector>
 
 #include "arguments.hpp"
+#include "omniplan/core/map_io.hpp"
+#include "omniplan/core/verify.hpp"
 #include "omniplan/dynamics/error.hpp"
-#include "omniplan/planner/kinodynamic.hpp"
-#include "omniplan/planner/kinodynamic_model.hpp"
-#include "omniplan/planner/map_io.hpp"
-#include "omniplan/planner/verify.hpp"
+#include "omniplan/kinodynamic/kinodynamic.hpp"
+#include "omniplan/kinodynamic/kinodynamic_model.hpp"
 #include "timing.hpp"
 
 using namespace omniplan;

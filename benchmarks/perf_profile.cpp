@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-#include "omniplan/planner/circle_profile.hpp"
+#include "omniplan/profile/circle_profile.hpp"
 #include "timing.hpp"
 
 using namespace omniplan;

@@ -3,8 +3,8 @@
 // repetitions.
 #include <string>
 
+#include "omniplan/constraints/scenario.hpp"
 #include "omniplan/dynamics/model.hpp"
-#include "omniplan/planner/scenario.hpp"
 #include "timing.hpp"
 
 using namespace omniplan;
@@ -56,7 +56,7 @@ void measureScenario(const std::string& file, const std::string& label) {
 }  // namespace
 
 int main() {
-  const std::string dir = std::string(OMNIPLAN_DEFAULT_MAP_DIR) + "/../benchmarks/paper/";
+  const std::string dir = std::string(OMNIPLAN_SOURCE_DIR) + "/benchmarks/paper/";
   measureScenario(dir + "example1.json", "Example I");
   measureScenario(dir + "example2.json", "Example II");
 

@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "omniplan/planner/bench.hpp"
-#include "omniplan/planner/version.hpp"
+#include "omniplan/bench/bench.hpp"
+#include "omniplan/core/version.hpp"
 
 namespace fs = std::filesystem;
 

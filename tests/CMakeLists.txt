@@ -4,26 +4,51 @@ include(Catch)
 add_library(omniplan_catch_main OBJECT catch_main.cpp)
 target_link_libraries(omniplan_catch_main PUBLIC Catch2::Catch2)
 
-# One test program per source folder; every *.cpp below tests/<folder>/ belongs to it.
+# omniplan_folder_tests(<folder> DATA <data folder> LIBS <targets...>): one test program per
+# source folder, test_<folder with / as _>; every *.cpp in tests/<folder>/ belongs to it. A stage's
+# internal headers are reachable from its tests (they are not installed).
 function(omniplan_folder_tests folder)
-  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  cmake_parse_arguments(arg "" "DATA" "LIBS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
   if(NOT sources)
     return()
   endif()
-  add_executable(test_${folder} ${sources} $<TARGET_OBJECTS:omniplan_catch_main>)
-  target_link_libraries(test_${folder} PRIVATE ${ARGN} Catch2::Catch2 omniplan_warnings)
-  target_include_directories(test_${folder} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(test_${folder} PRIVATE
+  string(REPLACE "/" "_" name "test_${folder}")
+  if(NOT arg_DATA)
+    set(arg_DATA ${folder}/data)
+  endif()
+  add_executable(${name} ${sources} $<TARGET_OBJECTS:omniplan_catch_main>)
+  target_link_libraries(${name} PRIVATE ${arg_LIBS} Catch2::Catch2 omniplan_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  foreach(lib ${arg_LIBS})
+    if(TARGET ${lib})
+      get_target_property(internal ${lib} OMNIPLAN_INTERNAL_INCLUDE_DIR)
+      if(internal)
+        target_include_directories(${name} PRIVATE ${internal})
+      endif()
+    endif()
+  endforeach()
+  target_compile_definitions(${name} PRIVATE
     OMNIPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    OMNIPLAN_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/${folder}/data"
+    OMNIPLAN_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/${arg_DATA}"
     OMNIPLAN_CLI="$<TARGET_FILE:omniplan>")
-  add_dependencies(test_${folder} omniplan)
-  catch_discover_tests(test_${folder} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+  add_dependencies(${name} omniplan omniplan_data)
+  catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
                        PROPERTIES TIMEOUT 600)
 endfunction()
 
-omniplan_folder_tests(dynamics omniplan::dynamics)
-omniplan_folder_tests(constraints omniplan::constraints)
-omniplan_folder_tests(planner omniplan::planner)
+omniplan_folder_tests(dynamics LIBS omniplan::dynamics)
+omniplan_folder_tests(constraints LIBS omniplan::constraints)
+set(planner_data planner/data)
+omniplan_folder_tests(planner/core DATA ${planner_data} LIBS omniplan::core)
+omniplan_folder_tests(planner/profile DATA ${planner_data} LIBS omniplan::profile)
+omniplan_folder_tests(planner/report DATA ${planner_data} LIBS omniplan::report)
+omniplan_folder_tests(planner/kinodynamic DATA ${planner_data} LIBS omniplan::kinodynamic
+                      ${OMPL_LIBRARIES})
+target_include_directories(test_planner_kinodynamic SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+omniplan_folder_tests(planner/collocation DATA ${planner_data}
+                      LIBS omniplan::collocation omniplan::profile PkgConfig::IPOPT)
+omniplan_folder_tests(planner/bench DATA ${planner_data} LIBS omniplan::bench)
+omniplan_folder_tests(planner/cli DATA ${planner_data} LIBS omniplan::core)
 
 add_subdirectory(install)

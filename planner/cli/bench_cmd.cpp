@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "omniplan/planner/bench.hpp"
+#include "omniplan/bench/bench.hpp"
 
 namespace omniplan::cli {
 namespace {

@@ -6,12 +6,12 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "omniplan/core/map_io.hpp"
 #include "omniplan/dynamics/error.hpp"
+#include "omniplan/dynamics/file_io.hpp"
 #include "omniplan/dynamics/vehicle_io.hpp"
-#include "omniplan/planner/circle_profile.hpp"
-#include "omniplan/planner/file_io.hpp"
-#include "omniplan/planner/map_io.hpp"
-#include "omniplan/planner/profile_report.hpp"
+#include "omniplan/profile/circle_profile.hpp"
+#include "omniplan/report/profile_report.hpp"
 
 namespace omniplan::cli {
 namespace {

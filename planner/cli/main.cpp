@@ -2,8 +2,8 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "omniplan/core/version.hpp"
 #include "omniplan/dynamics/error.hpp"
-#include "omniplan/planner/version.hpp"
 
 int main(int argc, char** argv) {
   using namespace omniplan::cli;

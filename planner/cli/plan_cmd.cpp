@@ -7,13 +7,13 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "omniplan/collocation/collocation.hpp"
+#include "omniplan/core/map_io.hpp"
+#include "omniplan/core/trajectory_io.hpp"
+#include "omniplan/core/verify.hpp"
 #include "omniplan/dynamics/error.hpp"
-#include "omniplan/planner/collocation.hpp"
-#include "omniplan/planner/kinodynamic.hpp"
-#include "omniplan/planner/map_io.hpp"
-#include "omniplan/planner/report.hpp"
-#include "omniplan/planner/trajectory_io.hpp"
-#include "omniplan/planner/verify.hpp"
+#include "omniplan/kinodynamic/kinodynamic.hpp"
+#include "omniplan/report/report.hpp"
 
 namespace omniplan::cli {
 namespace {

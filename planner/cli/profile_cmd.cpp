@@ -8,9 +8,9 @@
 
 #include "commands.hpp"
 #include "omniplan/dynamics/error.hpp"
-#include "omniplan/planner/file_io.hpp"
-#include "omniplan/planner/path_profile_io.hpp"
-#include "omniplan/planner/profile_report.hpp"
+#include "omniplan/dynamics/file_io.hpp"
+#include "omniplan/profile/path_profile_io.hpp"
+#include "omniplan/report/profile_report.hpp"
 
 namespace omniplan::cli {
 namespace {

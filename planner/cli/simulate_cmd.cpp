@@ -7,8 +7,8 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "omniplan/constraints/scenario.hpp"
 #include "omniplan/dynamics/error.hpp"
-#include "omniplan/planner/scenario.hpp"
 
 namespace omniplan::cli {
 namespace {

@@ -4,6 +4,8 @@ add_test(NAME install.find_package_consumer
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
     -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DPROFILE_CONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/profile_consumer
+    -DPATH_FILE=${PROJECT_SOURCE_DIR}/maps/paths/s_curve.json
     -DVEHICLE=${PROJECT_SOURCE_DIR}/maps/vehicles/paper_symmetric.json
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
 set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 900)

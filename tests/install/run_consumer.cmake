@@ -1,4 +1,5 @@
 file(REMOVE_RECURSE ${WORK_DIR})
+file(MAKE_DIRECTORY ${WORK_DIR}/empty)
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${WORK_DIR}/prefix
                 RESULT_VARIABLE rc OUTPUT_QUIET)
 if(NOT rc EQUAL 0)
@@ -22,4 +23,49 @@ endif()
 # Expect m g / 3 = 9.81 N per wheel for the symmetric vehicle.
 if(NOT out MATCHES "^9\\.810000 9\\.810000 9\\.810000")
   message(FATAL_ERROR "unexpected static reactions: ${out}")
+endif()
+
+# A consumer of omniplan::profile alone: it builds, runs, and its link line has neither OMPL nor
+# Ipopt (the profile stage needs neither).
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${PROFILE_CONSUMER_DIR} -B ${WORK_DIR}/build_profile
+                -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
+                RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "profile consumer configure failed: ${rc}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build_profile RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "profile consumer build failed: ${rc}")
+endif()
+file(GLOB_RECURSE link_files ${WORK_DIR}/build_profile/*link.txt)
+if(NOT link_files)
+  message(FATAL_ERROR "profile consumer: no link.txt to inspect")
+endif()
+foreach(f ${link_files})
+  file(READ ${f} link_line)
+  string(TOLOWER "${link_line}" link_line)
+  if(link_line MATCHES "ompl|ipopt")
+    message(FATAL_ERROR "the omniplan::profile consumer links OMPL or Ipopt: ${link_line}")
+  endif()
+endforeach()
+execute_process(COMMAND ${WORK_DIR}/build_profile/profile_consumer ${PATH_FILE}
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+message(STATUS "profile consumer printed: ${out}")
+if(NOT rc EQUAL 0 OR NOT out MATCHES "^[0-9]+\\.[0-9]+")
+  message(FATAL_ERROR "profile consumer failed: ${rc} ${out}")
+endif()
+execute_process(COMMAND ldd ${WORK_DIR}/build_profile/profile_consumer OUTPUT_VARIABLE libs)
+if(libs MATCHES "ompl|ipopt")
+  message(FATAL_ERROR "profile_consumer loads OMPL or Ipopt: ${libs}")
+endif()
+
+# The installed program finds its default map under <prefix>/share/omniplan/maps, from another
+# working directory, with the source tree out of reach (OMNIPLAN_MAP_DIR unset).
+execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=OMNIPLAN_MAP_DIR
+                ${WORK_DIR}/prefix/bin/omniplan plan --no-refine --max-iterations 2000
+                --time-limit 60 --out ${WORK_DIR}/run/t.json --report "" --quiet --json
+                WORKING_DIRECTORY ${WORK_DIR}/empty
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT out MATCHES "\"map_file\": \"${WORK_DIR}/prefix/share/omniplan/maps/slalom.json\"")
+  message(FATAL_ERROR "installed omniplan did not plan on its own slalom map: ${rc} ${out} ${err}")
 endif()

@@ -1,0 +1,95 @@
+#pragma once
+// Minimum-time refinement by Hermite–Simpson direct collocation with Ipopt (README "Refinement").
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "omniplan/core/map.hpp"
+#include "omniplan/core/trajectory.hpp"
+#include "omniplan/core/verify.hpp"
+
+namespace omniplan {
+
+enum class ReactionConstraintKind { Exact, Ball };  // Theorem 1, or the Theorem 2 ball
+
+// How the initial trajectory becomes the first guess.
+enum class InitialGuessKind {
+  Retimed,    // its route (positions along arc length), retimed rest-to-rest, the course turned
+              // the short way to the goal's, voltages by inverse dynamics (default)
+  Resampled,  // its states and voltages as they are, sampled at the collocation points; the goal
+              // course is the representative nearest its final (unwrapped) course
+};
+
+// Where a running refinement is (RefinementOptions::progress).
+struct RefinementProgress {
+  double elapsed = 0;        // s, wall, since the refinement began
+  int round = 0;             // mesh round (0: the first solve)
+  int intervals = 0;         // K of this round's mesh
+  int iterations = 0;        // Ipopt iterations of this round so far
+  double objective = 0;      // Ipopt's objective: T (s) plus the small control-rate term
+  double infeasibility = 0;  // Ipopt's primal infeasibility (largest scaled constraint violation)
+};
+
+struct RefinementOptions {
+  int intervals = 100;  // K
+  InitialGuessKind initial_guess = InitialGuessKind::Retimed;
+  ReactionConstraintKind condition = ReactionConstraintKind::Exact;
+  bool exact_hessian = true;          // false: L-BFGS
+  int max_mesh_rounds = 4;            // verification-driven mesh refinement rounds
+  int max_iterations = 3000;          // Ipopt iterations per solve
+  double max_cpu_time = 60;           // s per solve
+  double time_limit = 120;            // s for the whole refinement, every round (0: none)
+  double control_rate_weight = 1e-6;  // regularisation of control rate (README states effect)
+  bool verbose = false;               // Ipopt's own output
+  bool user_scaling = false;          // Ipopt user scaling (see collocation_problem.hpp)
+  // Ipopt options of the re-solves after a mesh refinement (warm starts).
+  std::string warm_start_ipopt_options =
+      "mu_strategy monotone\nmu_init 1e-4\nbound_push 1e-6\nbound_frac 1e-6";
+  std::string ipopt_options;                // more Ipopt options, "name value" per line
+  bool finite_difference_jacobian = false;  // for benchmarks: Ipopt's FD Jacobian instead
+  double max_duration = 0;                  // s, upper bound on T (0: 10 × the initial duration)
+  double reaction_margin_extra = 0.005;     // N added to ε (and to μN ± F ≥ 0) at the nodes
+  double clearance_margin = 0.001;          // m added to the footprint at the nodes
+  // m: clearance rows only for obstacles this near the guess's footprint around each point
+  // (0: every obstacle at every point). After a clearance violation, every obstacle.
+  double clearance_window = 1.0;
+  // Path constraint hook: > 0 holds the vehicle on the tangent-heading circle of this radius
+  // through the start (v1 = 0, v3 = (Λ/R) v2); see collocation_circle.hpp.
+  double tangent_circle_radius = 0;
+  VerificationOptions verification;
+  // Called from Ipopt's iterations at most every progress_interval seconds (0: every iteration).
+  std::function<void(const RefinementProgress&)> progress;
+  double progress_interval = 2.0;
+};
+
+// One solve and its verification.
+struct RefinementRound {
+  int intervals = 0;  // K of this round's mesh
+  std::string ipopt_status;
+  int iterations = 0;
+  double ipopt_time = 0;               // s, wall
+  double linear_system_time = 0;       // s of it in Ipopt's primal-dual system solves (MUMPS)
+  int variables = 0, constraints = 0;  // of this round's NLP
+  double duration = 0;                 // T found
+  bool verified = false;
+  std::string worst_violation;  // what of the worst violation ("" when verified)
+  double worst_amount = 0;
+};
+
+struct RefinementResult {
+  bool success = false;      // a refined trajectory that passed verification
+  std::string ipopt_status;  // Ipopt's ApplicationReturnStatus of the last solve, as text
+  std::string message;       // why it failed (empty on success)
+  Trajectory trajectory;     // stage "refined", linear controls (valid when success)
+  VerificationReport verification;
+  int mesh_rounds = 0;
+  int iterations = 0;          // total Ipopt iterations
+  double solve_time = 0;       // s, wall
+  double active_fraction = 0;  // fraction of nodes with min_i N_i − ε < 0.05 N
+  std::vector<RefinementRound> rounds;
+};
+
+RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
+                                  const RefinementOptions& options = {});
+
+}  // namespace omniplan

@@ -1,0 +1,1 @@
+omniplan_stage_library(core PUBLIC omniplan::constraints)

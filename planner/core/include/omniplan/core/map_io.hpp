@@ -1,0 +1,38 @@
+#pragma once
+// Map files (JSON, SI units, radians): README "Map file", schema maps/schema/map.schema.json.
+// Every error is one InputError line naming the field, e.g.
+// "map.obstacles[2].type: unknown obstacle type 'triangle' (circle, box, polygon)".
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "omniplan/constraints/clearance.hpp"
+#include "omniplan/core/map.hpp"
+
+namespace omniplan {
+
+// Reads, parses and validates a map file; a vehicle given as a path is resolved relative to
+// the map file's folder.
+Map loadMap(const std::string& file);
+// Validates a parsed map; `base_dir` resolves a relative vehicle path.
+Map mapFromJson(const nlohmann::json& j, const std::string& base_dir);
+// The map with its vehicle inline (obstacles listed circles, boxes, then polygons).
+nlohmann::json mapToJson(const Map& map);
+
+// The footprint clearance of the map: its obstacles and bounds, the vehicle's footprint radius.
+ClearanceCondition clearanceCondition(const Map& map);
+
+// A map argument as a user gives it: an existing file, or the name of a shipped map
+// ("slalom" → <maps dir>/slalom.json). Throws InputError("map", ...) when neither exists.
+std::string resolveMapFile(const std::string& file_or_name);
+// Folder of the shipped maps: OMNIPLAN_MAP_DIR when set, else share/omniplan/maps beside the
+// running program's bin folder (installed, or the build tree's copy).
+std::string defaultMapDir();
+
+// max over U in the box |U_j| ≤ limit of min_i (c_iᵀU + offset_i): the best worst-row margin of
+// the affine functions c_iᵀU + offset_i (rows of `normals`). Solved exactly as the linear
+// program max s, s ≤ c_iᵀU + offset_i, |U_j| ≤ limit, by enumerating the LP's vertices. Used to
+// decide whether any admissible voltage keeps a state feasible.
+double bestWorstMarginInVoltageBox(const Eigen::Matrix<double, Eigen::Dynamic, 3>& normals,
+                                   const Eigen::VectorXd& offsets, double limit);
+
+}  // namespace omniplan

@@ -1,0 +1,25 @@
+#pragma once
+// The trajectory file (README "Trajectory file"): the contract between stages, tools and users.
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "omniplan/core/trajectory.hpp"
+
+namespace omniplan {
+
+// Every field of the file, in its documented form.
+nlohmann::json trajectoryToJson(const Trajectory& trajectory);
+// Parses and validates; errors name the field under `path`, e.g. "trajectory.states[3]: ...".
+Trajectory trajectoryFromJson(const nlohmann::json& j, const std::string& path = "trajectory");
+
+// "A function that writes one takes a verified trajectory, and nothing else writes one":
+// throws std::logic_error unless trajectory.verification["passed"] is true, and InputError when
+// the file cannot be written. Atomic (temporary file + rename).
+void writeTrajectoryFile(const std::string& path, const Trajectory& trajectory);
+Trajectory readTrajectoryFile(const std::string& path);
+
+// "zero_order_hold" / "linear", and back (InputError naming `path` for anything else).
+std::string controlInterpolationName(ControlInterpolation interpolation);
+ControlInterpolation controlInterpolationFromName(const std::string& name, const std::string& path);
+
+}  // namespace omniplan

@@ -1,0 +1,85 @@
+#pragma once
+// Dense verification of a trajectory: replay its controls with the adaptive integrator from its
+// start state and check every constraint at ≥ 1 ms resolution.
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "omniplan/core/map.hpp"
+#include "omniplan/core/trajectory.hpp"
+
+namespace omniplan {
+
+struct VerificationOptions {
+  double resolution = 1e-3;                 // s between checks
+  double reaction_tolerance = 0.01;         // N: N_i − ε ≥ −tol
+  double clearance_tolerance = 1e-3;        // m
+  double voltage_tolerance = 1e-6;          // V
+  double friction_tolerance = 0.01;         // N: μN_i − |F_i| ≥ −tol
+  double stop_speed_tolerance = 0.1;        // m/s: |(v1, v2)| at the end when goal.stop
+  double stop_yaw_rate_tolerance = 0.2;     // rad/s: |θ̇| = |v3|/Λ at the end when goal.stop
+  double state_deviation_tolerance = 0.05;  // max |replay − stored| at the knots (∞-norm)
+  double start_tolerance = 1e-6;            // states[0] vs the map's start (∞-norm)
+  std::size_t max_violations = 20;          // episodes kept in the report, worst first
+};
+
+// One episode of a violated check: consecutive samples where the same check fails.
+struct Violation {
+  double t;          // s, where it is worst
+  std::string what;  // "reaction", "clearance", "voltage", "bounds", "friction", "goal_position",
+                     // "goal_theta", "goal_speed", "goal_yaw_rate", "deviation", "start", "vehicle"
+  double amount;     // by how much (positive), at t, in the check's unit (N, m, V, rad, ...)
+  double t_start = 0, t_end = 0;  // first and last failing sample of the episode
+};
+
+struct VerificationReport {
+  bool passed = false;
+  double min_reaction_margin = 0;  // min over t, i of N_i − ε [N] (replayed)
+  double min_reaction_margin_time = 0;
+  double min_friction_margin = 0;  // min μN_i − |F_i| when friction is set
+  double max_voltage = 0;          // max |U_i|
+  double min_clearance = 0;        // min signed distance footprint–obstacles/bounds [m]
+  double goal_position_error = 0;  // m, at the end of the replay
+  double goal_theta_error = 0;     // rad
+  double final_speed = 0;          // |(v1, v2)| at the end [m/s]
+  double final_yaw_rate = 0;       // |θ̇| at the end [rad/s]
+  bool goal_reached = false;
+  double max_state_deviation = 0;     // replay vs stored states at the knots
+  std::size_t checks = 0;             // number of dense checks made
+  std::vector<Violation> violations;  // worst first, bounded in number
+
+  // Added by the implementation: where the extremes are, the settings used, and totals.
+  double min_friction_margin_time = 0, max_voltage_time = 0, min_clearance_time = 0;
+  bool friction_checked = false;  // map.limits.friction was set
+  double max_state_deviation_time = 0;
+  double resolution = 0;                       // s, the largest spacing of the checks
+  double reaction_margin = 0;                  // ε used (the map's)
+  double voltage_limit = 0;                    // U_max used (the map's)
+  double friction = 0;                         // μ used, when friction_checked
+  double duration = 0;                         // s
+  std::size_t violation_episodes = 0;          // before truncation to the report's bound
+  std::optional<double> first_violation_time;  // earliest failing sample
+  VerificationOptions options;                 // tolerances used
+
+  nlohmann::json toJson() const;
+  // A few lines for a person: pass/fail, the figures with their limits, the worst violations.
+  std::string summaryText() const;
+};
+
+// The dense open-loop replay of a trajectory's controls from states[0] (χ starts at 0), one
+// simulate() call per knot interval so that every knot is a sample. Samples at knots appear twice:
+// as the end of interval k with its left control (ZOH: controls[k]) and as the start of
+// interval k + 1. `controls[j]` is the control acting at sample j on its interval.
+struct Replay {
+  std::vector<double> t;
+  std::vector<PlanarState> states;
+  std::vector<Vec3> controls;
+  std::vector<PlanarState> knot_states;  // replayed state at each t[k] of the trajectory
+};
+Replay replayTrajectory(const Vehicle& vehicle, const Trajectory& trajectory, double resolution);
+
+VerificationReport verifyTrajectory(const Map& map, const Trajectory& trajectory,
+                                    const VerificationOptions& options = {});
+
+}  // namespace omniplan

@@ -1,0 +1,387 @@
+#include "omniplan/core/map_io.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "omniplan/constraints/no_slip_condition.hpp"
+#include "omniplan/constraints/reaction_condition.hpp"
+#include "omniplan/dynamics/json_fields.hpp"
+#include "omniplan/dynamics/model.hpp"
+#include "omniplan/dynamics/vehicle_io.hpp"
+
+namespace omniplan {
+
+using Eigen::Vector2d;
+using nlohmann::json;
+namespace jf = json_fields;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string format(double x) {
+  std::ostringstream out;
+  out.precision(6);
+  out << x;
+  return out.str();
+}
+
+// Unknown keys are refused so that a typo ("frction") is not silently ignored.
+void requireKnownKeys(const json& object, const std::string& path,
+                      const std::set<std::string>& known) {
+  for (auto it = object.begin(); it != object.end(); ++it)
+    if (!known.count(it.key())) {
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw InputError(jf::join(path, it.key()), "unknown key (known: " + list + ")");
+    }
+}
+
+Vector2d point(const json& value, const std::string& path) {
+  jf::requireArray(value, path, 2);
+  return {jf::number(value[0], jf::index(path, 0)), jf::number(value[1], jf::index(path, 1))};
+}
+
+// An interval [lo, hi] with lo < hi.
+Vector2d interval(const json& value, const std::string& path) {
+  const Vector2d r = point(value, path);
+  if (!(r(0) < r(1))) throw InputError(path, "must be [min, max] with min < max");
+  return r;
+}
+
+// 2D cross product of (b − a) and (c − b): > 0 for a left (counterclockwise) turn at b.
+double turn(const Vector2d& a, const Vector2d& b, const Vector2d& c) {
+  const Vector2d u = b - a, w = c - b;
+  return u(0) * w(1) - u(1) * w(0);
+}
+
+PolygonObstacle parsePolygon(const json& o, const std::string& path) {
+  const std::string vpath = jf::join(path, "vertices");
+  const json& vertices = jf::member(o, path, "vertices");
+  jf::requireArray(vertices, vpath, 0);
+  if (vertices.size() < 3)
+    throw InputError(vpath,
+                     "a polygon needs at least 3 vertices, has " + std::to_string(vertices.size()));
+  PolygonObstacle polygon;
+  for (std::size_t k = 0; k < vertices.size(); ++k)
+    polygon.vertices.push_back(point(vertices[k], jf::index(vpath, k)));
+  // Convex and counterclockwise: every turn is strictly left and the turns add up to one full
+  // revolution (a pentagram also turns left everywhere, but twice round).
+  const std::size_t n = polygon.vertices.size();
+  double total_turn = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vector2d& a = polygon.vertices[k];
+    const Vector2d& b = polygon.vertices[(k + 1) % n];
+    const Vector2d& c = polygon.vertices[(k + 2) % n];
+    if ((b - a).norm() == 0) throw InputError(vpath, "repeated vertex " + std::to_string(k));
+    if (!(turn(a, b, c) > 0))
+      throw InputError(vpath, "polygon must be convex and counterclockwise");
+    const Vector2d u = b - a, w = c - b;
+    total_turn += std::atan2(turn(a, b, c), u.dot(w));
+  }
+  if (std::abs(total_turn - 2 * kPi) > 1e-6)
+    throw InputError(vpath, "polygon must be convex and counterclockwise");
+  return polygon;
+}
+
+// Adds obstacle `o` to the map, and checks the start and goal footprints against it.
+void parseObstacle(const json& o, const std::string& path, Map& map) {
+  jf::requireObject(o, path);
+  const std::string type = jf::string(jf::member(o, path, "type"), jf::join(path, "type"));
+  if (type == "circle") {
+    requireKnownKeys(o, path, {"type", "center", "radius"});
+    CircleObstacle c;
+    c.center = point(jf::member(o, path, "center"), jf::join(path, "center"));
+    c.radius = jf::positive(jf::member(o, path, "radius"), jf::join(path, "radius"));
+    map.circles.push_back(c);
+  } else if (type == "box") {
+    requireKnownKeys(o, path, {"type", "min", "max"});
+    BoxObstacle b;
+    b.min = point(jf::member(o, path, "min"), jf::join(path, "min"));
+    b.max = point(jf::member(o, path, "max"), jf::join(path, "max"));
+    if (!(b.min.array() < b.max.array()).all())
+      throw InputError(jf::join(path, "max"), "must exceed min in both coordinates");
+    map.boxes.push_back(b);
+  } else if (type == "polygon") {
+    requireKnownKeys(o, path, {"type", "vertices"});
+    map.polygons.push_back(parsePolygon(o, path));
+  } else {
+    throw InputError(jf::join(path, "type"),
+                     "unknown obstacle type '" + type + "' (circle, box, polygon)");
+  }
+}
+
+// The footprint of a map pose (start or goal) must lie inside the bounds and clear of every
+// obstacle; `obstacles` is in file order so that the message can name the obstacle.
+void checkPose(const std::string& path, const Vector2d& p, const Map& map,
+               const std::vector<std::pair<int, int>>& order) {
+  if (!((p.array() >= map.bounds_min.array()).all() && (p.array() <= map.bounds_max.array()).all()))
+    throw InputError(path, "outside the bounds");
+  const double radius = map.vehicle->params().footprint_radius;
+  const ClearanceCondition walls(radius, {}, {}, {}, map.bounds_min, map.bounds_max);
+  const double wall_clearance = walls.boundsValue(p).value;
+  if (wall_clearance < 0)
+    throw InputError(path, "footprint (radius " + format(radius) + " m) crosses the bounds by " +
+                               format(-wall_clearance) + " m");
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const auto [kind, i] = order[k];
+    const ClearanceValue d = kind == 0   ? signedDistance(map.circles[i], p)
+                             : kind == 1 ? signedDistance(map.boxes[i], p)
+                                         : signedDistance(map.polygons[i], p);
+    const std::string which =
+        "obstacle " + std::to_string(k) + " (map.obstacles[" + std::to_string(k) + "])";
+    if (d.value <= 0) throw InputError(path, "inside " + which);
+    if (d.value < radius)
+      throw InputError(path, "footprint (radius " + format(radius) + " m) overlaps " + which +
+                                 " by " + format(radius - d.value) + " m");
+  }
+}
+
+// The start state is infeasible when no voltage in the box gives N_i ≥ ε (and, with friction,
+// no slip) at its velocity: the best worst-wheel margin is found by an exact small LP.
+void checkStartDynamics(const Map& map) {
+  const Vehicle& vehicle = *map.vehicle;
+  const Vec3& v = map.start.v;
+  const double eps = map.limits.reaction_margin;
+  Eigen::Matrix<double, Eigen::Dynamic, 3> normals = vehicle.CN();
+  Eigen::VectorXd offsets = ReactionCondition(vehicle, eps).halfSpaceOffsets(v);
+  const double best = bestWorstMarginInVoltageBox(normals, offsets, map.limits.voltage);
+  if (best < 0)
+    throw InputError("map.start",
+                     "reactions violate N_i >= epsilon for every voltage within the limit (best "
+                     "min N_i - epsilon = " +
+                         format(best) + " N)");
+  if (!map.limits.friction) return;
+  // μN_i ∓ F_i is affine in U: value at U = 0 plus (μ c_i ∓ ∂F_i/∂U) U.
+  const double mu = *map.limits.friction;
+  Mat3 dF_dv, dF_dU;
+  const Vec3 F0 = tractionWithJacobian(vehicle, v, Vec3::Zero(), dF_dv, dF_dU);
+  const Vec3 N0 = reactionOffset(vehicle, v);
+  Eigen::Matrix<double, Eigen::Dynamic, 3> rows(9, 3);
+  Eigen::VectorXd off(9);
+  rows << normals, mu * vehicle.CN() - dF_dU, mu * vehicle.CN() + dF_dU;
+  off << offsets, mu * N0 - F0, mu * N0 + F0;
+  const double joint = bestWorstMarginInVoltageBox(rows, off, map.limits.voltage);
+  if (joint < 0)
+    throw InputError("map.start",
+                     "no voltage within the limit gives both N_i >= epsilon and no slip "
+                     "(|F_i| <= mu N_i, mu = " +
+                         format(mu) + ")");
+}
+
+}  // namespace
+
+double bestWorstMarginInVoltageBox(const Eigen::Matrix<double, Eigen::Dynamic, 3>& normals,
+                                   const Eigen::VectorXd& offsets, double limit) {
+  // Variables z = (U, s). Constraints a_kᵀ z ≤ b_k: s − c_iᵀU ≤ offset_i, ±U_j ≤ limit.
+  // The feasible set contains no line (U is bounded, s only unbounded below), so the bounded
+  // LP max s attains its optimum at a vertex: four linearly independent active constraints.
+  const int m = static_cast<int>(normals.rows());
+  const int total = m + 6;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(total, 4);
+  Eigen::VectorXd b(total);
+  for (int i = 0; i < m; ++i) {
+    A.row(i) << -normals.row(i), 1.0;
+    b(i) = offsets(i);
+  }
+  for (int j = 0; j < 3; ++j) {
+    A(m + 2 * j, j) = 1;
+    A(m + 2 * j + 1, j) = -1;
+    b(m + 2 * j) = b(m + 2 * j + 1) = limit;
+  }
+  const double scale = 1 + b.cwiseAbs().maxCoeff() + normals.cwiseAbs().maxCoeff() * limit;
+  double best = -std::numeric_limits<double>::infinity();
+  int idx[4];
+  for (idx[0] = 0; idx[0] < total; ++idx[0])
+    for (idx[1] = idx[0] + 1; idx[1] < total; ++idx[1])
+      for (idx[2] = idx[1] + 1; idx[2] < total; ++idx[2])
+        for (idx[3] = idx[2] + 1; idx[3] < total; ++idx[3]) {
+          Eigen::Matrix4d S;
+          Eigen::Vector4d r;
+          for (int k = 0; k < 4; ++k) {
+            S.row(k) = A.row(idx[k]);
+            r(k) = b(idx[k]);
+          }
+          const Eigen::FullPivLU<Eigen::Matrix4d> lu(S);
+          if (lu.rank() < 4) continue;
+          const Eigen::Vector4d z = lu.solve(r);
+          if (((A * z - b).array() <= 1e-9 * scale).all()) best = std::max(best, z(3));
+        }
+  return best;
+}
+
+Map mapFromJson(const json& j, const std::string& base_dir) {
+  const std::string root = "map";
+  jf::requireObject(j, root);
+  requireKnownKeys(
+      j, root,
+      {"name", "description", "vehicle", "bounds", "obstacles", "start", "goal", "limits"});
+  Map map;
+  map.name = jf::string(jf::member(j, root, "name"), "map.name");
+  if (map.name.empty()) throw InputError("map.name", "must not be empty");
+  if (jf::has(j, "description")) map.description = jf::string(j["description"], "map.description");
+
+  // Vehicle: a path relative to the map's folder, or an inline vehicle object.
+  const json& vehicle = jf::member(j, root, "vehicle");
+  if (vehicle.is_string()) {
+    fs::path file = vehicle.get<std::string>();
+    if (file.is_relative()) file = fs::path(base_dir) / file;
+    map.vehicle_file = file.lexically_normal().string();
+    try {
+      map.vehicle = std::make_shared<const Vehicle>(loadVehicle(map.vehicle_file));
+    } catch (const InputError& e) {
+      // loadVehicle names fields "vehicle.<x>"; put them under map.vehicle, and name the file
+      // (a file that cannot be read or parsed is already named in the reason).
+      const std::string what = e.what();
+      const std::string reason = what.substr(e.field().empty() ? 0 : e.field().size() + 2);
+      const std::string sub = e.field().size() > 7 ? e.field().substr(7) : "";
+      throw InputError(
+          "map.vehicle" + sub,
+          sub.empty() ? reason : reason + " (vehicle file '" + map.vehicle_file + "')");
+    }
+  } else if (vehicle.is_object()) {
+    map.vehicle = std::make_shared<const Vehicle>(vehicleFromJson(vehicle, "map.vehicle"));
+  } else {
+    throw InputError("map.vehicle", "must be a vehicle file path or a vehicle object");
+  }
+
+  const json& bounds = jf::member(j, root, "bounds");
+  jf::requireObject(bounds, "map.bounds");
+  requireKnownKeys(bounds, "map.bounds", {"x", "y"});
+  const Vector2d bx = interval(jf::member(bounds, "map.bounds", "x"), "map.bounds.x");
+  const Vector2d by = interval(jf::member(bounds, "map.bounds", "y"), "map.bounds.y");
+  map.bounds_min = Vector2d(bx(0), by(0));
+  map.bounds_max = Vector2d(bx(1), by(1));
+
+  // Obstacles in file order; `order` remembers (kind, index) for messages naming them.
+  std::vector<std::pair<int, int>> order;
+  if (jf::has(j, "obstacles")) {
+    const json& obstacles = j["obstacles"];
+    jf::requireArray(obstacles, "map.obstacles", 0);
+    for (std::size_t k = 0; k < obstacles.size(); ++k) {
+      const std::size_t before[3] = {map.circles.size(), map.boxes.size(), map.polygons.size()};
+      parseObstacle(obstacles[k], jf::index("map.obstacles", k), map);
+      for (int kind = 0; kind < 3; ++kind) {
+        const std::size_t now = kind == 0   ? map.circles.size()
+                                : kind == 1 ? map.boxes.size()
+                                            : map.polygons.size();
+        if (now > before[kind]) order.emplace_back(kind, static_cast<int>(before[kind]));
+      }
+    }
+  }
+
+  const json& limits = jf::member(j, root, "limits");
+  jf::requireObject(limits, "map.limits");
+  requireKnownKeys(limits, "map.limits", {"voltage", "reaction_margin", "friction"});
+  map.limits.voltage =
+      jf::positive(jf::member(limits, "map.limits", "voltage"), "map.limits.voltage");
+  map.limits.reaction_margin = jf::nonNegative(jf::member(limits, "map.limits", "reaction_margin"),
+                                               "map.limits.reaction_margin");
+  if (jf::has(limits, "friction") && !limits["friction"].is_null())
+    map.limits.friction = jf::positive(limits["friction"], "map.limits.friction");
+
+  const json& start = jf::member(j, root, "start");
+  jf::requireObject(start, "map.start");
+  requireKnownKeys(start, "map.start", {"x", "y", "theta", "v"});
+  map.start.x = jf::memberNumber(start, "map.start", "x");
+  map.start.y = jf::memberNumber(start, "map.start", "y");
+  map.start.theta = jf::memberNumber(start, "map.start", "theta");
+  map.start.v = jf::has(start, "v") ? jf::vec3(start["v"], "map.start.v") : Vec3::Zero();
+
+  const json& goal = jf::member(j, root, "goal");
+  jf::requireObject(goal, "map.goal");
+  requireKnownKeys(goal, "map.goal",
+                   {"x", "y", "theta", "position_tolerance", "theta_tolerance", "stop"});
+  map.goal.x = jf::memberNumber(goal, "map.goal", "x");
+  map.goal.y = jf::memberNumber(goal, "map.goal", "y");
+  map.goal.theta = jf::memberNumber(goal, "map.goal", "theta");
+  if (jf::has(goal, "position_tolerance"))
+    map.goal.position_tolerance =
+        jf::positive(goal["position_tolerance"], "map.goal.position_tolerance");
+  if (jf::has(goal, "theta_tolerance"))
+    map.goal.theta_tolerance = jf::positive(goal["theta_tolerance"], "map.goal.theta_tolerance");
+  if (jf::has(goal, "stop")) map.goal.stop = jf::boolean(goal["stop"], "map.goal.stop");
+
+  checkPose("map.start", Vector2d(map.start.x, map.start.y), map, order);
+  checkPose("map.goal", Vector2d(map.goal.x, map.goal.y), map, order);
+  checkStartDynamics(map);
+  return map;
+}
+
+Map loadMap(const std::string& file) {
+  Map map = mapFromJson(jf::readFile(file, "map"), fs::path(file).parent_path().string());
+  map.source = file;
+  return map;
+}
+
+json mapToJson(const Map& map) {
+  json obstacles = json::array();
+  for (const CircleObstacle& c : map.circles)
+    obstacles.push_back(
+        {{"type", "circle"}, {"center", {c.center(0), c.center(1)}}, {"radius", c.radius}});
+  for (const BoxObstacle& b : map.boxes)
+    obstacles.push_back(
+        {{"type", "box"}, {"min", {b.min(0), b.min(1)}}, {"max", {b.max(0), b.max(1)}}});
+  for (const PolygonObstacle& p : map.polygons) {
+    json vertices = json::array();
+    for (const Vector2d& v : p.vertices) vertices.push_back({v(0), v(1)});
+    obstacles.push_back({{"type", "polygon"}, {"vertices", vertices}});
+  }
+  json j = {{"name", map.name},
+            {"vehicle", vehicleParamsToJson(map.vehicle->params())},
+            {"bounds",
+             {{"x", {map.bounds_min(0), map.bounds_max(0)}},
+              {"y", {map.bounds_min(1), map.bounds_max(1)}}}},
+            {"obstacles", obstacles},
+            {"start",
+             {{"x", map.start.x},
+              {"y", map.start.y},
+              {"theta", map.start.theta},
+              {"v", jf::toJson(map.start.v)}}},
+            {"goal",
+             {{"x", map.goal.x},
+              {"y", map.goal.y},
+              {"theta", map.goal.theta},
+              {"position_tolerance", map.goal.position_tolerance},
+              {"theta_tolerance", map.goal.theta_tolerance},
+              {"stop", map.goal.stop}}},
+            {"limits",
+             {{"voltage", map.limits.voltage},
+              {"reaction_margin", map.limits.reaction_margin},
+              {"friction", map.limits.friction ? json(*map.limits.friction) : json(nullptr)}}}};
+  if (!map.description.empty()) j["description"] = map.description;
+  return j;
+}
+
+ClearanceCondition clearanceCondition(const Map& map) {
+  return ClearanceCondition(map.vehicle->params().footprint_radius, map.circles, map.boxes,
+                            map.polygons, map.bounds_min, map.bounds_max);
+}
+
+std::string defaultMapDir() {
+  if (const char* dir = std::getenv("OMNIPLAN_MAP_DIR")) return dir;
+  // The program's own data: <prefix>/bin/omniplan finds <prefix>/share/omniplan/maps, and a
+  // program in the build tree, build/<folder>/<program>, the copy in build/share/omniplan/maps.
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return "share/omniplan/maps";
+  return (exe.parent_path().parent_path() / "share" / "omniplan" / "maps").string();
+}
+
+std::string resolveMapFile(const std::string& file_or_name) {
+  std::error_code ec;
+  if (fs::is_regular_file(file_or_name, ec)) return file_or_name;
+  const fs::path shipped = fs::path(defaultMapDir()) / (file_or_name + ".json");
+  if (file_or_name.find('/') == std::string::npos && fs::is_regular_file(shipped, ec))
+    return shipped.string();
+  throw InputError("map", "no map file '" + file_or_name +
+                              "' and no shipped map of that name in '" + defaultMapDir() + "'");
+}
+
+}  // namespace omniplan

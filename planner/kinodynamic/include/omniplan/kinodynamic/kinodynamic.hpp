@@ -1,0 +1,92 @@
+#pragma once
+// Kinodynamic planning with OMPL (README "Planning"): state space SE(2) × R³ × margins, controls
+// U ∈ [−U_max, U_max]³, RK4 propagation, validity from the margins the propagator writes into the
+// state, controls sampled from the admissible polytope where the planner shows the state.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "omniplan/core/map.hpp"
+#include "omniplan/core/trajectory.hpp"
+#include "omniplan/kinodynamic/kinodynamic_model.hpp"
+
+namespace omniplan {
+
+struct KinodynamicProgress {
+  double elapsed = 0;            // s, wall
+  unsigned long iterations = 0;  // planner iterations so far
+  bool solved = false;           // an exact solution exists
+  double best_duration = 0;      // s, of the best exact solution so far (SST), when solved
+};
+
+struct KinodynamicOptions {
+  std::string planner = "SST";  // SST, RRT, KPIECE1, EST, PDST
+  double time_limit = 10;       // s, wall clock; the only non-deterministic stop
+  unsigned long seed = 1;
+  double propagation_step = 0.05;  // s, OMPL's propagation step (knot spacing of the result)
+  double substep = 0.005;          // s, longest RK4 sub-step; margins are taken at each
+  unsigned min_control_steps = 1;  // a control is held for [min, max] propagation steps
+  unsigned max_control_steps = 20;
+  double goal_bias = 0.3;  // share of samples drawn from the goal region
+  // SST's control sampler sees no state: this share of its box samples is shrunk by a uniform
+  // factor, so that small corrections (needed to come to rest in the goal) are common.
+  double blind_fine_fraction = 0.5;
+  // Where the planner shows the state: this share of the control samples steers towards the goal
+  // at rest (clamped into the admissible polytope) instead of sampling the polytope.
+  double goal_steering_fraction = 0.5;
+  // RRT, EST, PDST: random candidates beside the steering control towards the planner's target.
+  unsigned random_candidates = 2;
+  // Deterministic budget. 0: none. Counted in planner iterations (termination-condition checks).
+  unsigned long max_iterations = 0;
+  // SST keeps improving the duration after its first exact solution, for
+  // max(min_improvement_iterations, improvement_ratio × iterations to the first solution).
+  double improvement_ratio = 1.0;
+  unsigned long min_improvement_iterations = 20000;
+  // The planner's goal region is the map's, scaled by this (< 1 leaves room for replay noise).
+  double goal_tolerance_scale = 0.95;
+  double goal_speed_tolerance = 0.1;     // m/s, |(v1, v2)| at a stop goal
+  double goal_yaw_rate_tolerance = 0.2;  // rad/s, |θ̇| at a stop goal
+  KinodynamicSlack slack;
+  // SST radii in the state metric |Δ(x, y)| + 0.5 |Δθ| + velocity_weight |Δv| (m, rad, m/s).
+  double selection_radius = 0.2;
+  double pruning_radius = 0.1;
+  double velocity_weight = 0.5;
+  // Progress callback, called about every progress_interval seconds of planning.
+  std::function<void(const KinodynamicProgress&)> progress;
+  double progress_interval = 2.0;
+};
+
+struct KinodynamicResult {
+  bool solved = false;             // an exact solution (the goal region reached)
+  bool approximate = false;        // no exact solution, but OMPL reported an approximate one
+  Trajectory trajectory;           // stage "kinodynamic", zero-order hold; set when solved
+  std::string planner;             // canonical name
+  double planning_time = 0;        // s, wall
+  double first_solution_time = 0;  // s, wall (when solved)
+  unsigned long iterations = 0;    // planner iterations run
+  unsigned long first_solution_iteration = 0;
+  bool stopped_by_time_limit = false;  // the wall clock, not the seed, ended the search
+  double goal_distance = 0;  // planner's goal distance of the best (approximate) end state
+  GoalError goal_error;      // of the trajectory's end state (of the closest approach if unsolved)
+  std::size_t segments = 0;  // control segments of the solution
+  double path_length = 0;    // m, of the solution's knots
+  MotionMargins margins;     // min over the RK4 rollout of the result (slack subtracted)
+};
+
+// The planners, in order: SST (default), RRT, KPIECE1, EST, PDST.
+const std::vector<std::string>& kinodynamicPlannerNames();
+// Canonical name for a case-insensitive name; InputError("--planner", ...) when unknown.
+std::string canonicalPlannerName(const std::string& name);
+
+// Plans from the map's start to its goal. Throws InputError for an unknown planner, an invalid
+// start (footprint not clear, or no admissible control) or invalid options.
+// Determinism: the result depends only on (map, options, seed) unless stopped_by_time_limit.
+KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& options = {});
+
+// The trajectory of a control sequence (controls[k] held for durations[k]) from the map's start,
+// with knots every propagation step (ZOH; the last knot repeats the last control).
+Trajectory rolloutTrajectory(const KinodynamicModel& model, const std::vector<Vec3>& controls,
+                             const std::vector<double>& durations, double propagation_step,
+                             MotionMargins* margins = nullptr);
+
+}  // namespace omniplan

@@ -1,0 +1,234 @@
+#include "omniplan/kinodynamic/kinodynamic_model.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+
+#include "omniplan/dynamics/model.hpp"
+
+namespace omniplan {
+
+void MotionMargins::include(const MotionMargins& other) {
+  reaction = std::min(reaction, other.reaction);
+  friction = std::min(friction, other.friction);
+  clearance = std::min(clearance, other.clearance);
+}
+
+double ControlPolytope::slack(const Vec3& U) const {
+  double s = voltage_limit - U.cwiseAbs().maxCoeff();
+  for (int r = 0; r < rows; ++r) s = std::min(s, normals.row(r).dot(U) - offsets(r));
+  return s;
+}
+
+KinodynamicModel::KinodynamicModel(const Map& map, double substep, const KinodynamicSlack& slack)
+    : map_(&map),
+      substep_(substep),
+      slack_(slack),
+      clearance_(map.vehicle->params().footprint_radius, map.circles, map.boxes, map.polygons,
+                 map.bounds_min, map.bounds_max),
+      reaction_(*map.vehicle, map.limits.reaction_margin),
+      box_(map.limits.voltage),
+      has_friction_(map.limits.friction.has_value()),
+      no_slip_(*map.vehicle, map.limits.friction.value_or(0.0)) {}
+
+PlanarState KinodynamicModel::derivative(const PlanarState& s, const Vec3& U) const {
+  const Vec3 v = s.tail<3>();
+  PlanarState d;
+  d.head<3>() = poseRate(vehicle(), s(2), v);
+  d.tail<3>() = vdot(vehicle(), v, U);
+  return d;
+}
+
+double KinodynamicModel::clearanceMargin(const PlanarState& s) const {
+  return clearance_.value(s.head<2>()).value - slack_.clearance;
+}
+
+MotionMargins KinodynamicModel::margins(const PlanarState& s, const Vec3& U) const {
+  const Vec3 v = s.tail<3>();
+  MotionMargins m;
+  m.reaction = reaction_.minValue(v, U) - slack_.reaction;
+  if (has_friction_) m.friction = no_slip_.minValue(v, U) - slack_.friction;
+  m.clearance = clearanceMargin(s);
+  return m;
+}
+
+PlanarState KinodynamicModel::propagate(const PlanarState& s, const Vec3& U, double duration,
+                                        MotionMargins* margins_out) const {
+  const int steps = std::max(1, static_cast<int>(std::ceil(duration / substep_ - 1e-9)));
+  const double h = duration / steps;
+  PlanarState x = s;
+  MotionMargins m;
+  if (margins_out) m = margins(x, U);
+  for (int k = 0; k < steps; ++k) {
+    const PlanarState k1 = derivative(x, U);
+    const PlanarState k2 = derivative(x + 0.5 * h * k1, U);
+    const PlanarState k3 = derivative(x + 0.5 * h * k2, U);
+    const PlanarState k4 = derivative(x + h * k3, U);
+    x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    if (margins_out) m.include(margins(x, U));
+  }
+  if (margins_out) *margins_out = m;
+  return x;
+}
+
+Vec3 KinodynamicModel::steeringControl(const PlanarState& from, const PlanarState& to,
+                                       double horizon) const {
+  const double lambda = vehicle().lambda();
+  const Vec3 rate = poseRate(vehicle(), from(2), from.tail<3>());  // (ẋ, ẏ, θ̇) now
+  const Vec3 target_rate = poseRate(vehicle(), to(2), to.tail<3>());
+  Vec3 position_error(from(0) + rate(0) * horizon - to(0), from(1) + rate(1) * horizon - to(1),
+                      std::remainder(from(2) + rate(2) * horizon - to(2), 2 * M_PI));
+  // argmin_a |e_p + ½T²a|² + |T(e_v + T a)|² = −(½ e_p + T e_v) / (1.25 T²), per coordinate.
+  const Vec3 accel =
+      -(0.5 * position_error + horizon * (rate - target_rate)) / (1.25 * horizon * horizon);
+  // (ẍ, ÿ, θ̈) → v̇: v12 = R(θ)ᵀ ṗ gives v̇12 = R(θ)ᵀ p̈ + θ̇ (v2, −v1); v̇3 = Λ θ̈.
+  const double c = std::cos(from(2)), s = std::sin(from(2));
+  const Vec3 vdot_wanted(c * accel(0) + s * accel(1) + rate(2) * from(4),
+                         -s * accel(0) + c * accel(1) - rate(2) * from(3), lambda * accel(2));
+  return inverseDynamics(vehicle(), from.tail<3>(), vdot_wanted);
+}
+
+ControlPolytope KinodynamicModel::admissibleControls(const Vec3& v) const {
+  ControlPolytope p;
+  p.voltage_limit = box_.limit();
+  // Theorem 1: C^N U + f^ε(v) ≥ slack.
+  p.normals.topRows<3>() = reaction_.halfSpaceNormals();
+  p.offsets.head<3>() = Vec3::Constant(slack_.reaction) - reaction_.halfSpaceOffsets(v);
+  p.rows = 3;
+  if (has_friction_) {
+    // μN ∓ F is affine in U: value(U) = value(0) + (∂/∂U) U.
+    Eigen::Matrix<double, 6, 3> d_dv, d_dU;
+    const Eigen::Matrix<double, 6, 1> at_zero =
+        no_slip_.smoothValueWithGradient(v, Vec3::Zero(), d_dv, d_dU);
+    p.normals.bottomRows<6>() = d_dU;
+    p.offsets.tail<6>() = Eigen::Matrix<double, 6, 1>::Constant(slack_.friction) - at_zero;
+    p.rows = 9;
+  }
+  return p;
+}
+
+namespace {
+
+// The chord {U + t d} ∩ polytope as [t_lo, t_hi] (U inside).
+void chord(const ControlPolytope& p, const Vec3& U, const Vec3& d, double& t_lo, double& t_hi) {
+  t_lo = -std::numeric_limits<double>::infinity();
+  t_hi = std::numeric_limits<double>::infinity();
+  auto cut = [&](double a, double b) {  // a t ≥ b
+    if (a > 0)
+      t_lo = std::max(t_lo, b / a);
+    else if (a < 0)
+      t_hi = std::min(t_hi, b / a);
+  };
+  for (int r = 0; r < p.rows; ++r) {
+    const auto g = p.normals.row(r);
+    cut(g.dot(d), p.offsets(r) - g.dot(U));
+  }
+  for (int i = 0; i < 3; ++i) {
+    cut(d(i), -p.voltage_limit - U(i));  // U_i + t d_i ≥ −U_max
+    cut(-d(i), U(i) - p.voltage_limit);  // U_i + t d_i ≤ U_max
+  }
+}
+
+}  // namespace
+
+bool findAdmissibleControl(const ControlPolytope& polytope, Vec3& U) {
+  // Every vertex of the polytope is where three of its planes (half-space rows and box faces)
+  // meet: enumerate the triples, keep the admissible intersection points, return their centroid
+  // (inside by convexity; interior unless the polytope is flat). At most 15 planes: 455 triples.
+  constexpr int kMaxPlanes = ControlPolytope::kMaxRows + 6;
+  Eigen::Matrix<double, kMaxPlanes, 3> normals;
+  Eigen::Matrix<double, kMaxPlanes, 1> offsets;
+  int planes = 0;
+  for (int r = 0; r < polytope.rows; ++r) {
+    normals.row(planes) = polytope.normals.row(r);
+    offsets(planes++) = polytope.offsets(r);
+  }
+  for (int i = 0; i < 3; ++i)
+    for (double side : {1.0, -1.0}) {  // ±U_i ≥ −U_max
+      normals.row(planes) = side * Vec3::Unit(i).transpose();
+      offsets(planes++) = -polytope.voltage_limit;
+    }
+  const double tolerance = 1e-9 * std::max(1.0, polytope.voltage_limit);
+  Vec3 sum = Vec3::Zero();
+  int vertices = 0;
+  for (int a = 0; a < planes; ++a)
+    for (int b = a + 1; b < planes; ++b)
+      for (int c = b + 1; c < planes; ++c) {
+        Mat3 m;
+        m << normals.row(a), normals.row(b), normals.row(c);
+        const double det = m.determinant();
+        if (std::abs(det) < 1e-12 * m.rowwise().norm().prod()) continue;
+        const Vec3 point = m.inverse() * Vec3(offsets(a), offsets(b), offsets(c));
+        if (polytope.slack(point) < -tolerance) continue;
+        sum += point;
+        ++vertices;
+      }
+  if (vertices == 0) return false;
+  U = sum / vertices;
+  return polytope.slack(U) >= -tolerance;
+}
+
+bool sampleAdmissibleControl(const ControlPolytope& polytope, UniformSource& rng, Vec3& U,
+                             int rejection_tries) {
+  const double limit = polytope.voltage_limit;
+  for (int attempt = 0; attempt < rejection_tries; ++attempt) {
+    for (int i = 0; i < 3; ++i) U(i) = limit * (2 * rng.uniform01() - 1);
+    if (polytope.contains(U)) return true;
+  }
+  Vec3 inside;
+  if (!findAdmissibleControl(polytope, inside)) return false;  // U stays uniform in the box
+  constexpr int kHitAndRunSteps = 4;
+  for (int step = 0; step < kHitAndRunSteps; ++step) {
+    Vec3 d;
+    do {
+      for (int i = 0; i < 3; ++i) d(i) = 2 * rng.uniform01() - 1;
+    } while (d.squaredNorm() > 1 || d.squaredNorm() < 1e-6);  // uniform direction
+    d.normalize();
+    double t_lo, t_hi;
+    chord(polytope, inside, d, t_lo, t_hi);
+    if (!(t_hi >= t_lo)) break;
+    const Vec3 candidate = inside + (t_lo + (t_hi - t_lo) * rng.uniform01()) * d;
+    if (polytope.contains(candidate)) inside = candidate;
+  }
+  U = inside;
+  return true;
+}
+
+bool clampToPolytope(const ControlPolytope& polytope, const Vec3& U, Vec3& clamped) {
+  if (polytope.contains(U)) {
+    clamped = U;
+    return true;
+  }
+  Vec3 inside;
+  if (!findAdmissibleControl(polytope, inside)) return false;
+  const Vec3 d = U - inside;
+  const double length = d.norm();
+  clamped = inside;
+  if (!(length > 0)) return true;
+  double t_lo, t_hi;
+  chord(polytope, inside, d / length, t_lo, t_hi);
+  // A hair inside the boundary, so that rounding in a later evaluation cannot put it outside.
+  if (t_hi > 0) clamped = inside + std::min(t_hi * (1 - 1e-6), length) * (d / length);
+  return true;
+}
+
+double angleDistance(double a, double b) {
+  const double d = std::remainder(a - b, 2 * M_PI);
+  return std::abs(d);
+}
+
+GoalError goalError(const Vehicle& vehicle, const MapGoal& goal, const PlanarState& s) {
+  GoalError e;
+  e.position = std::hypot(s(0) - goal.x, s(1) - goal.y);
+  e.theta = angleDistance(s(2), goal.theta);
+  e.speed = std::hypot(s(3), s(4));
+  e.yaw_rate = std::abs(s(5)) / vehicle.lambda();
+  return e;
+}
+
+bool goalSatisfied(const GoalError& e, const GoalTolerance& tol, bool stop) {
+  if (e.position > tol.position || e.theta > tol.theta) return false;
+  return !stop || (e.speed <= tol.speed && e.yaw_rate <= tol.yaw_rate);
+}
+
+}  // namespace omniplan

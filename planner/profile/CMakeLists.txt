@@ -1,0 +1,1 @@
+omniplan_stage_library(profile PUBLIC omniplan::core)

@@ -1,0 +1,92 @@
+#include "omniplan/profile/path_profile_io.hpp"
+
+#include <filesystem>
+
+#include "omniplan/core/trajectory_io.hpp"
+#include "omniplan/dynamics/json_fields.hpp"
+#include "omniplan/dynamics/vehicle_io.hpp"
+
+namespace omniplan {
+
+using nlohmann::json;
+namespace jf = json_fields;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::shared_ptr<const Vehicle> pathVehicle(const json& value, const std::string& base_dir) {
+  const std::string field = "path.vehicle";
+  if (value.is_object()) return std::make_shared<const Vehicle>(vehicleFromJson(value, field));
+  if (!value.is_string())
+    throw InputError(field, "must be a vehicle file path or a vehicle object");
+  fs::path file = value.get<std::string>();
+  if (file.is_relative()) file = fs::path(base_dir) / file;
+  const std::string name = file.lexically_normal().string();
+  try {
+    return std::make_shared<const Vehicle>(loadVehicle(name));
+  } catch (const InputError& e) {
+    // loadVehicle names fields "vehicle.<x>": put them under path.vehicle and name the file.
+    const std::string what = e.what();
+    const std::string reason = what.substr(e.field().empty() ? 0 : e.field().size() + 2);
+    const std::string sub = e.field().size() > 7 ? e.field().substr(7) : "";
+    throw InputError(field + sub, sub.empty() ? reason : reason + " (vehicle file '" + name + "')");
+  }
+}
+
+}  // namespace
+
+PathProblem pathProblemFromJson(const json& j, const std::string& base_dir) {
+  const std::string root = "path";
+  jf::requireObject(j, root);
+  jf::requireKnownKeys(j, root, {"name", "description", "vehicle", "samples", "closed", "limits"});
+  PathProblem problem;
+  problem.name = jf::has(j, "name") ? jf::string(j["name"], "path.name") : "path";
+  problem.vehicle = pathVehicle(jf::member(j, root, "vehicle"), base_dir);
+  const json& samples = jf::member(j, root, "samples");
+  jf::requireArray(samples, "path.samples", 0);
+  for (std::size_t k = 0; k < samples.size(); ++k)
+    problem.samples.push_back(jf::vec3(samples[k], jf::index("path.samples", k)));
+  if (jf::has(j, "closed")) problem.closed = jf::boolean(j["closed"], "path.closed");
+  if (jf::has(j, "limits")) {
+    const json& limits = j["limits"];
+    jf::requireObject(limits, "path.limits");
+    jf::requireKnownKeys(limits, "path.limits", {"voltage", "reaction_margin", "friction"});
+    if (jf::has(limits, "voltage") && !limits["voltage"].is_null())
+      problem.limits.voltage_limit = jf::positive(limits["voltage"], "path.limits.voltage");
+    if (jf::has(limits, "reaction_margin"))
+      problem.limits.reaction_margin =
+          jf::nonNegative(limits["reaction_margin"], "path.limits.reaction_margin");
+    if (jf::has(limits, "friction") && !limits["friction"].is_null())
+      problem.limits.friction = jf::positive(limits["friction"], "path.limits.friction");
+  }
+  // Checked here so the message names the file's field (Path::fromPoses checks the rest).
+  if (problem.samples.size() < 4)
+    throw InputError("path.samples",
+                     "needs at least 4 poses, has " + std::to_string(problem.samples.size()));
+  return problem;
+}
+
+PathProblem loadPathProblem(const std::string& file) {
+  const json j = jf::readFile(file, "path");
+  if (j.is_object() && j.contains("states")) {
+    const Trajectory trajectory = readTrajectoryFile(file);
+    PathProblem problem;
+    problem.name = trajectory.map.empty() ? "trajectory" : trajectory.map;
+    problem.vehicle = std::make_shared<const Vehicle>(trajectory.vehicle);
+    problem.from_trajectory = true;
+    for (const PlanarState& state : trajectory.states) {
+      const Vec3 pose = state.head<3>();
+      // A trajectory may hold still for a knot or two; the path keeps one sample there.
+      if (problem.samples.empty() || (pose - problem.samples.back()).norm() > 1e-9)
+        problem.samples.push_back(pose);
+    }
+    problem.limits.voltage_limit = trajectory.voltage_limit;
+    problem.limits.reaction_margin = trajectory.reaction_margin;
+    if (problem.samples.size() < 4)
+      throw InputError("trajectory.states", "needs at least 4 distinct poses to define a path");
+    return problem;
+  }
+  return pathProblemFromJson(j, fs::path(file).parent_path().string());
+}
+
+}  // namespace omniplan

@@ -1,0 +1,35 @@
+#pragma once
+// The trajectory report (README "Report"): one self-contained SVG with the map, the path with
+// the footprint drawn at intervals and coloured by reaction margin, and beside it N_i(t) with
+// the ε line, U_i(t) with the limits, the friction needed against μ (when the map sets μ) and
+// the speed, all from the dense replay of the controls.
+#include <string>
+
+#include "omniplan/core/map.hpp"
+#include "omniplan/core/trajectory.hpp"
+#include "omniplan/core/verify.hpp"
+#include "omniplan/report/svg.hpp"
+
+namespace omniplan {
+
+struct ReportOptions {
+  int footprints = 32;              // footprint disks drawn along the path
+  double replay_resolution = 2e-3;  // s between replay samples drawn
+};
+
+std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
+                                const VerificationReport& verification,
+                                const ReportOptions& options = {});
+// Atomic (temporary file + rename); InputError("--report", ...) when it cannot be written.
+void writeReport(const std::string& path, const Map& map, const Trajectory& trajectory,
+                 const VerificationReport& verification, const ReportOptions& options = {});
+
+// The map into a plot whose data ranges are the map's bounds (equal aspect): bounds, obstacles,
+// start footprint and goal region. For every report that shows a map.
+void drawMap(svg::Plot& plot, const Map& map);
+// The "start" and "goal" labels, to be drawn after whatever is drawn over the map.
+void drawMapLabels(svg::Plot& plot, const Map& map);
+// A plot frame fitted to the map's bounds inside `area` (equal aspect, small margin).
+svg::Plot mapPlot(svg::Document& doc, const svg::Rect& area, const Map& map);
+
+}  // namespace omniplan

@@ -1,5 +1,0 @@
-#include "omniplan/planner/version.hpp"
-
-namespace omniplan {
-const char* version() { return "0.1.0"; }
-}  // namespace omniplan

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.20)
+project(omniplan_profile_consumer LANGUAGES CXX)
+find_package(omniplan REQUIRED)
+add_executable(profile_consumer main.cpp)
+target_link_libraries(profile_consumer PRIVATE omniplan::profile)

@@ -1,0 +1,199 @@
+// `omniplan plan` as a user runs it: determinism across processes (byte-for-byte files), the
+// no-solution exit, bad maps and options, and the trajectory file it writes.
+#include <sys/wait.h>
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "omniplan/core/map_io.hpp"
+#include "omniplan/core/trajectory_io.hpp"
+#include "omniplan/core/verify.hpp"
+#include "test_support/run_cli.hpp"
+
+namespace fs = std::filesystem;
+using namespace omniplan;
+using omniplan::test::CliResult;
+using omniplan::test::readText;
+
+namespace {
+
+CliResult plan(const std::string& arguments) {
+  return omniplan::test::runCli("plan " + arguments);
+}
+
+fs::path scratch(const std::string& name) {
+  return omniplan::test::temporaryPath("omniplan_plan_cli_" + name, ".out");
+}
+
+std::string dataFile(const std::string& name) {
+  return std::string(OMNIPLAN_TEST_DATA_DIR) + "/" + name;
+}
+
+// The file without the one field that is allowed to differ between runs (wall-clock time).
+nlohmann::json withoutTimes(nlohmann::json j) {
+  j.erase("planning_time");
+  return j;
+}
+
+}  // namespace
+
+TEST_CASE("plan: same seed in two processes, the same trajectory file", "[plan][cli]") {
+  const fs::path a = scratch("a.json"), b = scratch("b.json"), c = scratch("c.json");
+  const std::string map = "'" + dataFile("kinodynamic/tiny.json") + "'";
+  const std::string common = " --seed 4 --time-limit 120 --no-refine --report '' --quiet --out ";
+  const CliResult first = plan(map + common + "'" + a.string() + "'");
+  INFO(first.err);
+  REQUIRE(first.exit_code == 0);
+  REQUIRE(plan(map + common + "'" + b.string() + "'").exit_code == 0);
+  const nlohmann::json ja = nlohmann::json::parse(readText(a)),
+                       jb = nlohmann::json::parse(readText(b));
+  CHECK(withoutTimes(ja) == withoutTimes(jb));
+  CHECK(ja.at("stage") == "kinodynamic");
+  CHECK(ja.at("seed") == 4);
+  // Another seed, another trajectory.
+  REQUIRE(plan(map + " --seed 5 --no-refine --report '' --quiet --out '" + c.string() + "'")
+              .exit_code == 0);
+  CHECK(nlohmann::json::parse(readText(c)).at("controls") != ja.at("controls"));
+}
+
+TEST_CASE("plan: same seed in two processes, the same refined trajectory", "[plan][cli]") {
+  const fs::path a = scratch("refined_a.json"), b = scratch("refined_b.json");
+  const std::string map = "'" + dataFile("kinodynamic/tiny.json") + "'";
+  const std::string common = " --seed 3 --nodes 30 --report '' --quiet --out ";
+  REQUIRE(plan(map + common + "'" + a.string() + "'").exit_code == 0);
+  REQUIRE(plan(map + common + "'" + b.string() + "'").exit_code == 0);
+  nlohmann::json ja = withoutTimes(nlohmann::json::parse(readText(a))),
+                 jb = withoutTimes(nlohmann::json::parse(readText(b)));
+  REQUIRE(ja.at("stage") == "refined");
+  for (nlohmann::json* j : {&ja, &jb}) (*j)["verification"]["refinement"].erase("refine_time");
+  CHECK(ja == jb);
+}
+
+TEST_CASE("plan: the trajectory file round-trips and re-verifies", "[plan][cli]") {
+  const fs::path out = scratch("roundtrip.json"), report = scratch("roundtrip.svg");
+  const CliResult r =
+      plan("'" + dataFile("kinodynamic/tiny.json") + "' --seed 1 --no-refine --quiet" + " --out '" +
+           out.string() + "' --report '" + report.string() + "' --json");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json summary = nlohmann::json::parse(r.out);
+  CHECK(summary.at("planner").at("solved") == true);
+  CHECK(summary.at("verification").at("passed") == true);
+  CHECK(summary.at("refinement").at("ran") == false);
+  CHECK(readText(report).find("<svg") != std::string::npos);
+
+  const Trajectory back = readTrajectoryFile(out.string());
+  CHECK(trajectoryToJson(back) == nlohmann::json::parse(readText(out)));
+  CHECK(back.stage == "kinodynamic");
+  CHECK(back.control_interpolation == ControlInterpolation::ZeroOrderHold);
+  // What was read back still passes the dense replay, with the figures the file stores.
+  const Map map = loadMap(dataFile("kinodynamic/tiny.json"));
+  const VerificationReport again = verifyTrajectory(map, back);
+  CHECK(again.passed);
+  CHECK(again.min_reaction_margin ==
+        Approx(back.verification.at("min_reaction_margin").get<double>()).margin(1e-9));
+}
+
+TEST_CASE("plan: refinement is on by default", "[plan][cli]") {
+  const fs::path out = scratch("refined.json");
+  const CliResult r =
+      plan("'" + dataFile("kinodynamic/tiny.json") + "' --seed 3 --nodes 30 --quiet" +
+           " --report '' --json --out '" + out.string() + "'");
+  INFO(r.err << r.out);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json summary = nlohmann::json::parse(r.out);
+  REQUIRE(summary.at("refinement").at("ran") == true);
+  REQUIRE(summary.at("refinement").at("success") == true);
+  CHECK(summary.at("stage") == "refined");
+  const Trajectory refined = readTrajectoryFile(out.string());
+  CHECK(refined.stage == "refined");
+  CHECK(refined.control_interpolation == ControlInterpolation::Linear);
+  CHECK(summary.at("duration").get<double>() <
+        0.7 * summary.at("planner").at("duration").get<double>());
+  CHECK(summary.at("verification").at("passed") == true);
+  // The file is the contract: what it stores, replayed, passes.
+  CHECK(verifyTrajectory(loadMap(dataFile("kinodynamic/tiny.json")), refined).passed);
+}
+
+TEST_CASE("plan: a failed refinement keeps the verified OMPL trajectory, warns, exits 0",
+          "[plan][cli]") {
+  const fs::path out = scratch("kept.json");
+  // Far too little time for Ipopt: it stops with Maximum_CpuTime_Exceeded.
+  const CliResult r =
+      plan("'" + dataFile("kinodynamic/tiny.json") + "' --seed 3 --refine-time-limit 0.0001" +
+           " --quiet --report '' --json --out '" + out.string() + "'");
+  INFO(r.err << r.out);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json summary = nlohmann::json::parse(r.out);
+  CHECK(summary.at("refinement").at("ran") == true);
+  CHECK(summary.at("refinement").at("success") == false);
+  CHECK(summary.at("refinement").at("ipopt_status") == "Maximum_CpuTime_Exceeded");
+  CHECK(summary.at("stage") == "kinodynamic");
+  CHECK(r.err.find("warning: refinement failed (Maximum_CpuTime_Exceeded") != std::string::npos);
+  const Trajectory kept = readTrajectoryFile(out.string());
+  CHECK(kept.stage == "kinodynamic");
+  CHECK(verifyTrajectory(loadMap(dataFile("kinodynamic/tiny.json")), kept).passed);
+}
+
+TEST_CASE("plan: no solution exits 3 with one line", "[plan][cli]") {
+  const fs::path out = scratch("none.json");
+  fs::remove(out);
+  const CliResult r = plan("'" + dataFile("kinodynamic/walled_goal.json") +
+                           "' --time-limit 1 --quiet --report '' --out '" + out.string() + "'");
+  CHECK(r.exit_code == 3);
+  CHECK(r.err.find("no solution within 1 s") != std::string::npos);
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  CHECK_FALSE(fs::exists(out));
+}
+
+TEST_CASE("plan: every bad map exits 1 with its one-line message and writes nothing",
+          "[plan][cli]") {
+  const fs::path dir = dataFile("bad_maps");
+  const nlohmann::json expected = nlohmann::json::parse(readText(dir / "expected.json"));
+  const fs::path out = scratch("bad.json"), report = scratch("bad.svg");
+  int cases = 0;
+  for (const auto& [file, message] : expected.items()) {
+    fs::remove(out);
+    fs::remove(report);
+    const CliResult r = plan("'" + (dir / file).string() + "' --quiet --out '" + out.string() +
+                             "' --report '" + report.string() + "'");
+    INFO(file << ": " << r.err);
+    CHECK(r.exit_code == 1);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(r.err.find(message.get<std::string>()) != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+    CHECK_FALSE(fs::exists(report));
+    ++cases;
+  }
+  CHECK(cases >= 30);
+}
+
+TEST_CASE("plan: bad options exit 1 (or 2 for usage) with one line naming the option",
+          "[plan][cli]") {
+  const std::string map = "'" + dataFile("kinodynamic/tiny.json") + "' --quiet --report ''";
+  const struct {
+    std::string args, message;
+    int code;
+  } cases[] = {
+      {" --planner RRTstar", "--planner: unknown planner 'RRTstar' (SST, RRT, KPIECE1, EST, PDST)",
+       1},
+      {" --time-limit -2", "--time-limit: must be a positive number of seconds", 1},
+      {" --condition cone", "--condition: must be 'exact' (Theorem 1) or 'ball' (Theorem 2)", 1},
+      {" --nodes 1", "--nodes: must be at least 2", 1},
+      {" --seed banana", "--seed", 2},
+  };
+  for (const auto& c : cases) {
+    const CliResult r = plan(map + c.args);
+    INFO(c.args << ": " << r.err);
+    CHECK(r.exit_code == c.code);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(r.err.find(c.message) != std::string::npos);
+  }
+  const CliResult missing = plan("no_such_map_anywhere --quiet");
+  CHECK(missing.exit_code == 1);
+  CHECK(missing.err.find("map") != std::string::npos);
+}

@@ -1,0 +1,256 @@
+// The Hermite–Simpson transcription: every analytic derivative against finite differences
+// (our own and Ipopt's derivative checker), and a small minimum-time solve replayed by RK4.
+#include <unistd.h>
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "collocation_problem.hpp"
+#include "omniplan/dynamics/model.hpp"
+#include "test_collocation_support.hpp"
+
+using namespace omniplan;
+
+namespace {
+
+Map testMap(bool with_friction) {
+  return test::collocationTestMap(true, with_friction);
+}
+CollocationGuess straightGuess(const Map& map, int intervals, double duration) {
+  return test::straightGuess(map, intervals, duration);
+}
+
+CollocationSetup setupFor(const Map& map, int intervals, ReactionConstraintKind kind) {
+  CollocationSetup setup;
+  setup.interval_fractions.assign(intervals, 1.0 / intervals);
+  setup.condition = kind;
+  setup.goal_position_tolerance = 0.05;
+  setup.goal_theta = map.goal.theta;
+  setup.goal_theta_tolerance = 0.1;
+  setup.control_rate_weight = 1e-3;  // large, so its derivatives are visible to the checks
+  setup.clearance_margin = 0.01;
+  setup.reaction_margin_extra = 0.01;
+  return setup;
+}
+
+// A generic point near the guess: every trigonometric and bilinear term is nonzero.
+std::vector<double> perturbed(const CollocationTranscription& problem,
+                              const CollocationGuess& guess, unsigned seed) {
+  std::vector<double> x = problem.pack(guess);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (double& xi : x) xi += 0.1 * u(rng) * (1.0 + std::abs(xi) * 0.1);
+  return x;
+}
+
+Eigen::MatrixXd denseJacobian(const CollocationTranscription& problem,
+                              const std::vector<double>& x) {
+  const int nnz = problem.jacobianNonzeros();
+  std::vector<int> rows(nnz), cols(nnz);
+  std::vector<double> values(nnz);
+  problem.jacobianStructure(rows.data(), cols.data());
+  problem.jacobianValues(x.data(), values.data());
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(problem.constraints(), problem.variables());
+  for (int i = 0; i < nnz; ++i) J(rows[i], cols[i]) += values[i];
+  return J;
+}
+
+Eigen::VectorXd lagrangianGradient(const CollocationTranscription& problem,
+                                   const std::vector<double>& x, double sigma,
+                                   const Eigen::VectorXd& lambda) {
+  Eigen::VectorXd grad(problem.variables());
+  problem.objectiveGradient(x.data(), grad.data());
+  return sigma * grad + denseJacobian(problem, x).transpose() * lambda;
+}
+
+// Clearance rows for some obstacles only: obstacle o at point p when p + o is even.
+std::vector<std::vector<int>> alternatingObstacles(const Map& map, int points) {
+  const int obstacles =
+      static_cast<int>(map.circles.size() + map.boxes.size() + map.polygons.size());
+  std::vector<std::vector<int>> selected(points);
+  for (int p = 0; p < points; ++p)
+    for (int o = 0; o < obstacles; ++o)
+      if ((p + o) % 2 == 0) selected[p].push_back(o);
+  return selected;
+}
+
+void checkDerivatives(const Map& map, ReactionConstraintKind kind, bool some_obstacles = false) {
+  const int K = 3;
+  CollocationSetup setup = setupFor(map, K, kind);
+  if (some_obstacles) setup.clearance_obstacles = alternatingObstacles(map, 2 * K + 1);
+  const CollocationTranscription problem(map, setup);
+  const CollocationGuess guess = straightGuess(map, K, 3.0);
+  const std::vector<double> x = perturbed(problem, guess, 7);
+  const int n = problem.variables(), m = problem.constraints();
+  REQUIRE(n == 9 * (K + 1) + 6 * K + 1 + 2 * (2 * K));  // two hulls (box, triangle)
+
+  // Objective gradient and Jacobian by central differences.
+  const Eigen::MatrixXd J = denseJacobian(problem, x);
+  Eigen::VectorXd grad(n);
+  problem.objectiveGradient(x.data(), grad.data());
+  double worst_jac = 0, worst_grad = 0;
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
+    std::vector<double> xp = x, xm = x;
+    xp[j] += h;
+    xm[j] -= h;
+    Eigen::VectorXd gp(m), gm(m);
+    problem.constraintValues(xp.data(), gp.data());
+    problem.constraintValues(xm.data(), gm.data());
+    const Eigen::VectorXd fd = (gp - gm) / (2 * h);
+    worst_jac = std::max(
+        worst_jac,
+        ((fd - J.col(j)).cwiseAbs().array() / (1.0 + J.col(j).cwiseAbs().array())).maxCoeff());
+    const double fd_obj = (problem.objective(xp.data()) - problem.objective(xm.data())) / (2 * h);
+    worst_grad = std::max(worst_grad, std::abs(fd_obj - grad(j)) / (1.0 + std::abs(grad(j))));
+  }
+  CHECK(worst_jac < 1e-6);
+  CHECK(worst_grad < 1e-6);
+
+  // Hessian of the Lagrangian against central differences of its gradient.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::VectorXd lambda(m);
+  for (int i = 0; i < m; ++i) lambda(i) = u(rng);
+  const double sigma = 0.7;
+  const int hnz = problem.hessianNonzeros();
+  std::vector<int> hr(hnz), hc(hnz);
+  std::vector<double> hv(hnz);
+  problem.hessianStructure(hr.data(), hc.data());
+  problem.hessianValues(x.data(), sigma, lambda.data(), hv.data());
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < hnz; ++i) {
+    REQUIRE(hr[i] >= hc[i]);  // lower triangle
+    H(hr[i], hc[i]) += hv[i];
+    if (hr[i] != hc[i]) H(hc[i], hr[i]) += hv[i];
+  }
+  double worst_hess = 0;
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
+    std::vector<double> xp = x, xm = x;
+    xp[j] += h;
+    xm[j] -= h;
+    const Eigen::VectorXd fd = (lagrangianGradient(problem, xp, sigma, lambda) -
+                                lagrangianGradient(problem, xm, sigma, lambda)) /
+                               (2 * h);
+    worst_hess = std::max(
+        worst_hess,
+        ((fd - H.col(j)).cwiseAbs().array() / (1.0 + H.col(j).cwiseAbs().array())).maxCoeff());
+  }
+  CHECK(worst_hess < 1e-5);
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+TEST_CASE("collocation: Jacobian and Hessian match finite differences", "[planner][collocation]") {
+  SECTION("exact reactions, friction, all obstacle types") {
+    checkDerivatives(testMap(true), ReactionConstraintKind::Exact);
+  }
+  SECTION("Theorem 2 ball, friction") {
+    checkDerivatives(testMap(true), ReactionConstraintKind::Ball);
+  }
+  SECTION("exact reactions, no friction") {
+    checkDerivatives(testMap(false), ReactionConstraintKind::Exact);
+  }
+  SECTION("clearance rows for some obstacles only") {
+    checkDerivatives(testMap(true), ReactionConstraintKind::Exact, true);
+  }
+}
+
+TEST_CASE("collocation: clearance rows for some obstacles are those rows of the full problem",
+          "[planner][collocation]") {
+  const Map map = testMap(true);
+  const int K = 4, P = 2 * K + 1;
+  const CollocationSetup full_setup = setupFor(map, K, ReactionConstraintKind::Exact);
+  CollocationSetup some_setup = full_setup;
+  some_setup.clearance_obstacles = alternatingObstacles(map, P);
+  const CollocationTranscription full(map, full_setup), some(map, some_setup);
+  REQUIRE(full.variables() == some.variables());
+  // Rows left out: per point p >= 1, the obstacles with p + o odd (a circle is one row, a hull
+  // one row per vertex).
+  std::vector<int> rows_of;
+  for (std::size_t c = 0; c < map.circles.size(); ++c) rows_of.push_back(1);
+  for (std::size_t b = 0; b < map.boxes.size(); ++b) rows_of.push_back(4);
+  for (const PolygonObstacle& polygon : map.polygons)
+    rows_of.push_back(static_cast<int>(polygon.vertices.size()));
+  int left_out = 0;
+  for (int p = 1; p < P; ++p)
+    for (std::size_t o = 0; o < rows_of.size(); ++o)
+      if ((p + static_cast<int>(o)) % 2 == 1) left_out += rows_of[o];
+  REQUIRE(left_out > 0);
+  CHECK(some.constraints() == full.constraints() - left_out);
+
+  const std::vector<double> x = perturbed(full, straightGuess(map, K, 3.0), 11);
+  std::vector<double> g_full(full.constraints()), g_some(some.constraints());
+  full.constraintValues(x.data(), g_full.data());
+  some.constraintValues(x.data(), g_some.data());
+  // Every row of the smaller problem is a row of the full one, in the same order.
+  std::size_t j = 0;
+  for (double value : g_some) {
+    while (j < g_full.size() && std::abs(g_full[j] - value) > 1e-12) ++j;
+    REQUIRE(j < g_full.size());
+    ++j;
+  }
+}
+
+TEST_CASE("collocation: Ipopt's second-order derivative checker finds no error",
+          "[planner][collocation]") {
+  const Map map = testMap(true);
+  for (ReactionConstraintKind kind :
+       {ReactionConstraintKind::Exact, ReactionConstraintKind::Ball}) {
+    const int K = 5;
+    const CollocationSetup setup = setupFor(map, K, kind);
+    CollocationGuess guess = straightGuess(map, K, 3.0);
+    for (std::size_t p = 1; p < guess.points.size(); ++p)  // generic, off the straight line
+      guess.points[p] += 0.05 * CollocationPoint::LinSpaced(-1.0, 1.0) * std::sin(double(p));
+    IpoptSettings ipopt;
+    ipopt.derivative_test = "second-order";
+    ipopt.derivative_test_tolerance = 1e-4;
+    ipopt.max_iterations = 0;
+    ipopt.output_file = (std::filesystem::temp_directory_path() /
+                         ("omniplan_derivative_check_" + std::to_string(::getpid()) +
+                          (kind == ReactionConstraintKind::Exact ? "_exact" : "_ball") + ".log"))
+                            .string();
+    std::remove(ipopt.output_file.c_str());
+    solveCollocation(map, setup, guess, ipopt);
+    const std::string log = readFile(ipopt.output_file);
+    INFO(log.substr(0, 4000));
+    REQUIRE(log.find("Starting derivative checker for second derivatives") != std::string::npos);
+    CHECK(log.find("Derivative checker detected") == std::string::npos);
+    CHECK(log.find("No errors detected by derivative checker.") != std::string::npos);
+    std::remove(ipopt.output_file.c_str());
+  }
+}
+
+TEST_CASE("collocation: a straight rest-to-rest move gets much faster", "[planner][collocation]") {
+  Map map = testMap(false);
+  map.circles.clear();
+  map.boxes.clear();
+  map.polygons.clear();
+  const int K = 30;
+  CollocationSetup setup = setupFor(map, K, ReactionConstraintKind::Exact);
+  setup.control_rate_weight = 1e-6;
+  const double slow = 8.0;
+  const CollocationSolution solution =
+      solveCollocation(map, setup, straightGuess(map, K, slow), IpoptSettings{});
+  INFO(solution.status << " after " << solution.iterations << " iterations");
+  REQUIRE(solution.solved);
+  CHECK(solution.duration < 0.5 * slow);
+  // Ipopt's own timing of its linear-system solves: part of the solve, and not nothing.
+  CHECK(solution.linear_system_time > 0);
+  CHECK(solution.linear_system_time <= solution.solve_time);
+  WARN("K=30 straight 4 m: T = " << solution.duration << " s, " << solution.iterations
+                                 << " iterations, " << solution.solve_time << " s");
+}

@@ -1,0 +1,153 @@
+// The trajectory file: write → read gives the same trajectory bit for bit; the writer refuses an
+// unverified trajectory; the reader names the bad field.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <random>
+#include <stdexcept>
+
+#include "omniplan/core/trajectory_io.hpp"
+#include "omniplan/dynamics/json_fields.hpp"
+#include "omniplan/dynamics/vehicle_io.hpp"
+
+using namespace omniplan;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+Trajectory randomTrajectory(unsigned seed, ControlInterpolation interpolation) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Trajectory tr;
+  tr.map = "slalom";
+  tr.vehicle = paperSymmetricParams();
+  tr.stage = interpolation == ControlInterpolation::Linear ? "refined" : "kinodynamic";
+  tr.control_interpolation = interpolation;
+  double t = 0.1 * u(rng);
+  for (int k = 0; k < 25; ++k) {
+    tr.t.push_back(t);
+    t += 0.05 + 0.1 * std::abs(u(rng)) + 1e-13 * k;  // digits that a short print would lose
+    PlanarState s;
+    for (int i = 0; i < 6; ++i) s(i) = u(rng) * 10 / 3;
+    tr.states.push_back(s);
+    tr.controls.push_back(Vec3(u(rng), u(rng), u(rng)) * 40);
+    tr.reactions.push_back(Vec3(u(rng), u(rng), u(rng)) + Vec3::Constant(9.81));
+  }
+  tr.reaction_margin = 1.0;
+  tr.voltage_limit = 40;
+  tr.planner = "SST";
+  tr.seed = 4294967297ul;  // above 32 bits
+  tr.planning_time = 0.8123456789;
+  tr.verification = {
+      {"passed", true}, {"min_reaction_margin", 0.123}, {"violations", json::array()}};
+  return tr;
+}
+
+void requireEqual(const Trajectory& a, const Trajectory& b) {
+  REQUIRE(a.map == b.map);
+  REQUIRE(vehicleParamsToJson(a.vehicle) == vehicleParamsToJson(b.vehicle));
+  REQUIRE(a.stage == b.stage);
+  REQUIRE(a.control_interpolation == b.control_interpolation);
+  REQUIRE(a.t == b.t);
+  REQUIRE(a.states == b.states);
+  REQUIRE(a.controls == b.controls);
+  REQUIRE(a.reactions == b.reactions);
+  REQUIRE(a.reaction_margin == b.reaction_margin);
+  REQUIRE(a.voltage_limit == b.voltage_limit);
+  REQUIRE(a.planner == b.planner);
+  REQUIRE(a.seed == b.seed);
+  REQUIRE(a.planning_time == b.planning_time);
+  REQUIRE(a.verification == b.verification);
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("omniplan_test_trajectory_io_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+std::string fieldOfError(const json& j) {
+  try {
+    trajectoryFromJson(j);
+  } catch (const InputError& e) {
+    return e.field();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+TEST_CASE("trajectory file round trip is exact", "[trajectory_io]") {
+  for (ControlInterpolation interpolation :
+       {ControlInterpolation::ZeroOrderHold, ControlInterpolation::Linear}) {
+    const Trajectory written = randomTrajectory(3, interpolation);
+    const fs::path file = scratch("round_trip.json");
+    writeTrajectoryFile(file.string(), written);
+    const Trajectory read = readTrajectoryFile(file.string());
+    requireEqual(written, read);
+    // The file has the documented keys, in the documented order, and nothing left behind.
+    const json j = json_fields::readFile(file.string(), "trajectory");
+    REQUIRE(j["control_interpolation"] ==
+            (interpolation == ControlInterpolation::Linear ? "linear" : "zero_order_hold"));
+    REQUIRE(j["duration"].get<double>() == written.duration());
+    REQUIRE(j["vehicle"]["name"] == "paper_symmetric");
+    REQUIRE(j.size() == 15);
+    for (const auto& entry : fs::directory_iterator(file.parent_path()))
+      REQUIRE(entry.path().filename().string().find(".tmp") == std::string::npos);
+    fs::remove_all(file.parent_path());
+  }
+}
+
+TEST_CASE("the writer refuses a trajectory that has not passed verification", "[trajectory_io]") {
+  Trajectory tr = randomTrajectory(4, ControlInterpolation::ZeroOrderHold);
+  const fs::path file = scratch("refused.json");
+  for (const json& verification :
+       {json::object(), json{{"passed", false}}, json{{"passed", "true"}}, json{{"passed", 1}}}) {
+    tr.verification = verification;
+    REQUIRE_THROWS_AS(writeTrajectoryFile(file.string(), tr), std::logic_error);
+    REQUIRE(!fs::exists(file));
+  }
+  fs::remove_all(file.parent_path());
+}
+
+TEST_CASE("an unwritable trajectory path is an input error", "[trajectory_io]") {
+  const Trajectory tr = randomTrajectory(5, ControlInterpolation::ZeroOrderHold);
+  const fs::path blocker = scratch("not_a_folder");
+  { std::ofstream(blocker.string()) << "x"; }
+  REQUIRE_THROWS_AS(writeTrajectoryFile((blocker / "t.json").string(), tr), InputError);
+  fs::remove_all(blocker.parent_path());
+}
+
+TEST_CASE("the reader names the bad field", "[trajectory_io]") {
+  const json good = trajectoryToJson(randomTrajectory(6, ControlInterpolation::ZeroOrderHold));
+  REQUIRE(fieldOfError(good) == "(no error)");
+  auto with = [&](const std::function<void(json&)>& change) {
+    json j = good;
+    change(j);
+    return fieldOfError(j);
+  };
+  CHECK(with([](json& j) { j.erase("states"); }) == "trajectory.states");
+  CHECK(with([](json& j) { j["states"][3] = {1, 2, 3}; }) == "trajectory.states[3]");
+  CHECK(with([](json& j) { j["states"][2][4] = "x"; }) == "trajectory.states[2][4]");
+  CHECK(with([](json& j) { j["controls"].erase(0); }) == "trajectory.controls");
+  CHECK(with([](json& j) { j["reactions"].push_back({1, 2, 3}); }) == "trajectory.reactions");
+  CHECK(with([](json& j) { j["t"][5] = j["t"][4]; }) == "trajectory.t[5]");
+  CHECK(with([](json& j) { j["t"] = {0}; }) == "trajectory.t");
+  CHECK(with([](json& j) { j["control_interpolation"] = "cubic"; }) ==
+        "trajectory.control_interpolation");
+  CHECK(with([](json& j) { j["duration"] = 1e3; }) == "trajectory.duration");
+  CHECK(with([](json& j) { j["seed"] = -1; }) == "trajectory.seed");
+  CHECK(with([](json& j) { j["seed"] = 1.5; }) == "trajectory.seed");
+  CHECK(with([](json& j) { j["voltage_limit"] = 0; }) == "trajectory.voltage_limit");
+  CHECK(with([](json& j) { j["reaction_margin"] = -1; }) == "trajectory.reaction_margin");
+  CHECK(with([](json& j) { j["vehicle"]["mass"] = 0; }) == "trajectory.vehicle.mass");
+  CHECK(with([](json& j) { j["verification"] = 3; }) == "trajectory.verification");
+  CHECK(with([](json& j) { j["extra"] = 3; }) == "trajectory.extra");
+  CHECK(with([](json& j) { j["stage"] = ""; }) == "trajectory.stage");
+}

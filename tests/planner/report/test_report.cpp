@@ -1,0 +1,215 @@
+// The SVG report and the plot helpers: well-formed, self-contained documents with the pieces a
+// reader needs; nice ticks, number formatting and the colour scale checked by their properties.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "omniplan/core/map_io.hpp"
+#include "omniplan/dynamics/model.hpp"
+#include "omniplan/dynamics/simulate.hpp"
+#include "omniplan/report/report.hpp"
+#include "omniplan/report/svg.hpp"
+
+using namespace omniplan;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Minimal XML well-formedness: tags nest, attribute values are quoted, '&' starts an entity,
+// and no raw '<' appears in text.
+void requireWellFormed(const std::string& xml) {
+  std::vector<std::string> stack;
+  std::size_t i = 0;
+  while (i < xml.size()) {
+    if (xml[i] == '&') {
+      const std::size_t semi = xml.find(';', i);
+      REQUIRE(semi != std::string::npos);
+      const std::string entity = xml.substr(i, semi - i + 1);
+      INFO("entity " << entity);
+      const bool named = entity == "&amp;" || entity == "&lt;" || entity == "&gt;" ||
+                         entity == "&quot;" || entity == "&apos;";
+      const bool numeric = entity.size() > 3 && entity[1] == '#' &&
+                           entity.find_first_not_of("0123456789", 2) == entity.size() - 1;
+      REQUIRE((named || numeric));
+      i = semi + 1;
+      continue;
+    }
+    if (xml[i] != '<') {
+      ++i;
+      continue;
+    }
+    const std::size_t end = xml.find('>', i);
+    REQUIRE(end != std::string::npos);
+    const std::string tag = xml.substr(i + 1, end - i - 1);
+    REQUIRE(tag.find('<') == std::string::npos);
+    if (tag[0] == '?') {
+    } else if (tag[0] == '/') {
+      REQUIRE(!stack.empty());
+      INFO("closing " << tag << " after " << stack.back());
+      REQUIRE(tag.substr(1) == stack.back());
+      stack.pop_back();
+    } else {
+      std::size_t quotes = 0;
+      for (char c : tag) quotes += c == '"';
+      REQUIRE(quotes % 2 == 0);
+      if (tag.back() != '/') stack.push_back(tag.substr(0, tag.find_first_of(" \n")));
+    }
+    i = end + 1;
+  }
+  REQUIRE(stack.empty());
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
+// From the map's start: accelerate along the heading for half the time, brake for the rest,
+// with a slow turn; voltages from inverse dynamics at the knots.
+Trajectory shortRun(const Map& map, double a, double duration, double dt) {
+  Trajectory tr;
+  tr.map = map.name;
+  tr.vehicle = map.vehicle->params();
+  tr.stage = "kinodynamic";
+  tr.planner = "test";
+  tr.reaction_margin = map.limits.reaction_margin;
+  tr.voltage_limit = map.limits.voltage;
+  SimState s = SimState::Zero();
+  s.head<3>() << map.start.x, map.start.y, map.start.theta;
+  const int n = static_cast<int>(std::lround(duration / dt));
+  for (int k = 0; k <= n; ++k) {
+    const double t = dt * k;
+    const Vec3 v = s.segment<3>(3);
+    const Vec3 U = inverseDynamics(*map.vehicle, v, Vec3(t < duration / 2 ? a : -a, 0, 0.3));
+    tr.t.push_back(t);
+    tr.states.push_back(s.head<6>());
+    tr.controls.push_back(U);
+    tr.reactions.push_back(reactions(*map.vehicle, v, U));
+    if (k == n) break;
+    SimulationOptions o;
+    o.t_end = t + dt;
+    o.sample_interval = dt;
+    s = simulate(*map.vehicle, s, t, constantControl(U), {}, o).states.back();
+  }
+  return tr;
+}
+
+}  // namespace
+
+TEST_CASE("nice ticks are round, evenly spaced and cover the range", "[svg]") {
+  for (double lo : {-44.8, 0.0, 0.013, -3.0, 7.9, -1e-3})
+    for (double span : {0.02, 1.0, 7.9, 12.0, 89.6, 1234.0})
+      for (int target : {2, 3, 5, 8}) {
+        const double hi = lo + span;
+        const std::vector<double> ticks = svg::niceTicks(lo, hi, target);
+        INFO("lo " << lo << " hi " << hi << " target " << target);
+        REQUIRE(ticks.size() >= 3);
+        REQUIRE(ticks.size() <= std::size_t(2 * target + 6));
+        const double step = ticks[1] - ticks[0];
+        const double mantissa = step / std::pow(10.0, std::floor(std::log10(step) + 1e-9));
+        REQUIRE((std::abs(mantissa - 1) < 1e-6 || std::abs(mantissa - 2) < 1e-6 ||
+                 std::abs(mantissa - 2.5) < 1e-6 || std::abs(mantissa - 5) < 1e-6));
+        for (std::size_t k = 0; k < ticks.size(); ++k) {
+          REQUIRE(ticks[k] >= lo - 1e-9 * span);
+          REQUIRE(ticks[k] <= hi + 1e-9 * span);
+          REQUIRE(std::abs(std::remainder(ticks[k], step)) < 1e-6 * step);
+          if (k > 0) REQUIRE(ticks[k] - ticks[k - 1] == Approx(step));
+        }
+        // No room for another tick at either end.
+        REQUIRE(ticks.front() - step < lo + 1e-9 * span);
+        REQUIRE(ticks.back() + step > hi - 1e-9 * span);
+      }
+}
+
+TEST_CASE("svg numbers, labels, escaping and colours", "[svg]") {
+  REQUIRE(svg::num(3.14159) == "3.14");
+  REQUIRE(svg::num(2.0) == "2");
+  REQUIRE(svg::num(-0.001) == "0");
+  REQUIRE(svg::num(NAN) == "0");
+  REQUIRE(svg::tickLabel(2.5, 0.5) == "2.5");
+  REQUIRE(svg::tickLabel(10, 5) == "10");
+  REQUIRE(svg::tickLabel(0.25, 0.05) == "0.25");
+  REQUIRE(svg::escape("a<b & \"c\"") == "a&lt;b &amp; &quot;c&quot;");
+  REQUIRE(svg::scaleColour(0) == "#d73027");
+  REQUIRE(svg::scaleColour(1) == "#4575b4");
+  REQUIRE(svg::scaleColour(-5) == svg::scaleColour(0));
+  const std::string colour = svg::scaleColour(0.37);
+  REQUIRE(colour.size() == 7);
+  REQUIRE(colour[0] == '#');
+  REQUIRE(colour.find_first_not_of("0123456789abcdef", 1) == std::string::npos);
+}
+
+TEST_CASE("a plot maps data to pixels, equal aspect for maps", "[svg]") {
+  svg::Document doc(400, 300);
+  const svg::Plot p(doc, {50, 20, 300, 200}, {0, 10}, {-1, 1});
+  REQUIRE(p.px(0) == 50);
+  REQUIRE(p.px(10) == 350);
+  REQUIRE(p.py(-1) == 220);  // y up
+  REQUIRE(p.py(1) == 20);
+  const svg::Plot m(doc, {50, 20, 300, 200}, {0, 12}, {-3, 3}, true);
+  REQUIRE(m.scaleX() == Approx(m.scaleY()));
+  REQUIRE(m.frame().width == Approx(300));
+  REQUIRE(m.frame().height == Approx(150));
+  REQUIRE(m.frame().y == Approx(45));  // centred
+}
+
+TEST_CASE("the trajectory report is a well-formed self-contained SVG with every part", "[report]") {
+  Map map = loadMap(resolveMapFile("open_field"));
+  const Trajectory tr = shortRun(map, 1.0, 3.0, 0.02);
+  VerificationReport verification = verifyTrajectory(map, tr);
+  ReportOptions options;
+  options.footprints = 17;
+  const std::string doc = trajectoryReportSvg(map, tr, verification, options);
+  requireWellFormed(doc);
+  REQUIRE(doc.rfind("<?xml", 0) == 0);
+  REQUIRE(doc.find("<svg xmlns=\"http://www.w3.org/2000/svg\"") != std::string::npos);
+  REQUIRE(doc.find("href") == std::string::npos);  // nothing external
+  REQUIRE(doc.find("nan") == std::string::npos);
+  REQUIRE(doc.find("inf") == std::string::npos);
+  REQUIRE(doc.find("open_field") != std::string::npos);
+  REQUIRE(doc.find("Normal reactions") != std::string::npos);
+  REQUIRE(doc.find("Motor voltages") != std::string::npos);
+  REQUIRE(doc.find("\u03b5 = 1.00 N") != std::string::npos);  // the ε line
+  REQUIRE(doc.find("+U_max = 40 V") != std::string::npos);    // the voltage limits
+  REQUIRE(doc.find("Friction needed") == std::string::npos);  // no μ on this map
+  REQUIRE(count(doc, "<title>t = ") == 17);                   // the footprints
+  REQUIRE(doc.find(verification.passed ? "PASSED" : "FAILED") != std::string::npos);
+
+  map.limits.friction = 1.0;
+  verification = verifyTrajectory(map, tr);
+  const std::string with_friction = trajectoryReportSvg(map, tr, verification, options);
+  requireWellFormed(with_friction);
+  REQUIRE(with_friction.find("Friction needed") != std::string::npos);
+  REQUIRE(with_friction.find("\u03bc = 1.00") != std::string::npos);
+
+  // A map with every obstacle type draws each of them.
+  const Map slalom = loadMap(resolveMapFile("slalom"));
+  const std::string on_slalom = trajectoryReportSvg(slalom, shortRun(slalom, 0.5, 2.0, 0.05),
+                                                    verifyTrajectory(slalom, tr), options);
+  requireWellFormed(on_slalom);
+  REQUIRE(count(on_slalom, "<polygon") >= slalom.polygons.size());
+  REQUIRE(on_slalom.find("FAILED") != std::string::npos);  // tr does not start on this map
+}
+
+TEST_CASE("the report file is written atomically", "[report]") {
+  const Map map = loadMap(resolveMapFile("open_field"));
+  const Trajectory tr = shortRun(map, 1.0, 1.0, 0.05);
+  const VerificationReport verification = verifyTrajectory(map, tr);
+  const fs::path dir =
+      fs::temp_directory_path() / ("omniplan_test_report_" + std::to_string(::getpid()));
+  const fs::path file = dir / "sub" / "report.svg";
+  writeReport(file.string(), map, tr, verification);
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  REQUIRE(text.str() == trajectoryReportSvg(map, tr, verification));
+  for (const auto& entry : fs::directory_iterator(file.parent_path()))
+    REQUIRE(entry.path().filename() == "report.svg");
+  fs::remove_all(dir);
+}
