@@ -25,5 +25,7 @@ endfunction()
 omniplan_folder_tests(dynamics omniplan::dynamics)
 omniplan_folder_tests(constraints omniplan::constraints)
 omniplan_folder_tests(planner omniplan::planner)
+# Cross-references in the sources and docs/ (reads the source tree; links no library).
+omniplan_folder_tests(docs)
 
 add_subdirectory(install)
