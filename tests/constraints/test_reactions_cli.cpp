@@ -30,7 +30,7 @@ void requireRelative(const json& got, const Vec3& want, double tol) {
 }
 }  // namespace
 
-TEST_CASE("reactions --json reproduces the spec §9 test vector", "[constraints][cli]") {
+TEST_CASE("reactions --json reproduces the docs/model.md §9 test vector", "[constraints][cli]") {
   const json j = reactionsJson("--v 0.3,-0.5,0.2 --u 10,-5,3");
   CHECK(j.size() == 9);  // exactly the documented keys
   requireRelative(j.at("vdot"), Vec3(0.2767755192, 0.1461973010, 0.8238682120), 1e-9);
