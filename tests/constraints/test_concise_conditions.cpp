@@ -126,7 +126,8 @@ double checkCertificate(const Theorem4Bound& bound, int wheel, double energy) {
 
 }  // namespace
 
-TEST_CASE("docs/model.md §9: r_2, r_3, r_4 at v = (0.3, -0.5, 0.2)", "[constraints][concise][reference]") {
+TEST_CASE("docs/model.md §9: r_2, r_3, r_4 at v = (0.3, -0.5, 0.2)",
+          "[constraints][concise][reference]") {
   const Vehicle vehicle(paperSymmetricParams());
   const Vec3 v(0.3, -0.5, 0.2);
   const double energy = kineticEnergy(vehicle, v);

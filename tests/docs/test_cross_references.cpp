@@ -8,8 +8,8 @@
 //   - Markdown links in Markdown files, [text](target) with a local target: the file must
 //     exist, and an #anchor must match a heading's GitHub slug;
 // and fails on any reference to the retired spec (the word spec and a section sign, or the
-// spec's folder in the shared tree outside the repository). The unit cases below run the same checker on
-// in-memory texts, so they show that a broken reference is detected.
+// spec's folder in the shared tree outside the repository). The unit cases below run the same
+// checker on in-memory texts, so they show that a broken reference is detected.
 //
 // The example references in this file are split across string literals so that the scan of
 // this very file does not see them.
@@ -67,14 +67,13 @@ void appendUtf8(std::string& out, char32_t cp) {
 // Punctuation and symbols that GitHub drops from a slug (the ranges that occur in this
 // project's headings: Latin-1 punctuation, ×, ÷, general punctuation, arrows, maths).
 bool isDroppedSymbol(char32_t cp) {
-  return (cp >= 0xA0 && cp <= 0xBF) || cp == 0xD7 || cp == 0xF7 ||
-         (cp >= 0x2000 && cp <= 0x2BFF) || (cp >= 0x2E00 && cp <= 0x2E7F) ||
-         (cp >= 0x3000 && cp <= 0x303F);
+  return (cp >= 0xA0 && cp <= 0xBF) || cp == 0xD7 || cp == 0xF7 || (cp >= 0x2000 && cp <= 0x2BFF) ||
+         (cp >= 0x2E00 && cp <= 0x2E7F) || (cp >= 0x3000 && cp <= 0x303F);
 }
 
 char32_t lowerCase(char32_t cp) {
   if (cp >= 'A' && cp <= 'Z') return cp + 32;
-  if (cp >= 0xC0 && cp <= 0xDE && cp != 0xD7) return cp + 32;   // Latin-1 capitals
+  if (cp >= 0xC0 && cp <= 0xDE && cp != 0xD7) return cp + 32;     // Latin-1 capitals
   if (cp >= 0x391 && cp <= 0x3A9 && cp != 0x3A2) return cp + 32;  // Greek capitals
   return cp;
 }
@@ -109,9 +108,10 @@ std::string slugOf(const std::string& heading) {
 // ---- Markdown headings ----
 
 struct Headings {
-  std::set<std::string> slugs;     // with GitHub's -1, -2 suffixes for repeated headings
-  std::set<std::string> sections;  // leading numbers: "6" for "## 6. Title", "6.1" for "### 6.1 Title"
-  std::vector<std::string> titles; // heading text with backticks removed
+  std::set<std::string> slugs;  // with GitHub's -1, -2 suffixes for repeated headings
+  std::set<std::string>
+      sections;  // leading numbers: "6" for "## 6. Title", "6.1" for "### 6.1 Title"
+  std::vector<std::string> titles;  // heading text with backticks removed
 };
 
 // Heading lines outside fenced code blocks.
@@ -255,14 +255,16 @@ class Checker {
   void checkRetiredSpec(const std::string& line, Report& report) const {
     if (line.find("spec " + kSection) != std::string::npos)
       report("cites the retired spec by section; cite docs/model.md and its section instead");
-    if (line.find("shared/" "spec") != std::string::npos)
+    if (line.find("shared/"
+                  "spec") != std::string::npos)
       report("cites a file outside the repository (the shared spec folder)");
   }
 
   // docs/<page>.md, optionally followed by a section list or an #anchor.
   template <class Report>
   void checkDocsReferences(const std::string& line, Report& report) const {
-    static const std::regex ref(R"((^|[^A-Za-z0-9_./-])(docs/[A-Za-z0-9_./-]*[A-Za-z0-9_-]\.md)(#[A-Za-z0-9_-]+)?)");
+    static const std::regex ref(
+        R"((^|[^A-Za-z0-9_./-])(docs/[A-Za-z0-9_./-]*[A-Za-z0-9_-]\.md)(#[A-Za-z0-9_-]+)?)");
     static const std::regex first("^[ \\t]*" + kSection + "[ \\t]*(\\d+(?:\\.\\d+)*)");
     static const std::regex more("^[ \\t]*(?:,|\xE2\x80\x93|-|and|to|or)[ \\t]*" + kSection +
                                  "[ \\t]*(\\d+(?:\\.\\d+)*)");
@@ -294,7 +296,8 @@ class Checker {
   // The top-level README: a section named by its quoted title, or an anchor after a hash sign.
   template <class Report>
   void checkReadmeReferences(const std::string& line, Report& report) const {
-    static const std::regex title(R"re((^|[^A-Za-z0-9_/.-])README(\.md)?[ \t]*,?[ \t]*"([A-Za-z`][^"]*)")re");
+    static const std::regex title(
+        R"re((^|[^A-Za-z0-9_/.-])README(\.md)?[ \t]*,?[ \t]*"([A-Za-z`][^"]*)")re");
     static const std::regex anchor(R"((^|[^A-Za-z0-9_/.-])README\.md#([A-Za-z0-9_-]+))");
     for (auto it = std::sregex_iterator(line.begin(), line.end(), title);
          it != std::sregex_iterator(); ++it) {
@@ -376,9 +379,9 @@ std::vector<std::string> scannedFiles(const fs::path& root) {
 // An in-memory project for the unit cases.
 const std::map<std::string, std::string> kMemory = {
     {"README.md", "# demo\n\n## Layout\n\n## Report (`--report FILE.svg`)\n"},
-    {"docs/model.md",
-     "# Model\n\n## 1. Geometry\n\n## 6. The symmetric omnivehicle (paper " + kSection +
-         "4)\n\n### 6.1 Closed forms\n\n```\n## 9. not a heading: fenced\n```\n"},
+    {"docs/model.md", "# Model\n\n## 1. Geometry\n\n## 6. The symmetric omnivehicle (paper " +
+                          kSection +
+                          "4)\n\n### 6.1 Closed forms\n\n```\n## 9. not a heading: fenced\n```\n"},
     {"docs/formats.md", "# Formats\n\n## 2. Map file\n\n## 2. Map file\n"},
     {"maps/schema/map.schema.json", "{}"},
 };
@@ -396,7 +399,8 @@ TEST_CASE("slugs follow GitHub's rules", "[docs]") {
   CHECK(slugOf("7.4 `omniplan plan --json`") == "74-omniplan-plan---json");
   CHECK(slugOf("perf_profile") == "perf_profile");
   CHECK(slugOf("8. The paper's examples") == "8-the-papers-examples");
-  CHECK(slugOf("Theorems 2\xE2\x80\x93" "4") == "theorems-24");  // en dash dropped
+  CHECK(slugOf("Theorems 2\xE2\x80\x93"
+               "4") == "theorems-24");  // en dash dropped
   CHECK(slugOf("See [the map](maps/x.md)") == "see-the-map");
 }
 
@@ -409,9 +413,15 @@ TEST_CASE("headings give section numbers, slugs with suffixes, and skip fenced c
 
 TEST_CASE("good references in memory pass", "[docs]") {
   const std::string text =
-      "// see docs/" "model.md " + kSection + "6 and docs/" "model.md " + kSection + "1, " +
-      kSection + "6.1\n"
-      "// docs/" "formats.md#2-map-file-1, README \"Report\", README.md \"Layout\"\n";
+      "// see docs/"
+      "model.md " +
+      kSection +
+      "6 and docs/"
+      "model.md " +
+      kSection + "1, " + kSection +
+      "6.1\n"
+      "// docs/"
+      "formats.md#2-map-file-1, README \"Report\", README.md \"Layout\"\n";
   const auto problems = checkText("src/a.cpp", text);
   INFO(describe(problems));
   CHECK(problems.empty());
@@ -419,27 +429,55 @@ TEST_CASE("good references in memory pass", "[docs]") {
       "[map](docs/formats.md#2-map-file) [schema](maps/schema/map.schema.json) [up](#demo) "
       "[web](https://example.org/x.md#nope)\n";
   CHECK(checkText("README.md", md).empty());
-  CHECK(checkText("docs/" "x.md", "[model](model.md#1-geometry) [s](../maps/schema/)\n").empty());
+  CHECK(checkText("docs/"
+                  "x.md",
+                  "[model](model.md#1-geometry) [s](../maps/schema/)\n")
+            .empty());
 }
 
 TEST_CASE("a broken reference is detected", "[docs]") {
   // A section that no heading carries (9 is only inside a fenced block).
-  auto p = checkText("src/a.cpp", "// docs/" "model.md " + kSection + "9\n");
+  auto p = checkText("src/a.cpp",
+                     "// docs/"
+                     "model.md " +
+                         kSection + "9\n");
   REQUIRE(p.size() == 1);
   CHECK(p[0].line == 1);
   // The second section of a list.
-  CHECK(checkText("a.hpp", "// docs/" "model.md " + kSection + "1\xE2\x80\x93" + kSection + "7\n")
+  CHECK(checkText("a.hpp",
+                  "// docs/"
+                  "model.md " +
+                      kSection + "1\xE2\x80\x93" + kSection + "7\n")
             .size() == 1);
   // A page that does not exist.
-  CHECK(checkText("a.hpp", "// docs/" "nosuch.md " + kSection + "1\n").size() == 1);
+  CHECK(checkText("a.hpp",
+                  "// docs/"
+                  "nosuch.md " +
+                      kSection + "1\n")
+            .size() == 1);
   // An anchor that no heading has.
-  CHECK(checkText("a.hpp", "// docs/" "formats.md#3-path-file\n").size() == 1);
+  CHECK(checkText("a.hpp",
+                  "// docs/"
+                  "formats.md#3-path-file\n")
+            .size() == 1);
   // A README section that does not exist.
-  CHECK(checkText("a.hpp", "// README \"" "Circle profiles\"\n").size() == 1);
+  CHECK(checkText("a.hpp",
+                  "// README \""
+                  "Circle profiles\"\n")
+            .size() == 1);
   // Markdown links: a missing file, a missing anchor, a path outside the root.
-  CHECK(checkText("README.md", "[x](docs/" "nosuch.md)\n").size() == 1);
-  CHECK(checkText("docs/" "y.md", "[x](model.md#6-symmetric)\n").size() == 1);
-  CHECK(checkText("docs/" "y.md", "[x](../../outside.md)\n").size() == 1);
+  CHECK(checkText("README.md",
+                  "[x](docs/"
+                  "nosuch.md)\n")
+            .size() == 1);
+  CHECK(checkText("docs/"
+                  "y.md",
+                  "[x](model.md#6-symmetric)\n")
+            .size() == 1);
+  CHECK(checkText("docs/"
+                  "y.md",
+                  "[x](../../outside.md)\n")
+            .size() == 1);
   CHECK(checkText("README.md", "[x](#no-such-heading)\n").size() == 1);
   // Links inside fenced code are not links.
   CHECK(checkText("README.md", "```\n[x](nosuch/file.md)\n```\n").empty());
@@ -447,7 +485,10 @@ TEST_CASE("a broken reference is detected", "[docs]") {
 
 TEST_CASE("the retired spec is not cited", "[docs]") {
   CHECK(checkText("a.cpp", "// (spec " + kSection + "4)\n").size() == 1);
-  CHECK(checkText("a.md", "see ../shared/" "spec/model.md\n").size() == 1);
+  CHECK(checkText("a.md",
+                  "see ../shared/"
+                  "spec/model.md\n")
+            .size() == 1);
 }
 
 TEST_CASE("every cross-reference in the repository resolves", "[docs]") {
