@@ -11,7 +11,7 @@
 //   bench_collocation [--maps slalom,pillar,...] [--seeds N] [--intervals 50,100,200]
 //                     [--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value']
 //
-// It ends with one Markdown table per figure group; the README quotes them.
+// It ends with one Markdown table per figure group; benchmarks/README.md quotes them.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

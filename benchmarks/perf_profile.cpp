@@ -1,4 +1,4 @@
-// Cost of the speed profiles (README "Profiles"): a full time-optimal profile for 1000 path
+// Cost of the speed profiles (docs/profiles.md): a full time-optimal profile for 1000 path
 // samples (constraint rows, maximum velocity curve, backward and forward passes, voltages and
 // reactions at every knot; target ≤ 5 ms), the exact tangent-circle laps, the circle analysis
 // and the verification replay; median over repetitions.

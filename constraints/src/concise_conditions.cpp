@@ -207,7 +207,7 @@ Vec3 Theorem4Bound::minimizer(int wheel, double energy) const {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Symmetric vehicle (spec §6)
+// Symmetric vehicle (docs/model.md §6)
 
 namespace symmetric {
 namespace {

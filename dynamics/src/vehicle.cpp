@@ -119,7 +119,7 @@ Vehicle::Vehicle(const VehicleParams& params) : params_(params) {
   Bv_ = -p.motor_c2 * kinetic_inv_ * sigma_gram_;
   Cv_ = p.motor_c1 * kinetic_inv_ * sigma_.transpose();
 
-  // Right-hand side of A N = r (spec §4): r = P v̇ + (Q v) v3/Λ + (m g, 0, 0).
+  // Right-hand side of A N = r (docs/model.md §4): r = P v̇ + (Q v) v3/Λ + (m g, 0, 0).
   const double hm = p.com_height * p.mass;
   const Eigen::RowVector3d cb_sigma = spin * cos_beta_.transpose() * sigma_;
   const Eigen::RowVector3d sb_sigma = spin * sin_beta_.transpose() * sigma_;

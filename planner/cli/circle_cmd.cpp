@@ -1,5 +1,5 @@
 // omniplan circle [VEHICLE.json] --radius R: how fast the vehicle may speed up, run and brake on a
-// circle without N_i < ε or |U_i| > U_max (README "Circle profiles").
+// circle without N_i < ε or |U_i| > U_max (docs/profiles.md §3).
 #include <cmath>
 #include <cstdio>
 #include <iostream>

@@ -1,5 +1,5 @@
 // omniplan profile PATH.json: the minimum-time rest-to-rest speed profile along a given path
-// (or along the path of a trajectory file), verified by re-simulation (README "Path profiles").
+// (or along the path of a trajectory file), verified by re-simulation (docs/profiles.md §4).
 #include <cmath>
 #include <cstdio>
 #include <iostream>

@@ -54,7 +54,7 @@ using Status = ompl::base::PlannerStatus;
 
 }  // namespace
 
-// The `plan --json` summary (README "omniplan plan"), the fields the benchmark needs:
+// The `plan --json` summary (docs/formats.md §7.4), the fields the benchmark needs:
 //   planner: {solved, approximate, first_solution_time, planning_time, duration,
 //             path_length, segments, min_reaction_margin, verification: {passed}}
 //   refinement: {ran, success, ipopt_status, message, duration, solve_time,

@@ -201,7 +201,7 @@ Path Path::fromPoses(const std::vector<Vec3>& poses, bool closed, double yaw_sca
 }
 
 PathVelocityMap pathVelocityMap(const Vehicle& vehicle, const PathPoint& point) {
-  // e = E(θ) p′ (spec §2 with ẋ = x′ṡ …); e′ = E(θ) p″ + θ′ (e2, −e1, 0) from dE/dθ.
+  // e = E(θ) p′ (docs/model.md §2 with ẋ = x′ṡ …); e′ = E(θ) p″ + θ′ (e2, −e1, 0) from dE/dθ.
   PathVelocityMap map;
   map.e = pseudovelocities(vehicle, point.pose(2), point.d1);
   map.de = pseudovelocities(vehicle, point.pose(2), point.d2) +

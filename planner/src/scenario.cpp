@@ -148,7 +148,7 @@ void paperFromJson(const json& j, const std::string& path, Scenario& s) {
 
 // ---- Reference motions ----
 
-// Circle of radius R_traj, heading on the tangent (spec §8): v1 = 0, v2 = 2π R_traj ε t,
+// Circle of radius R_traj, heading on the tangent (docs/model.md §8): v1 = 0, v2 = 2π R_traj ε t,
 // v3 = ±2π Λ ε t.
 struct CircleReference {
   Vec3 acceleration;  // v̇_ref, constant

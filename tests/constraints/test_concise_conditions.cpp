@@ -1,4 +1,4 @@
-// Theorems 2–4: the spec §9 radii, and the Theorem 3 / Theorem 4 wheel minima against brute-force
+// Theorems 2–4: the docs/model.md §9 radii, and the Theorem 3 / Theorem 4 wheel minima against brute-force
 // minimisation of f_i over the speed circle / energy ellipsoid, plus the global-optimality
 // certificate of Proposition 2 (A^df_i + μK ⪰ 0), on random vehicles (Mecanum and Δ ≠ 0
 // included), the symmetric vehicle in both regimes and a near-hard case.

@@ -1,4 +1,4 @@
-// `omniplan reactions`: the spec §9 numbers through --json, the verdicts, and the usage errors.
+// `omniplan reactions`: the docs/model.md §9 numbers through --json, the verdicts, and the usage errors.
 #include <catch2/catch.hpp>
 #include <string>
 

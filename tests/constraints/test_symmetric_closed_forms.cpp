@@ -1,5 +1,5 @@
 // The general algorithm on symmetric vehicles (random scalar parameters) against the paper's
-// closed forms (spec §6): N, ‖c_i‖, Corollary 3 and Corollary 4 in both regimes.
+// closed forms (docs/model.md §6): N, ‖c_i‖, Corollary 3 and Corollary 4 in both regimes.
 #include <catch2/catch.hpp>
 
 #include "omniplan/constraints/concise_conditions.hpp"

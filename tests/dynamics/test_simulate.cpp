@@ -48,7 +48,7 @@ TEST_CASE("stateDerivative is (pose rate, vdot, Sigma v)", "[dynamics][simulate]
   const Vec3 v(0.3, -0.5, 0.2), U(10, -5, 3);
   const double theta = 0.7;
   const SimState d = stateDerivative(vehicle, stateOf(1, 2, theta, v), U);
-  // Inverse of the pseudovelocity definition (spec §2).
+  // Inverse of the pseudovelocity definition (docs/model.md §2).
   REQUIRE(d(0) == Approx(v(0) * std::cos(theta) - v(1) * std::sin(theta)).epsilon(1e-14));
   REQUIRE(d(1) == Approx(v(0) * std::sin(theta) + v(1) * std::cos(theta)).epsilon(1e-14));
   REQUIRE(d(2) == Approx(v(2) / std::sqrt(vehicle.params().yaw_inertia)).epsilon(1e-14));
@@ -57,7 +57,7 @@ TEST_CASE("stateDerivative is (pose rate, vdot, Sigma v)", "[dynamics][simulate]
 }
 
 TEST_CASE("U = 0 decay matches the closed form of the symmetric vehicle", "[dynamics][simulate]") {
-  // Symmetric vehicle (spec §6): K = diag(a, a, c), ΣᵀΣ = diag(3/(2R²), 3/(2R²), 3ρ²/(Λ²R²)).
+  // Symmetric vehicle (docs/model.md §6): K = diag(a, a, c), ΣᵀΣ = diag(3/(2R²), 3/(2R²), 3ρ²/(Λ²R²)).
   // With U = 0 and v = (v1, 0, 0) or (0, 0, v3) the gyroscopic term vanishes and each
   // pseudovelocity decays exponentially.
   const VehicleParams p = paperSymmetricParams();

@@ -1,4 +1,4 @@
-// The symmetric vehicle (spec §6) computed by the general algorithm: the structure the paper's
+// The symmetric vehicle (docs/model.md §6) computed by the general algorithm: the structure the paper's
 // closed forms rest on (K diagonal, equal static loads, equal ‖c_i‖, 120° symmetry).
 // The closed forms themselves are compared in tests/constraints/test_symmetric_closed_forms.cpp.
 #include <catch2/catch.hpp>

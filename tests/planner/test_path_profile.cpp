@@ -41,7 +41,7 @@ TEST_CASE("path velocity map: v = e ṡ and e′ is the derivative of e", "[prof
     for (double s : {0.0, 0.7, 2.5, 5.9}) {
       const PathPoint p = circlePoint(spec, s);
       const PathVelocityMap map = pathVelocityMap(vehicle, p);
-      // v from the pose rate (spec §2) with (ẋ, ẏ, θ̇) = p′ ṡ.
+      // v from the pose rate (docs/model.md §2) with (ẋ, ẏ, θ̇) = p′ ṡ.
       const double rate = 1.7;
       REQUIRE((map.e * rate - pseudovelocities(vehicle, p.pose(2), p.d1 * rate)).norm() < 1e-12);
       const double h = 1e-5;
@@ -74,7 +74,7 @@ TEST_CASE("constraint rows reproduce the constraints at every (s̈, ṡ)", "[pro
       const double rate = test::uniform(rng, -3, 3), accel = test::uniform(rng, -5, 5);
       const Vec3 v = map.e * rate;
       const Vec3 U = pathControls(vehicle, map, rate, accel);
-      // The controls really produce v̇ = e s̈ + e′ ṡ² (forward dynamics, spec §3).
+      // The controls really produce v̇ = e s̈ + e′ ṡ² (forward dynamics, docs/model.md §3).
       REQUIRE((vdot(vehicle, v, U) - (map.e * accel + map.de * rate * rate)).norm() < 1e-9);
       std::array<double, kMaxProfileConstraints> direct{};
       set.values(v, U, direct);

@@ -1,4 +1,4 @@
-// Scenario files, the no-overturn events and the paper reproduction (spec §8, §9); the
+// Scenario files, the no-overturn events and the paper reproduction (docs/model.md §8, §9); the
 // simulate subcommand.
 #include <unistd.h>
 #include <catch2/catch.hpp>
@@ -35,7 +35,7 @@ double eventTime(const ScenarioResult& r, const std::string& name) {
   return *t;
 }
 
-// ‖U‖ ≥ r4 evaluated at an energy scale·T (scale 2: the paper's figures, spec §9).
+// ‖U‖ ≥ r4 evaluated at an energy scale·T (scale 2: the paper's figures, docs/model.md §9).
 EventFunction theorem4EventAtScaledEnergy(const NoOverturnMonitor& monitor, double scale,
                                           const std::string& name) {
   return {
@@ -111,7 +111,7 @@ TEST_CASE("Example I reproduces the paper's times", "[planner][scenario][paper]"
   const NoOverturnMonitor monitor(s.vehicle, s.margin);
   const ScenarioResult r = runScenario(s, {theorem4EventAtScaledEnergy(monitor, 2.0, "ball4_2T")});
 
-  // Reactions at rest under U = (−20, 30, −12) V (spec §9).
+  // Reactions at rest under U = (−20, 30, −12) V (docs/model.md §9).
   const Vec3 N0 = monitor.reactions(Vec3::Zero(), r.simulation.controls.front());
   REQUIRE((N0 - Vec3(15.835, 10.958, 2.637)).cwiseAbs().maxCoeff() < 1e-3);
 
@@ -126,7 +126,7 @@ TEST_CASE("Example I reproduces the paper's times", "[planner][scenario][paper]"
   REQUIRE(eventTime(r, "ball2") <= n3);
   REQUIRE(ball3 <= eventTime(r, "ball2") + 1e-9);
 
-  // Theorem 4 (spec §9, a known difference): with T = ½vᵀKv the crossing is later than the
+  // Theorem 4 (docs/model.md §9, a known difference): with T = ½vᵀKv the crossing is later than the
   // paper's 0.4 s; with 2T it matches.
   const double ball4 = eventTime(r, "ball4");
   const auto ball4_2T = r.simulation.first_event_time.at(kNoOverturnEventCount);
@@ -172,7 +172,7 @@ TEST_CASE("Example II reproduces the paper's times", "[planner][scenario][paper]
 TEST_CASE("Example II events agree with the symmetric closed forms on the reference motion",
           "[planner][scenario][paper]") {
   // Independent of the integrator: along v_ref(t) with U = inverse dynamics, the closed-form
-  // N (spec §6), Corollary 3 and Corollary 4 give the crossing times by root finding.
+  // N (docs/model.md §6), Corollary 3 and Corollary 4 give the crossing times by root finding.
   const Scenario s = loadScenario(kPaperDir + "example2.json");
   const VehicleParams& p = s.vehicle->params();
   const ScenarioResult r = runScenario(s);

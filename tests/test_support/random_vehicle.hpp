@@ -73,7 +73,7 @@ inline Vehicle randomVehicle(std::mt19937& rng, const RandomVehicleOptions& o = 
   return Vehicle(randomVehicleParams(rng, o));
 }
 
-// The symmetric geometry of spec §6 (Δ = 0, equal δ_i, α_i = β_i = −π/6, π/2, 7π/6, γ_i = π/2)
+// The symmetric geometry of docs/model.md §6 (Δ = 0, equal δ_i, α_i = β_i = −π/6, π/2, 7π/6, γ_i = π/2)
 // with the random scalar parameters of randomVehicleParams.
 inline VehicleParams randomSymmetricParams(std::mt19937& rng) {
   RandomVehicleOptions o;

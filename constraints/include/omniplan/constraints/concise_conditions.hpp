@@ -60,13 +60,13 @@ class Theorem4Bound {
   Wheel wheels_[3];
 };
 
-// ---- Closed forms for the symmetric vehicle (spec §6), kept separate for tests ----
+// ---- Closed forms for the symmetric vehicle (docs/model.md §6), kept separate for tests ----
 // They assume the symmetric geometry (Δ = 0, equal δ_i = ρ, α_i = β_i = −π/6, π/2, 7π/6,
 // γ_i = π/2); only the scalar parameters of `p` are used.
 namespace symmetric {
 // Coefficient k = (2mhR + 3λ²) / (ρ(2mR² + 3λ²)) of the symmetric vehicle.
 double reactionGain(const VehicleParams& p);
-// N from the symmetric closed form (spec §6).
+// N from the symmetric closed form (docs/model.md §6).
 Vec3 reactions(const VehicleParams& p, const Vec3& v, const Vec3& U);
 // ‖c_i‖ = k c1 sqrt(2/3).
 double controlRowNorm(const VehicleParams& p);

@@ -1,6 +1,6 @@
 #pragma once
 // Coulomb no-slip at the rollers: |F_i| ≤ μ N_i, written smoothly as the two inequalities
-// μ N_i − F_i ≥ 0 and μ N_i + F_i ≥ 0 (spec §4).
+// μ N_i − F_i ≥ 0 and μ N_i + F_i ≥ 0 (docs/model.md §4).
 #include "omniplan/dynamics/model.hpp"
 
 namespace omniplan {

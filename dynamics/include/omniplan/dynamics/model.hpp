@@ -1,5 +1,5 @@
 #pragma once
-// Per-state evaluations of the model (spec §2–§4). All are fixed-size and allocate nothing.
+// Per-state evaluations of the model (docs/model.md §2–§4). All are fixed-size and allocate nothing.
 #include <cmath>
 
 #include "omniplan/dynamics/types.hpp"
@@ -7,7 +7,7 @@
 
 namespace omniplan {
 
-// ---- Kinematics (spec §2) ----
+// ---- Kinematics (docs/model.md §2) ----
 
 // (ẋ, ẏ, θ̇) of S from the course angle θ and the pseudovelocities v.
 inline Vec3 poseRate(const Vehicle& vehicle, double theta, const Vec3& v) {
@@ -30,7 +30,7 @@ inline double kineticEnergy(const Vehicle& vehicle, const Vec3& v) {
   return 0.5 * v.dot(vehicle.kinetic() * v);
 }
 
-// ---- Forward and inverse dynamics (spec §3) ----
+// ---- Forward and inverse dynamics (docs/model.md §3) ----
 
 // v̇ = (A^v v) v3/Λ + B^v v + C^v U
 inline Vec3 vdot(const Vehicle& vehicle, const Vec3& v, const Vec3& U) {
@@ -55,7 +55,7 @@ inline Vec3 inverseDynamics(const Vehicle& vehicle, const Vec3& v, const Vec3& v
          p.motor_c1;
 }
 
-// ---- Normal reactions (spec §4, Statement 1) ----
+// ---- Normal reactions (docs/model.md §4, Statement 1) ----
 
 // f(v) = (A^N v) v3/Λ + B^N v + D^N g: the reactions at U = 0.
 inline Vec3 reactionOffset(const Vehicle& vehicle, const Vec3& v) {
@@ -92,7 +92,7 @@ inline Mat3 reactionOffsetHessian(const Vehicle& vehicle, int wheel) {
   return H / vehicle.lambda();
 }
 
-// ---- Traction along the roller axes (spec §4) ----
+// ---- Traction along the roller axes (docs/model.md §4) ----
 
 // F_i = (c1 U_i − c2 χ̇_i − λ² χ̈_i) / (R sin γ_i)
 inline Vec3 traction(const Vehicle& vehicle, const Vec3& v, const Vec3& U) {

@@ -1,5 +1,5 @@
 #pragma once
-// Vehicle description (spec §1, §7) and every constant derived from it (spec §2–§4), computed once.
+// Vehicle description (docs/model.md §1, §7) and every constant derived from it (docs/model.md §2–§4), computed once.
 #include <array>
 #include <string>
 
@@ -29,7 +29,7 @@ struct VehicleParams {
   std::array<WheelParams, 3> wheels{};
 };
 
-// The paper's symmetric vehicle (spec §6, §7).
+// The paper's symmetric vehicle (docs/model.md §6, §7).
 VehicleParams paperSymmetricParams();
 
 // A validated vehicle with its derived matrices. Construction throws InputError

@@ -1,5 +1,5 @@
 #pragma once
-// Vehicle JSON (SI units, radians): see README "Vehicle file".
+// Vehicle JSON (SI units, radians): see docs/formats.md §1.
 #include <nlohmann/json.hpp>
 #include <string>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Maximum safe acceleration on a circle (README "Circle profiles"): how fast the vehicle may
+// Maximum safe acceleration on a circle (docs/profiles.md §2): how fast the vehicle may
 // speed up, run and brake on a circle of radius R without N_i < ε, |U_i| > U_max or (with μ)
 // |F_i| > μN_i. The path parameter s is the orbit angle travelled [rad], so ṡ = ω is the orbit
 // rate [rad/s] and s̈ its rate of change [rad/s²] (multiply by R for m/s, m/s²).

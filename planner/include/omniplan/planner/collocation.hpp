@@ -1,5 +1,5 @@
 #pragma once
-// Minimum-time refinement by Hermite–Simpson direct collocation with Ipopt (README "Refinement").
+// Minimum-time refinement by Hermite–Simpson direct collocation with Ipopt (docs/planning.md §4).
 #include <functional>
 #include <string>
 #include <vector>
@@ -39,7 +39,7 @@ struct RefinementOptions {
   int max_iterations = 3000;          // Ipopt iterations per solve
   double max_cpu_time = 60;           // s per solve
   double time_limit = 120;            // s for the whole refinement, every round (0: none)
-  double control_rate_weight = 1e-6;  // regularisation of control rate (README states effect)
+  double control_rate_weight = 1e-6;  // control-rate regularisation (effect: docs/planning.md §9.2)
   bool verbose = false;               // Ipopt's own output
   bool user_scaling = false;          // Ipopt user scaling (see collocation_problem.hpp)
   // Ipopt options of the re-solves after a mesh refinement (warm starts).

@@ -1,5 +1,5 @@
 #pragma once
-// The separated Hermite–Simpson transcription behind refineTrajectory (README "Refinement"),
+// The separated Hermite–Simpson transcription behind refineTrajectory (docs/planning.md §4),
 // exposed so tests can check every derivative and benchmarks can time the solver alone.
 //
 // Variables, in this order:

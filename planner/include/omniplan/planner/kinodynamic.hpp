@@ -1,5 +1,5 @@
 #pragma once
-// Kinodynamic planning with OMPL (README "Planning"): state space SE(2) × R³ × margins, controls
+// Kinodynamic planning with OMPL (docs/planning.md §3): state space SE(2) × R³ × margins, controls
 // U ∈ [−U_max, U_max]³, RK4 propagation, validity from the margins the propagator writes into the
 // state, controls sampled from the admissible polytope where the planner shows the state.
 #include <functional>

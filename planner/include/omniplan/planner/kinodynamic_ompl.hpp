@@ -1,5 +1,5 @@
 #pragma once
-// The OMPL pieces of the kinodynamic stage (README "Planning").
+// The OMPL pieces of the kinodynamic stage (docs/planning.md §3).
 //
 // A state is the compound SE(2) × R³ × R⁴: (x, y, θ), v = (v1, v2, v3) and four bookkeeping
 // numbers written by the propagator: the reaction, friction and clearance margins of the step that

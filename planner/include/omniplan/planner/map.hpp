@@ -1,5 +1,5 @@
 #pragma once
-// A planning problem: bounds, obstacles, start, goal, limits and the vehicle (README "Map file").
+// A planning problem: bounds, obstacles, start, goal, limits and the vehicle (docs/formats.md §2).
 #include <memory>
 #include <optional>
 #include <string>

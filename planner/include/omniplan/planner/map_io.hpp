@@ -1,5 +1,5 @@
 #pragma once
-// Map files (JSON, SI units, radians): README "Map file", schema maps/schema/map.schema.json.
+// Map files (JSON, SI units, radians): docs/formats.md §2, schema maps/schema/map.schema.json.
 // Every error is one InputError line naming the field, e.g.
 // "map.obstacles[2].type: unknown obstacle type 'triangle' (circle, box, polygon)".
 #include <nlohmann/json.hpp>

@@ -1,9 +1,9 @@
 #pragma once
-// Time-optimal speed profiles along a fixed path p(s) = (x(s), y(s), θ(s)) (README "Profiles").
+// Time-optimal speed profiles along a fixed path p(s) = (x(s), y(s), θ(s)) (docs/profiles.md §2).
 //
 // Along the path the pseudovelocities are v = e(s) ṡ and v̇ = e(s) s̈ + e′(s) ṡ². Inverse
-// dynamics (spec §3) makes U affine in s̈, ṡ² and ṡ (the ṡ term is the motors' back-EMF c2), and
-// N, F (spec §4) are affine in U and v̇ and quadratic in v, so every constraint is
+// dynamics (docs/model.md §3) makes U affine in s̈, ṡ² and ṡ (the ṡ term is the motors' back-EMF c2), and
+// N, F (docs/model.md §4) are affine in U and v̇ and quadratic in v, so every constraint is
 //
 //     a(s) s̈ + b(s) ṡ² + c(s) ṡ + d(s) ≥ 0.
 //
@@ -157,7 +157,7 @@ struct SpeedProfile {
   double duration() const { return t.empty() ? 0.0 : t.back() - t.front(); }
 };
 
-// The discrete reachability method (README "Profiles"): on the grid s_0 < … < s_n with s̈
+// The discrete reachability method (docs/profiles.md §2.3): on the grid s_0 < … < s_n with s̈
 // constant on each segment (so ṡ² is linear in s), constraints are enforced exactly at every
 // knot. A backward pass computes the controllable set K_k = [0, X_k] of ṡ² (connected component
 // from rest, closed form), a forward greedy pass takes the largest admissible s̈ that stays in

@@ -1,5 +1,5 @@
 #pragma once
-// Path files for `omniplan profile` (README "Path file"): poses sampled along a path, the vehicle
+// Path files for `omniplan profile` (docs/formats.md §5): poses sampled along a path, the vehicle
 // and the limits. A trajectory file is accepted too: its states' poses become the samples.
 #include <memory>
 #include <nlohmann/json.hpp>

@@ -1,5 +1,5 @@
 #pragma once
-// Outputs of the profile tools (README "Profiles"): the JSON other tools read, and a
+// Outputs of the profile tools (docs/profiles.md §3.1, §4): the JSON other tools read, and a
 // self-contained SVG report (phase plane, reactions, voltages).
 #include <nlohmann/json.hpp>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// The trajectory report (README "Report"): one self-contained SVG with the map, the path with
+// The trajectory report (docs/planning.md §6): one self-contained SVG with the map, the path with
 // the footprint drawn at intervals and coloured by reaction margin, and beside it N_i(t) with
 // the ε line, U_i(t) with the limits, the friction needed against μ (when the map sets μ) and
 // the speed, all from the dense replay of the controls.

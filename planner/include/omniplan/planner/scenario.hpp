@@ -1,5 +1,5 @@
 #pragma once
-// Simulation scenarios (README "Scenario file"): a vehicle, an initial state, a control law and
+// Simulation scenarios (docs/formats.md §4): a vehicle, an initial state, a control law and
 // the times the paper reports. The runner simulates a scenario with the no-overturn events
 // (N_i reaches 0 or the margin ε, ‖U‖ leaves the balls of Theorems 2–4) and writes samples.
 #include <array>

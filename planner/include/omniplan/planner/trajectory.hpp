@@ -1,5 +1,5 @@
 #pragma once
-// A trajectory: the contract between stages, tools and users (README "Trajectory file").
+// A trajectory: the contract between stages, tools and users (docs/formats.md §6).
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// The trajectory file (README "Trajectory file"): the contract between stages, tools and users.
+// The trajectory file (docs/formats.md §6): the contract between stages, tools and users.
 #include <nlohmann/json.hpp>
 #include <string>
 
