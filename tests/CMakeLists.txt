@@ -50,5 +50,7 @@ omniplan_folder_tests(planner/collocation DATA ${planner_data}
                       LIBS omniplan::collocation omniplan::profile PkgConfig::IPOPT)
 omniplan_folder_tests(planner/bench DATA ${planner_data} LIBS omniplan::bench)
 omniplan_folder_tests(planner/cli DATA ${planner_data} LIBS omniplan::core)
+# Cross-references in the sources and docs/ (reads the source tree; links no library).
+omniplan_folder_tests(docs)
 
 add_subdirectory(install)
