@@ -1,6 +1,7 @@
 #include "omniplan/dynamics/json_fields.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -91,29 +92,51 @@ std::string withoutExceptionId(const std::string& msg) {
 }  // namespace
 
 json readFile(const std::string& filename, const std::string& what) {
-  std::ifstream in(filename);
+  std::error_code ec;
+  if (std::filesystem::is_directory(filename, ec))
+    throw InputError(what, "'" + filename + "' is a folder, not a file");
+  std::ifstream in(filename, std::ios::binary);
   if (!in) throw InputError(what, "cannot read file '" + filename + "'");
   std::stringstream buffer;
   buffer << in.rdbuf();
+  if (in.bad()) throw InputError(what, "cannot read file '" + filename + "'");
+  return parseText(buffer.str(), what, "'" + filename + "'");
+}
+
+json parseText(const std::string& text, const std::string& what, const std::string& source) {
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw InputError(what, "malformed JSON in " + source + ": a NUL byte at offset " +
+                               std::to_string(nul));
   // The parser's position as a field path, so that a number too large for a double (JSON's only
-  // way to write a non-finite number, e.g. 1e999) is reported at its field.
+  // way to write a non-finite number, e.g. 1e999) and a repeated key are reported at their field.
   struct Frame {
     bool array;
     std::string key;
     std::size_t index;
+    std::vector<std::string> keys;  // an object's keys so far (a repeated key is refused)
   };
   std::vector<Frame> frames;
-  const auto track = [&frames](int, json::parse_event_t event, json& parsed) {
+  const auto fieldPath = [&frames, &what] {
+    std::string field = what;
+    for (const Frame& f : frames) field = f.array ? index(field, f.index) : join(field, f.key);
+    return field;
+  };
+  const auto track = [&](int, json::parse_event_t event, json& parsed) {
     switch (event) {
       case json::parse_event_t::object_start:
-        frames.push_back({false, "", 0});
+        frames.push_back({false, "", 0, {}});
         break;
       case json::parse_event_t::array_start:
-        frames.push_back({true, "", 0});
+        frames.push_back({true, "", 0, {}});
         break;
-      case json::parse_event_t::key:
-        frames.back().key = parsed.get<std::string>();
+      case json::parse_event_t::key: {
+        Frame& f = frames.back();
+        f.key = parsed.get<std::string>();
+        for (const std::string& k : f.keys)
+          if (k == f.key) throw InputError(fieldPath(), "repeated key (each key may appear once)");
+        f.keys.push_back(f.key);
         break;
+      }
       case json::parse_event_t::object_end:
       case json::parse_event_t::array_end:
         frames.pop_back();
@@ -125,13 +148,11 @@ json readFile(const std::string& filename, const std::string& what) {
     return true;
   };
   try {
-    return json::parse(buffer.str(), track);
+    return json::parse(text, track);
   } catch (const json::parse_error& e) {
-    throw InputError(what, "malformed JSON in '" + filename + "': " + withoutExceptionId(e.what()));
+    throw InputError(what, "malformed JSON in " + source + ": " + withoutExceptionId(e.what()));
   } catch (const json::out_of_range& e) {  // 406: number overflow
-    std::string field = what;
-    for (const Frame& f : frames) field = f.array ? index(field, f.index) : join(field, f.key);
-    throw InputError(field, "must be finite (" + withoutExceptionId(e.what()) + ")");
+    throw InputError(fieldPath(), "must be finite (" + withoutExceptionId(e.what()) + ")");
   }
 }
 

@@ -4,6 +4,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "omniplan/dynamics/error.hpp"
@@ -11,41 +12,72 @@
 namespace omniplan {
 namespace {
 
-void requirePositive(double x, const std::string& field) {
-  if (!std::isfinite(x)) throw InputError("vehicle." + field, "must be finite");
-  if (!(x > 0)) throw InputError("vehicle." + field, "must be positive");
+// The accepted range of each parameter [SI units]: wide enough for any real omnivehicle, from a
+// toy robot to a warehouse transporter, narrow enough that every derived matrix stays finite and
+// well conditioned (docs/formats.md, vehicle file). Zero and negative values keep their own
+// messages ("must be positive" / "must not be negative").
+struct Range {
+  double min, max;
+  bool zero_allowed;
+};
+constexpr Range kMass{1e-3, 1e5, false};           // m [kg]
+constexpr Range kLength{1e-4, 100, false};         // h, R [m]
+constexpr Range kOffset{0, 100, true};             // Δ, δ_i, footprint radius [m]
+constexpr Range kYawInertia{1e-8, 1e6, false};     // Λ² [kg m²]
+constexpr Range kSpinInertia{1e-12, 1e4, false};   // λ² [kg m²]
+constexpr Range kTorquePerVolt{1e-6, 1e4, false};  // c1 [N m / V]
+constexpr Range kBackEmf{0, 1e4, true};            // c2 [N m s]
+constexpr Range kGravity{1e-2, 1e3, false};        // g [m/s²]
+constexpr double kMaxAngle = 1e4;                  // |angle| [rad]
+
+std::string rangeText(const Range& r) {
+  char text[64];
+  std::snprintf(text, sizeof text, "[%g, %g]", r.min, r.max);
+  return text;
 }
 
-void requireNonNegative(double x, const std::string& field) {
+void requireIn(double x, const Range& r, const std::string& field) {
   if (!std::isfinite(x)) throw InputError("vehicle." + field, "must be finite");
-  if (x < 0) throw InputError("vehicle." + field, "must not be negative");
+  if (x < 0 || (x == 0 && !r.zero_allowed))
+    throw InputError("vehicle." + field,
+                     r.zero_allowed ? "must not be negative" : "must be positive");
+  if ((x < r.min && !(x == 0 && r.zero_allowed)) || x > r.max)
+    throw InputError("vehicle." + field, "must be in " + rangeText(r) + " (SI units)");
 }
 
-void requireFinite(double x, const std::string& field) {
+void requireAngle(double x, const std::string& field) {
   if (!std::isfinite(x)) throw InputError("vehicle." + field, "must be finite");
+  if (std::abs(x) > kMaxAngle) throw InputError("vehicle." + field, "must be in [-1e4, 1e4] rad");
 }
 
 void validate(const VehicleParams& p) {
-  requirePositive(p.mass, "mass");
-  requirePositive(p.com_height, "com_height");
-  requireNonNegative(p.com_offset, "com_offset");
-  requirePositive(p.wheel_radius, "wheel_radius");
-  requirePositive(p.yaw_inertia, "yaw_inertia");
-  requirePositive(p.wheel_spin_inertia, "wheel_spin_inertia");
-  requirePositive(p.motor_c1, "motor_c1");
-  requireNonNegative(p.motor_c2, "motor_c2");
-  requirePositive(p.gravity, "gravity");
-  requireNonNegative(p.footprint_radius, "footprint_radius");
+  requireIn(p.mass, kMass, "mass");
+  requireIn(p.com_height, kLength, "com_height");
+  requireIn(p.com_offset, kOffset, "com_offset");
+  requireIn(p.wheel_radius, kLength, "wheel_radius");
+  requireIn(p.yaw_inertia, kYawInertia, "yaw_inertia");
+  requireIn(p.wheel_spin_inertia, kSpinInertia, "wheel_spin_inertia");
+  requireIn(p.motor_c1, kTorquePerVolt, "motor_c1");
+  requireIn(p.motor_c2, kBackEmf, "motor_c2");
+  requireIn(p.gravity, kGravity, "gravity");
+  requireIn(p.footprint_radius, kOffset, "footprint_radius");
   for (int i = 0; i < 3; ++i) {
     const std::string w = "wheels[" + std::to_string(i) + "].";
     const WheelParams& wp = p.wheels[i];
-    requireNonNegative(wp.distance, w + "distance");
-    requireFinite(wp.position_angle, w + "position_angle");
-    requireFinite(wp.axle_angle, w + "axle_angle");
-    requireFinite(wp.roller_angle, w + "roller_angle");
+    requireIn(wp.distance, kOffset, w + "distance");
+    requireAngle(wp.position_angle, w + "position_angle");
+    requireAngle(wp.axle_angle, w + "axle_angle");
+    requireAngle(wp.roller_angle, w + "roller_angle");
     if (std::abs(std::sin(wp.roller_angle)) < 1e-9)
       throw InputError("vehicle." + w + "roller_angle", "sin(gamma) must not be 0");
   }
+}
+
+// Within the ranges every derived constant is finite; this is the last guard.
+void requireFinite(const Mat3& m, const char* name) {
+  if (!m.allFinite())
+    throw InputError("vehicle", std::string("the derived matrix ") + name +
+                                    " is not finite (parameters too extreme)");
 }
 
 }  // namespace
@@ -103,8 +135,9 @@ Vehicle::Vehicle(const VehicleParams& params) : params_(params) {
   const Eigen::FullPivLU<Mat3> sigma_lu(sigma_);
   // rcond() is NaN (not 0) for an exactly singular matrix, hence the negated test.
   if (!sigma_lu.isInvertible() || !(sigma_lu.rcond() >= 1e-9))
-    throw InputError("vehicle.wheels", "the kinematic matrix Sigma is singular (rollers cannot "
-                                       "move the platform in every direction)");
+    throw InputError("vehicle.wheels",
+                     "the kinematic matrix Sigma is singular (rollers cannot "
+                     "move the platform in every direction)");
   sigma_t_inv_ = sigma_.transpose().inverse();
 
   sigma_gram_ = sigma_.transpose() * sigma_;
@@ -138,6 +171,12 @@ Vehicle::Vehicle(const VehicleParams& params) : params_(params) {
   CN_ = support_inv * P * Cv_;
   DN_ = support_inv * Vec3(p.mass, 0, 0);
   cn_row_norms_ = CN_.rowwise().norm();
+  requireFinite(kinetic_inv_, "K^-1");
+  requireFinite(sigma_t_inv_, "Sigma^-T");
+  requireFinite(AN_, "A^N");
+  requireFinite(BN_, "B^N");
+  requireFinite(CN_, "C^N");
+  requireFinite(Mat3(DN_.asDiagonal()), "D^N");
 }
 
 }  // namespace omniplan

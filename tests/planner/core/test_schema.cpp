@@ -9,6 +9,7 @@
 
 #include "omniplan/core/map_io.hpp"
 #include "omniplan/dynamics/json_fields.hpp"
+#include "omniplan/dynamics/vehicle_io.hpp"
 
 using namespace omniplan;
 using nlohmann::json;
@@ -23,7 +24,7 @@ const std::string kSchemas = kMaps + "/schema";
 
 // A small subset of JSON Schema 2020-12, enough for these two schemas: $ref (local and to the
 // vehicle schema), oneOf, type, const, properties/required/additionalProperties, items,
-// minItems/maxItems, minimum/exclusiveMinimum, minLength.
+// minItems/maxItems, minimum/exclusiveMinimum/maximum, minLength.
 class Checker {
  public:
   Checker()
@@ -72,6 +73,8 @@ class Checker {
         errors.push_back(path + ": below minimum");
       if (node.contains("exclusiveMinimum") && !(x > node["exclusiveMinimum"].get<double>()))
         errors.push_back(path + ": not above exclusiveMinimum");
+      if (node.contains("maximum") && x > node["maximum"].get<double>())
+        errors.push_back(path + ": above maximum");
     }
     if (value.is_string() && node.contains("minLength") &&
         value.get<std::string>().size() < node["minLength"].get<std::size_t>())
@@ -305,4 +308,34 @@ TEST_CASE("an unknown key in a map object is refused as the schema says", "[sche
       REQUIRE(e.field() == field);
     }
   }
+}
+
+TEST_CASE("the vehicle schema's ranges are the loader's", "[schema]") {
+  const Checker checker;
+  const json base = json_fields::readFile(kMaps + "/vehicles/paper_symmetric.json", "vehicle");
+  const json& properties = checker.vehicleSchema()["properties"];
+  int checked = 0;
+  for (auto it = properties.begin(); it != properties.end(); ++it) {
+    if (!it.value().contains("maximum")) continue;
+    const double max = it.value()["maximum"].get<double>();
+    const double min = it.value()["minimum"].get<double>();
+    for (const double x : {min, max, max * 1.01, min > 0 ? min * 0.99 : -1.0}) {
+      json j = base;
+      j[it.key()] = x;
+      const bool schema_ok = checker.errorsOfVehicle(j).empty();
+      bool loads = true;
+      try {
+        vehicleFromJson(j);
+      } catch (const InputError&) {
+        loads = false;
+      }
+      INFO(it.key() << " = " << x);
+      // The upper ends may still be refused by the loader for a derived reason (e.g. Σ), never
+      // the other way round: what the schema refuses, the loader refuses.
+      if (!schema_ok) CHECK_FALSE(loads);
+      if (x == min || x == max) CHECK(schema_ok);
+    }
+    ++checked;
+  }
+  CHECK(checked == 10);
 }

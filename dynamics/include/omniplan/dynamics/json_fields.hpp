@@ -33,6 +33,10 @@ double memberNumber(const json& object, const std::string& path, const std::stri
 
 // Reads and parses a JSON file; the path in errors is `what` (e.g. "vehicle").
 json readFile(const std::string& filename, const std::string& what);
+// Parses JSON text strictly: one value and nothing after it but white space, no NUL byte, no key
+// twice in an object, every number finite. Errors name the field under `what`; `source` names
+// the text in them (e.g. "'map.json'").
+json parseText(const std::string& text, const std::string& what, const std::string& source);
 
 }  // namespace omniplan::json_fields
 
