@@ -78,10 +78,9 @@ bool allFinite(const OdeState& x) {
 // State, samples and events of one run; the integration loop lives in simulate().
 class Run {
  public:
-  Run(const Vehicle& vehicle, const ControlLaw& control, const std::vector<EventFunction>& events,
+  Run(const ControlLaw& control, const std::vector<EventFunction>& events,
       const SimulationOptions& options, double t0)
-      : vehicle_(vehicle),
-        control_(control),
+      : control_(control),
         events_(events),
         options_(options),
         t0_(t0),
@@ -197,7 +196,6 @@ class Run {
     return hi;
   }
 
-  const Vehicle& vehicle_;
   const ControlLaw& control_;
   const std::vector<EventFunction>& events_;
   const SimulationOptions& options_;
@@ -226,7 +224,7 @@ SimulationResult simulate(const Vehicle& vehicle, const SimState& initial, doubl
                           const SimulationOptions& options) {
   validate(options, t0);
   if (!initial.allFinite()) throw InputError("simulation.initial", "must be finite");
-  Run run(vehicle, control, events, options, t0);
+  Run run(control, events, options, t0);
   run.addSample(t0, initial);
   if (run.checkPoint(t0, initial, true) && options.stop_at_first_event) return run.result();
 
