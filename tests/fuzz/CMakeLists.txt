@@ -1,0 +1,16 @@
+# libFuzzer targets, one per loader (clang only: -DOMNIPLAN_FUZZ=ON with CMAKE_CXX_COMPILER=clang++-14).
+# tests/fuzz/run_fuzzers.sh builds and runs them with seed corpora made from the shipped files.
+set(fuzz_libs_vehicle omniplan::dynamics)
+set(fuzz_libs_scenario omniplan::constraints)
+set(fuzz_libs_map omniplan::core)
+set(fuzz_libs_trajectory omniplan::core)
+set(fuzz_libs_path omniplan::profile)
+set(fuzz_libs_bench_log omniplan::bench)
+add_custom_target(omniplan_fuzzers)
+foreach(loader vehicle scenario map trajectory path bench_log)
+  add_executable(fuzz_${loader} fuzz_${loader}.cpp)
+  target_link_libraries(fuzz_${loader} PRIVATE ${fuzz_libs_${loader}} omniplan_warnings)
+  target_link_options(fuzz_${loader} PRIVATE -fsanitize=fuzzer)
+  target_compile_definitions(fuzz_${loader} PRIVATE OMNIPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(omniplan_fuzzers fuzz_${loader})
+endforeach()
