@@ -25,5 +25,7 @@ endfunction()
 omniplan_folder_tests(dynamics omniplan::dynamics)
 omniplan_folder_tests(constraints omniplan::constraints)
 omniplan_folder_tests(planner omniplan::planner)
+# test_kkt_factorization.cpp calls the planner's private KKT factorisation (planner/src) directly.
+target_include_directories(test_planner PRIVATE ${PROJECT_SOURCE_DIR}/planner/src)
 
 add_subdirectory(install)

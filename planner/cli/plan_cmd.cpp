@@ -30,6 +30,7 @@ struct PlanOptions {
   int nodes = 100;
   double refine_time_limit = 120;
   std::string condition = "exact";
+  std::string linear_solver = "ldlt";
   bool json = false;
   bool quiet = false;
 };
@@ -54,6 +55,7 @@ void validate(const PlanOptions& o) {
   if (!(std::isfinite(o.refine_time_limit) && o.refine_time_limit > 0))
     throw InputError("--refine-time-limit", "must be a positive number of seconds");
   parseCondition(o.condition);
+  parseLinearSolver(o.linear_solver, "--linear-solver");
   canonicalPlannerName(o.planner);
 }
 
@@ -91,6 +93,9 @@ nlohmann::json summaryJson(const PlanOptions& o, const Map& map, const Kinodynam
     refinement["iterations"] = refined->iterations;
     refinement["mesh_rounds"] = refined->mesh_rounds;
     refinement["condition"] = o.condition;
+    refinement["linear_solver"] = refined->linear_solver;
+    refinement["mumps_fallback"] = refined->mumps_fallback;
+    if (refined->mumps_fallback) refinement["fallback_reason"] = refined->fallback_reason;
     refinement["verification_passed"] = refined->verification.passed;
     if (refined->success) {
       refinement["duration"] = refined->trajectory.duration();
@@ -146,6 +151,7 @@ int runPlan(const PlanOptions& o) {
     ropts.intervals = o.nodes;
     ropts.condition = parseCondition(o.condition);
     ropts.time_limit = o.refine_time_limit;
+    ropts.linear_solver = parseLinearSolver(o.linear_solver, "--linear-solver");
     if (!o.quiet)
       std::cerr << "plan: refining by collocation (K = " << o.nodes << ", " << o.condition
                 << " reaction condition)\n";
@@ -235,6 +241,9 @@ void addPlanCommand(CLI::App& app, Runner& run) {
                   "wall-clock limit of the refinement, every mesh round [s] (120)");
   sub->add_option("--condition", opts->condition,
                   "reaction constraint in the refinement: exact (Theorem 1) or ball (Theorem 2)");
+  sub->add_option("--linear-solver", opts->linear_solver,
+                  "KKT solver of the refinement: ldlt (default; a failed solve is retried with "
+                  "MUMPS) or mumps");
   sub->add_flag("--json", opts->json, "print one JSON summary object");
   sub->add_flag("--quiet", opts->quiet, "no progress lines on stderr");
   sub->callback([opts, &run] { run = [opts] { return runPlan(*opts); }; });

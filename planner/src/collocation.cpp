@@ -281,6 +281,16 @@ const char* conditionName(ReactionConstraintKind kind) {
 
 }  // namespace
 
+const char* linearSolverName(LinearSolverKind kind) {
+  return kind == LinearSolverKind::Ldlt ? "ldlt" : "mumps";
+}
+
+LinearSolverKind parseLinearSolver(const std::string& name, const std::string& field) {
+  if (name == "ldlt") return LinearSolverKind::Ldlt;
+  if (name == "mumps") return LinearSolverKind::Mumps;
+  throw InputError(field, "must be ldlt or mumps, not \"" + name + "\"");
+}
+
 double obstacleDistance(const Map& map, int o, const Eigen::Vector2d& position) {
   const int circles = static_cast<int>(map.circles.size());
   const int boxes = static_cast<int>(map.boxes.size());
@@ -360,6 +370,9 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
   ipopt.verbose = options.verbose;
   ipopt.options = options.ipopt_options;
   ipopt.user_scaling = options.user_scaling;
+  ipopt.linear_solver = options.linear_solver;
+  ipopt.ldlt_static_regularisation = options.ldlt_static_regularisation;
+  ipopt.ldlt_skip_doomed_trial = options.ldlt_skip_doomed_trial;
 
   RefinementResult result;
   bool every_obstacle = !(options.clearance_window > 0);
@@ -392,6 +405,9 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
     // iterate back into the interior and rediscover the active set.
     if (!cold_start) round_ipopt.options = options.warm_start_ipopt_options + "\n" + ipopt.options;
     cold_start = false;
+    const std::string round_options = round_ipopt.options;
+    if (ipopt.linear_solver == LinearSolverKind::Ldlt)
+      round_ipopt.options = round_options + "\n" + options.ldlt_ipopt_options;
     double last_report = -std::numeric_limits<double>::infinity();
     if (options.progress)
       round_ipopt.on_iteration = [&, round](int iteration, double objective, double infeasibility) {
@@ -408,12 +424,36 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
         progress.infeasibility = infeasibility;
         options.progress(progress);
       };
-    const CollocationSolution solution = solveCollocation(map, setup, guess, round_ipopt);
+    CollocationSolution solution = solveCollocation(map, setup, guess, round_ipopt);
+    RefinementRound summary;
+    if (!solution.solved && ipopt.linear_solver == LinearSolverKind::Ldlt &&
+        solution.status != "Maximum_CpuTime_Exceeded" && solution.status != "User_Requested_Stop") {
+      // The factorisation is ours and young: before giving up, the same solve with MUMPS, and
+      // MUMPS for the rest of this refinement.
+      summary.ldlt_failure = solution.status;
+      if (!solution.linear_solver_error.empty())
+        summary.ldlt_failure += ": " + solution.linear_solver_error;
+      result.mumps_fallback = true;
+      result.fallback_reason = "mesh round " + std::to_string(round) + ": " + summary.ldlt_failure;
+      result.iterations += solution.iterations;
+      ipopt.linear_solver = round_ipopt.linear_solver = LinearSolverKind::Mumps;
+      round_ipopt.options = round_options;
+      if (options.time_limit > 0)
+        round_ipopt.max_cpu_time = std::min(
+            round_ipopt.max_cpu_time,
+            std::max(1e-3, options.time_limit - std::chrono::duration<double>(
+                                                    std::chrono::steady_clock::now() - wall_start)
+                                                    .count()));
+      solution = solveCollocation(map, setup, guess, round_ipopt);
+    }
     result.ipopt_status = solution.status;
+    result.linear_solver = linearSolverName(round_ipopt.linear_solver);
     result.iterations += solution.iterations;
     result.mesh_rounds = round;
-    RefinementRound summary;
     summary.intervals = static_cast<int>(fractions.size());
+    summary.linear_solver = result.linear_solver;
+    summary.factorizations = solution.factorizations;
+    summary.skipped_factorizations = solution.skipped_factorizations;
     summary.ipopt_status = solution.status;
     summary.iterations = solution.iterations;
     summary.ipopt_time = solution.solve_time;
@@ -522,7 +562,11 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
         {"active_fraction", result.active_fraction},
         {"refine_time", result.solve_time},
         {"initial_duration", initial.duration()},
+        {"linear_solver", result.linear_solver},
+        {"mumps_fallback", result.mumps_fallback},
     };
+    if (result.mumps_fallback)
+      out.verification["refinement"]["fallback_reason"] = result.fallback_reason;
   } else if (!result.message.empty()) {
     // the time limit: said above
   } else if (result.ipopt_status == "Solve_Succeeded" ||
@@ -532,6 +576,9 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
   } else {
     result.message = "Ipopt failed: " + result.ipopt_status;
   }
+  if (!result.success && result.mumps_fallback)
+    result.message +=
+        " (after an ldlt failure, " + result.fallback_reason + ", retried with MUMPS)";
   return result;
 }
 

@@ -13,6 +13,7 @@
 #include <limits>
 #include <sstream>
 
+#include "kkt_factorization.hpp"
 #include "omniplan/constraints/clearance.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
@@ -996,10 +997,24 @@ CollocationSolution solveCollocation(const Map& map, const CollocationSetup& set
   options.SetStringValue("mu_strategy", "adaptive");
   options.SetIntegerValue("max_iter", ipopt.max_iterations);
   options.SetNumericValue("max_cpu_time", ipopt.max_cpu_time);
-  options.SetStringValue("linear_solver", "mumps");
-  // One fixed ordering (AMF): MUMPS's automatic choice switched between AMF and METIS from run
-  // to run, and the path of a nonconvex solve depends on the last bits (same seed, same result).
-  options.SetIntegerValue("mumps_pivot_order", 2);
+  if (ipopt.linear_solver == LinearSolverKind::Ldlt) {
+    // Our LDLᵀ behind the MA27 hook (kkt_factorization.hpp says why these options).
+    kkt::registerKktFactorization();
+    kkt::KktOptions kkt_options;
+    kkt_options.static_regularisation = ipopt.ldlt_static_regularisation;
+    kkt_options.skip_doomed_trial = ipopt.ldlt_skip_doomed_trial;
+    kkt::setKktOptionsForThisThread(kkt_options);
+    options.SetStringValue("linear_solver", "ma27");
+    options.SetStringValue("linear_system_scaling", "none");
+    options.SetNumericValue("ma27_pivtol", 1e-8);
+    options.SetNumericValue("ma27_pivtolmax", 1e-8);
+  } else {
+    options.SetStringValue("linear_solver", "mumps");
+    // One fixed ordering (AMF): MUMPS's automatic choice switched between AMF and METIS from
+    // run to run, and the path of a nonconvex solve depends on the last bits (same seed, same
+    // result).
+    options.SetIntegerValue("mumps_pivot_order", 2);
+  }
   if (ipopt.user_scaling) options.SetStringValue("nlp_scaling_method", "user-scaling");
   options.SetStringValue("hessian_approximation", ipopt.exact_hessian ? "exact" : "limited-memory");
   if (ipopt.finite_difference_jacobian)
@@ -1027,6 +1042,7 @@ CollocationSolution solveCollocation(const Map& map, const CollocationSetup& set
     solution.status = applicationStatusName(status);
     return solution;
   }
+  kkt::resetKktStatistics();  // per thread: Ipopt runs the factorisation in this one
   const auto start = std::chrono::steady_clock::now();
   status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
   solution.solve_time =
@@ -1037,6 +1053,12 @@ CollocationSolution solveCollocation(const Map& map, const CollocationSetup& set
   problem.unpack(nlp->solution().data(), solution);
   solution.objective = nlp->objectiveValue();
   solution.linear_system_time = nlp->linearSystemTime();
+  if (ipopt.linear_solver == LinearSolverKind::Ldlt) {
+    const kkt::KktStatistics counts = kkt::kktStatistics();
+    solution.factorizations = counts.factorizations;
+    solution.skipped_factorizations = counts.skipped;
+    if (counts.breakdowns > 0) solution.linear_solver_error = kkt::lastKktBreakdown();
+  }
   return solution;
 }
 

@@ -20,6 +20,16 @@ enum class InitialGuessKind {
               // course is the representative nearest its final (unwrapped) course
 };
 
+// The linear solver of Ipopt's primal-dual (KKT) systems.
+enum class LinearSolverKind {
+  Ldlt,   // our simplicial LDLᵀ with AMD ordering behind Ipopt's MA27 hook (default; README
+          // "Refinement: the KKT factorisation")
+  Mumps,  // the MUMPS that Debian's Ipopt ships
+};
+const char* linearSolverName(LinearSolverKind kind);  // "ldlt", "mumps"
+// "ldlt" or "mumps"; throws InputError(`field`, ...) otherwise.
+LinearSolverKind parseLinearSolver(const std::string& name, const std::string& field);
+
 // Where a running refinement is (RefinementOptions::progress).
 struct RefinementProgress {
   double elapsed = 0;        // s, wall, since the refinement began
@@ -42,10 +52,17 @@ struct RefinementOptions {
   double control_rate_weight = 1e-6;  // regularisation of control rate (README states effect)
   bool verbose = false;               // Ipopt's own output
   bool user_scaling = false;          // Ipopt user scaling (see collocation_problem.hpp)
+  // A solve that fails with ldlt is retried once with MUMPS (RefinementResult::mumps_fallback).
+  LinearSolverKind linear_solver = LinearSolverKind::Ldlt;
+  // ldlt's two departures from a plain LDLᵀ (README "The KKT factorisation"): −1e-8 on pivots
+  // whose diagonal entry is ≤ 0, and the δ_w = 0 trial skipped after two rejections in a row.
+  bool ldlt_static_regularisation = true;
+  bool ldlt_skip_doomed_trial = true;
   // Ipopt options of the re-solves after a mesh refinement (warm starts).
   std::string warm_start_ipopt_options =
       "mu_strategy monotone\nmu_init 1e-4\nbound_push 1e-6\nbound_frac 1e-6";
-  std::string ipopt_options;                // more Ipopt options, "name value" per line
+  std::string ipopt_options;       // more Ipopt options, "name value" per line
+  std::string ldlt_ipopt_options;  // more still, for the ldlt solves only (not a MUMPS retry)
   bool finite_difference_jacobian = false;  // for benchmarks: Ipopt's FD Jacobian instead
   double max_duration = 0;                  // s, upper bound on T (0: 10 × the initial duration)
   double reaction_margin_extra = 0.005;     // N added to ε (and to μN ± F ≥ 0) at the nodes
@@ -66,9 +83,15 @@ struct RefinementOptions {
 struct RefinementRound {
   int intervals = 0;  // K of this round's mesh
   std::string ipopt_status;
+  std::string linear_solver;  // of this solve: "ldlt" or "mumps"
+  // Non-empty: this round's ldlt solve failed (Ipopt's status, and the factorisation's own
+  // message if it broke down) and the figures here are of its MUMPS retry.
+  std::string ldlt_failure;
   int iterations = 0;
   double ipopt_time = 0;               // s, wall
-  double linear_system_time = 0;       // s of it in Ipopt's primal-dual system solves (MUMPS)
+  double linear_system_time = 0;       // s of it in Ipopt's primal-dual system solves
+  long factorizations = 0;             // ldlt: numeric factorisations (0 with MUMPS: not counted)
+  long skipped_factorizations = 0;     // ldlt: δ_w = 0 trials answered without factorising
   int variables = 0, constraints = 0;  // of this round's NLP
   double duration = 0;                 // T found
   bool verified = false;
@@ -83,9 +106,12 @@ struct RefinementResult {
   Trajectory trajectory;     // stage "refined", linear controls (valid when success)
   VerificationReport verification;
   int mesh_rounds = 0;
-  int iterations = 0;          // total Ipopt iterations
-  double solve_time = 0;       // s, wall
-  double active_fraction = 0;  // fraction of nodes with min_i N_i − ε < 0.05 N
+  std::string linear_solver;    // of the last solve: "ldlt" or "mumps"
+  bool mumps_fallback = false;  // an ldlt solve failed and was retried with MUMPS (once)
+  std::string fallback_reason;  // why (the ldlt solve's status and message)
+  int iterations = 0;           // total Ipopt iterations, a failed ldlt solve's included
+  double solve_time = 0;        // s, wall
+  double active_fraction = 0;   // fraction of nodes with min_i N_i − ε < 0.05 N
   std::vector<RefinementRound> rounds;
 };
 

@@ -57,6 +57,9 @@ struct CollocationGuess {
 };
 
 struct IpoptSettings {
+  LinearSolverKind linear_solver = LinearSolverKind::Ldlt;
+  bool ldlt_static_regularisation = true;  // see RefinementOptions
+  bool ldlt_skip_doomed_trial = true;
   bool exact_hessian = true;                // false: L-BFGS ("limited-memory")
   bool finite_difference_jacobian = false;  // Ipopt's "finite-difference-values"
   int max_iterations = 3000;
@@ -78,9 +81,12 @@ struct CollocationSolution {
   bool solved = false;  // Solve_Succeeded or Solved_To_Acceptable_Level
   std::string status;   // Ipopt's ApplicationReturnStatus name
   int iterations = 0;
-  double solve_time = 0;          // s, wall clock of Ipopt's OptimizeTNLP
-  double linear_system_time = 0;  // s of it in the primal-dual system solves (MUMPS)
-  double duration = 0;            // T
+  double solve_time = 0;            // s, wall clock of Ipopt's OptimizeTNLP
+  double linear_system_time = 0;    // s of it in the primal-dual system solves
+  long factorizations = 0;          // ldlt only: numeric factorisations of the KKT matrix
+  long skipped_factorizations = 0;  // ldlt only: δ_w = 0 trials answered without factorising
+  std::string linear_solver_error;  // ldlt only: what broke down ("" if nothing did)
+  double duration = 0;              // T
   double objective = 0;
   std::vector<CollocationPoint> points;
   std::vector<double> separation_angles;
