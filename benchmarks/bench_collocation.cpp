@@ -6,10 +6,12 @@
 //   - the refined duration against the OMPL one, its spread over the seeds, the share of nodes
 //     where the reaction constraint is active (N_i − ε < 0.05 N), and the Theorem 2 ball's time;
 //   - where the K = 100 first solve's time goes: NLP size, iterations, ms per iteration and the
-//     share in Ipopt's linear-system solves (MUMPS), also for the FD solve.
+//     share in Ipopt's linear-system solves, also for the FD solve.
+// Linear solver: ldlt (the default) or MUMPS (--linear-solver mumps); bench_kkt compares them.
 //
 //   bench_collocation [--maps slalom,pillar,...] [--seeds N] [--intervals 50,100,200]
 //                     [--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value']
+//                     [--linear-solver ldlt|mumps]
 //
 // It ends with one Markdown table per figure group; the README quotes them.
 #include <algorithm>
@@ -26,22 +28,14 @@
 #include "omniplan/planner/kinodynamic.hpp"
 #include "omniplan/planner/map_io.hpp"
 #include "omniplan/planner/verify.hpp"
-#include "timing.hpp"
+#include "refinement_bench.hpp"
 
 using namespace omniplan;
 
 namespace {
 
-std::string format(double value, int digits = 2) {
-  if (!std::isfinite(value)) return "-";
-  char buffer[48];
-  std::snprintf(buffer, sizeof buffer, "%.*f", digits, value);
-  return buffer;
-}
-
-double medianOr(const std::vector<double>& values) {
-  return values.empty() ? std::nan("") : timing::median(values);
-}
+using refinement_bench::format;
+using refinement_bench::medianOr;
 
 struct MapFigures {
   std::vector<double> ompl_duration, refined_duration, active_fraction, first_solve_time,
@@ -75,8 +69,7 @@ void printRefinement(const std::string& label, const RefinementResult& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> maps = {"open_field", "pillar",    "slalom",
-                                   "corridor",   "cluttered", "hairpin"};
+  std::vector<std::string> maps = refinement_bench::shippedMaps();
   int seeds = 5;
   std::vector<int> intervals = {50, 100, 200};
   bool finite_differences = true, ball = true, verbose = false, user_scaling = false,
@@ -84,6 +77,7 @@ int main(int argc, char** argv) {
   std::string ipopt_options;  // "name value" lines passed to every solve
   double rate_weight = RefinementOptions{}.control_rate_weight;
   double time_limit = 30;
+  LinearSolverKind linear_solver = LinearSolverKind::Ldlt;
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
     const bool has_value = i + 1 < argc;
@@ -99,6 +93,13 @@ int main(int argc, char** argv) {
       verbose = true;
     } else if (flag == "--ipopt" && has_value) {
       ipopt_options += std::string(argv[++i]) + "\n";
+    } else if (flag == "--linear-solver" && has_value) {
+      try {
+        linear_solver = parseLinearSolver(argv[++i], "--linear-solver");
+      } catch (const InputError& e) {
+        std::fprintf(stderr, "bench_collocation: %s\n", e.what());
+        return 2;
+      }
     } else if (flag == "--no-fd") {
       finite_differences = false;
     } else if (flag == "--no-ball") {
@@ -116,7 +117,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: bench_collocation [--maps a,b] [--seeds N] [--intervals 50,100,200] "
-                   "[--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value']\n");
+                   "[--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value'] "
+                   "[--linear-solver ldlt|mumps]\n");
       return 2;
     }
   }
@@ -128,16 +130,10 @@ int main(int argc, char** argv) {
       MapFigures& f = figures[name];
       std::printf("map %s\n", name.c_str());
       for (int seed = 1; seed <= seeds; ++seed) {
-        KinodynamicOptions kino;
-        kino.seed = seed;
-        kino.time_limit = time_limit;
-        const KinodynamicResult planned = planKinodynamic(map, kino);
-        if (!planned.solved || !verifyTrajectory(map, planned.trajectory).passed) {
-          std::printf("  seed %d: no verified OMPL trajectory\n", seed);
-          continue;
-        }
-        const double ompl = planned.trajectory.duration();
-        std::printf(" seed %d: OMPL %.3f s\n", seed, ompl);
+        const std::optional<Trajectory> planned =
+            refinement_bench::verifiedOmplTrajectory(map, seed, time_limit);
+        if (!planned) continue;
+        const double ompl = planned->duration();
         for (int K : intervals) {
           if (K != 100 && seed > 1) continue;  // the growth with K: from the first seed
           RefinementOptions options;
@@ -148,7 +144,8 @@ int main(int argc, char** argv) {
           if (!warm_start) options.warm_start_ipopt_options.clear();
           if (resampled) options.initial_guess = InitialGuessKind::Resampled;
           options.ipopt_options = ipopt_options;
-          const RefinementResult r = refineTrajectory(map, planned.trajectory, options);
+          options.linear_solver = linear_solver;
+          const RefinementResult r = refineTrajectory(map, *planned, options);
           printRefinement("exact K " + std::to_string(K), r);
           if (!r.rounds.empty()) f.solve_time_by_k[K].push_back(r.rounds.front().ipopt_time);
           f.refine_time_by_k[K].push_back(r.solve_time);
@@ -172,7 +169,7 @@ int main(int argc, char** argv) {
             RefinementOptions fd = options;
             fd.finite_difference_jacobian = true;
             fd.max_mesh_rounds = 0;
-            const RefinementResult slow = refineTrajectory(map, planned.trajectory, fd);
+            const RefinementResult slow = refineTrajectory(map, *planned, fd);
             printRefinement("finite-difference Jacobian K 100", slow);
             if (!slow.rounds.empty()) {
               f.fd_time = slow.rounds.front().ipopt_time;
@@ -188,7 +185,7 @@ int main(int argc, char** argv) {
           if (ball) {
             RefinementOptions b = options;
             b.condition = ReactionConstraintKind::Ball;
-            const RefinementResult rb = refineTrajectory(map, planned.trajectory, b);
+            const RefinementResult rb = refineTrajectory(map, *planned, b);
             printRefinement("ball K 100", rb);
             if (rb.success) f.ball_duration.push_back(rb.trajectory.duration());
           }
@@ -236,11 +233,12 @@ int main(int argc, char** argv) {
     std::printf(" %s (%s) | %s |\n", format(f.fd_time, 2).c_str(), f.fd_status.c_str(),
                 format(f.fd_time / f.fd_analytic_time, 0).c_str());
   }
-  // Why the K = 100 solves take seconds: iterations times the cost of one, most of it MUMPS's.
-  // The FD / analytic ratio per iteration is 1 + (FD Jacobian time) / (the rest of an iteration).
+  // Why the K = 100 solves take seconds: iterations times the cost of one, much of it the linear
+  // solver's. The FD / analytic ratio per iteration is 1 + (FD Jacobian time) / (the rest of an
+  // iteration).
   std::printf(
       "\nK = 100 first solve, where the time goes (medians over seeds; linear system: Ipopt's "
-      "primal-dual solves, i.e. MUMPS factorisations with inertia corrections, and back-solves):"
+      "primal-dual solves, i.e. factorisations with inertia corrections, and back-solves):"
       "\n\n| map | variables | constraints | Ipopt iterations | ms per iteration | in linear "
       "system | FD Jacobian: ms per iteration | FD: in linear system |\n"
       "|---|---:|---:|---:|---:|---:|---:|---:|\n");

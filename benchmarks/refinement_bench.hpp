@@ -1,0 +1,48 @@
+#pragma once
+// What the refinement benchmarks (bench_collocation, bench_kkt) share: the shipped maps, the
+// verified OMPL trajectory of a seed to refine, and the table formatting.
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "omniplan/planner/kinodynamic.hpp"
+#include "omniplan/planner/verify.hpp"
+#include "timing.hpp"
+
+namespace omniplan::refinement_bench {
+
+inline std::vector<std::string> shippedMaps() {
+  return {"open_field", "pillar", "slalom", "corridor", "cluttered", "hairpin"};
+}
+
+// "-" for NaN (no value), else fixed with `digits` decimals.
+inline std::string format(double value, int digits = 2) {
+  if (!std::isfinite(value)) return "-";
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%.*f", digits, value);
+  return buffer;
+}
+
+inline double medianOr(const std::vector<double>& values) {
+  return values.empty() ? std::nan("") : timing::median(values);
+}
+
+// SST's trajectory for `seed` within `time_limit` s, if it passes verification (the line
+// " seed N: OMPL T s", or why not, on stdout).
+inline std::optional<Trajectory> verifiedOmplTrajectory(const Map& map, int seed,
+                                                        double time_limit) {
+  KinodynamicOptions kino;
+  kino.seed = seed;
+  kino.time_limit = time_limit;
+  const KinodynamicResult planned = planKinodynamic(map, kino);
+  if (!planned.solved || !verifyTrajectory(map, planned.trajectory).passed) {
+    std::printf("  seed %d: no verified OMPL trajectory\n", seed);
+    return std::nullopt;
+  }
+  std::printf(" seed %d: OMPL %.3f s\n", seed, planned.trajectory.duration());
+  return planned.trajectory;
+}
+
+}  // namespace omniplan::refinement_bench
