@@ -145,9 +145,11 @@ void ma27ad(int* n_ptr, int* nz_ptr, const int* irn, const int* icn, int* /*iw*/
   }
   ++statistics.analyses;
   try {
-    // Both triangles of the pattern (AMD wants A + Aᵀ; it ignores the diagonal).
+    // Both triangles of the pattern, and the whole diagonal: Eigen's AMD returns the identity
+    // for a pattern without diagonal entries (measured: no fill reduction on a grid).
     std::vector<Eigen::Triplet<double, int>> entries;
-    entries.reserve(2 * static_cast<std::size_t>(nz));
+    entries.reserve(2 * static_cast<std::size_t>(nz) + n);
+    for (int k = 0; k < n; ++k) entries.emplace_back(k, k, 1.0);
     int out_of_range = 0;
     for (int t = 0; t < nz; ++t) {
       if (!inRange(irn[t], n) || !inRange(icn[t], n)) {

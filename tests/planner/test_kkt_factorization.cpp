@@ -209,7 +209,9 @@ TEST_CASE("kkt factorisation: inertia and solutions of random KKT matrices, as I
     const Eigen::VectorXd b = Eigen::VectorXd::Random(nx + m);
     const Eigen::VectorXd exact = factored.ldlt().solve(b);
     Eigen::VectorXd x = ma27.solve(b);
-    CHECK((x - exact).norm() <= 1e-8 * (1 + exact.norm()));
+    // With δ = 0 the regularised matrix has pivots near −1e-8 (condition ~1e8): looser.
+    const double tolerance = regularise && delta == 0 ? 1e-6 : 1e-8;
+    CHECK((x - exact).norm() <= tolerance * (1 + exact.norm()));
     if (regularise) {
       const Eigen::VectorXd exact_k = K.fullPivLu().solve(b);
       for (int step = 0; step < 5; ++step) x += ma27.solve(b - K * x);
@@ -278,6 +280,23 @@ TEST_CASE("kkt factorisation: refactorisation, memory requests, breakdowns", "[p
     CHECK(ma27.factorise(bad, negatives) == kkt::kInfoBreakdown);
     REQUIRE(ma27.factorise(values, negatives) == 0);
     CHECK_FALSE(ma27.solve(Eigen::VectorXd::Ones(17)).array().isNaN().any());
+  }
+  SECTION("MA27AD orders for sparsity: an arrow matrix keeps its dense row last") {
+    // Row 1 couples with every other: in the given order L fills completely (n(n−1)/2
+    // entries); eliminated last, L has only n − 1 (INFO(7), NRLADU, counts L and D).
+    const int size = 60;
+    std::vector<int> arrow_rows, arrow_columns;
+    for (int k = 1; k <= size; ++k) {
+      arrow_rows.push_back(k);
+      arrow_columns.push_back(k);
+      if (k > 1) {
+        arrow_rows.push_back(k);
+        arrow_columns.push_back(1);
+      }
+    }
+    Ma27Caller arrow(size, arrow_rows, arrow_columns);
+    REQUIRE(arrow.analyse() == 0);
+    CHECK(arrow.info[6] - size == size - 1);
   }
   SECTION("MA27AD: N and NZ out of range, indices out of range") {
     Ma27Caller empty(0, {}, {});
