@@ -109,7 +109,10 @@ TEST_CASE("plan: refinement is on by default", "[plan][cli]") {
   REQUIRE(summary.at("refinement").at("ran") == true);
   REQUIRE(summary.at("refinement").at("success") == true);
   CHECK(summary.at("stage") == "refined");
+  CHECK(summary.at("refinement").at("linear_solver") == "ldlt");
+  CHECK(summary.at("refinement").at("mumps_fallback") == false);
   const Trajectory refined = readTrajectoryFile(out.string());
+  CHECK(refined.verification.at("refinement").at("linear_solver") == "ldlt");
   CHECK(refined.stage == "refined");
   CHECK(refined.control_interpolation == ControlInterpolation::Linear);
   CHECK(summary.at("duration").get<double>() <
@@ -172,6 +175,18 @@ TEST_CASE("plan: every bad map exits 1 with its one-line message and writes noth
   CHECK(cases >= 30);
 }
 
+TEST_CASE("plan: --linear-solver mumps refines with MUMPS", "[plan][cli]") {
+  const CliResult r =
+      plan("'" + dataFile("kinodynamic/tiny.json") +
+           "' --seed 3 --nodes 30 --quiet --report '' --json --linear-solver mumps" + " --out '" +
+           scratch("mumps.json").string() + "'");
+  INFO(r.err << r.out);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json summary = nlohmann::json::parse(r.out);
+  REQUIRE(summary.at("refinement").at("success") == true);
+  CHECK(summary.at("refinement").at("linear_solver") == "mumps");
+}
+
 TEST_CASE("plan: bad options exit 1 (or 2 for usage) with one line naming the option",
           "[plan][cli]") {
   const std::string map = "'" + dataFile("kinodynamic/tiny.json") + "' --quiet --report ''";
@@ -184,6 +199,7 @@ TEST_CASE("plan: bad options exit 1 (or 2 for usage) with one line naming the op
       {" --time-limit -2", "--time-limit: must be a positive number of seconds", 1},
       {" --condition cone", "--condition: must be 'exact' (Theorem 1) or 'ball' (Theorem 2)", 1},
       {" --nodes 1", "--nodes: must be at least 2", 1},
+      {" --linear-solver ma57", "--linear-solver: must be ldlt or mumps, not \"ma57\"", 1},
       {" --seed banana", "--seed", 2},
   };
   for (const auto& c : cases) {
