@@ -35,7 +35,7 @@ for target in vehicle map scenario path trajectory bench_log; do
   if ! (cd build-fuzz && "./tests/fuzz/fuzz_$target" "corpus/$target" "${dict[@]}" \
           -max_len=16384 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
           -artifact_prefix="$root/build-fuzz/crash-$target-" "${options[@]}" \
-          > "build-fuzz/fuzz_$target.log" 2>&1); then
+          > "$root/build-fuzz/fuzz_$target.log" 2>&1); then
     failed+=("$target")
     tail -40 "build-fuzz/fuzz_$target.log"
   fi
