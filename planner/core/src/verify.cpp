@@ -37,8 +37,7 @@ double stateDistance(const PlanarState& a, const PlanarState& b) {
 // Groups consecutive failing samples of one check into episodes, each with its worst point.
 class EpisodeTracker {
  public:
-  EpisodeTracker(std::string what, std::vector<Violation>& out)
-      : what_(std::move(what)), out_(&out) {}
+  EpisodeTracker(ViolationKind what, std::vector<Violation>& out) : what_(what), out_(&out) {}
   // `deficit` > tolerance fails (deficit = how far the constraint is violated, ≤ 0 when held).
   void sample(double t, double deficit, double tolerance) {
     if (deficit > tolerance) {
@@ -61,10 +60,10 @@ class EpisodeTracker {
   }
 
  private:
-  std::string what_;
+  ViolationKind what_;
   std::vector<Violation>* out_;
   bool open_ = false;
-  Violation current_{0, "", 0};
+  Violation current_{0, ViolationKind::kReaction, 0};
 };
 
 json orNull(const std::optional<double>& x) {
@@ -118,6 +117,51 @@ Replay replayTrajectory(const Vehicle& vehicle, const Trajectory& tr, double res
   return replay;
 }
 
+namespace {
+
+// The start (the map's, with the map's vehicle) and the goal at the end of the replay (`end`).
+void checkEnds(const Map& map, const Trajectory& tr, const PlanarState& end,
+               const VerificationOptions& options, VerificationReport& report,
+               std::vector<Violation>& episodes) {
+  // The trajectory must start at the map's start, with the map's vehicle.
+  PlanarState start;
+  start << map.start.x, map.start.y, map.start.theta, map.start.v;
+  const double start_error = stateDistance(tr.states[0], start);
+  if (start_error > options.start_tolerance)
+    episodes.push_back({tr.t[0], ViolationKind::kStart, start_error, tr.t[0], tr.t[0]});
+  json traj_vehicle = vehicleParamsToJson(tr.vehicle),
+       map_vehicle = vehicleParamsToJson(map.vehicle->params());
+  traj_vehicle.erase("name");
+  map_vehicle.erase("name");
+  if (traj_vehicle != map_vehicle)
+    episodes.push_back({tr.t[0], ViolationKind::kVehicle, 1, tr.t[0], tr.t[0]});
+
+  // Goal at the end of the replay.
+  const double t_end = tr.t.back();
+  report.goal_position_error = std::hypot(end(0) - map.goal.x, end(1) - map.goal.y);
+  report.goal_theta_error = std::abs(wrapAngle(end(2) - map.goal.theta));
+  report.final_speed = std::hypot(end(3), end(4));
+  report.final_yaw_rate = std::abs(end(5)) / map.vehicle->lambda();
+  const double position_excess = report.goal_position_error - map.goal.position_tolerance;
+  const double theta_excess = report.goal_theta_error - map.goal.theta_tolerance;
+  const double speed_excess =
+      map.goal.stop ? report.final_speed - options.stop_speed_tolerance : -kInf;
+  const double yaw_rate_excess =
+      map.goal.stop ? report.final_yaw_rate - options.stop_yaw_rate_tolerance : -kInf;
+  if (position_excess > 0)
+    episodes.push_back({t_end, ViolationKind::kGoalPosition, position_excess, t_end, t_end});
+  if (theta_excess > 0)
+    episodes.push_back({t_end, ViolationKind::kGoalTheta, theta_excess, t_end, t_end});
+  if (speed_excess > 0)
+    episodes.push_back({t_end, ViolationKind::kGoalSpeed, speed_excess, t_end, t_end});
+  if (yaw_rate_excess > 0)
+    episodes.push_back({t_end, ViolationKind::kGoalYawRate, yaw_rate_excess, t_end, t_end});
+  report.goal_reached =
+      position_excess <= 0 && theta_excess <= 0 && speed_excess <= 0 && yaw_rate_excess <= 0;
+}
+
+}  // namespace
+
 VerificationReport verifyTrajectory(const Map& map, const Trajectory& tr,
                                     const VerificationOptions& options) {
   const Vehicle& vehicle = *map.vehicle;
@@ -137,9 +181,11 @@ VerificationReport verifyTrajectory(const Map& map, const Trajectory& tr,
   const NoSlipCondition no_slip(vehicle, report.friction);
 
   std::vector<Violation> episodes;
-  EpisodeTracker reaction_track("reaction", episodes), voltage_track("voltage", episodes),
-      clearance_track("clearance", episodes), bounds_track("bounds", episodes),
-      friction_track("friction", episodes);
+  EpisodeTracker reaction_track(ViolationKind::kReaction, episodes),
+      voltage_track(ViolationKind::kVoltage, episodes),
+      clearance_track(ViolationKind::kClearance, episodes),
+      bounds_track(ViolationKind::kBounds, episodes),
+      friction_track(ViolationKind::kFriction, episodes);
 
   report.min_reaction_margin = report.min_friction_margin = report.min_clearance = kInf;
   report.max_voltage = 0;
@@ -190,7 +236,7 @@ VerificationReport verifyTrajectory(const Map& map, const Trajectory& tr,
   if (!report.friction_checked) report.min_friction_margin = 0;
 
   // Replay vs the stored states at the knots.
-  EpisodeTracker deviation_track("deviation", episodes);
+  EpisodeTracker deviation_track(ViolationKind::kDeviation, episodes);
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
     const double d = stateDistance(replay.knot_states[k], tr.states[k]);
     if (d > report.max_state_deviation) {
@@ -201,39 +247,7 @@ VerificationReport verifyTrajectory(const Map& map, const Trajectory& tr,
   }
   deviation_track.close();
 
-  // The trajectory must start at the map's start, with the map's vehicle.
-  PlanarState start;
-  start << map.start.x, map.start.y, map.start.theta, map.start.v;
-  const double start_error = stateDistance(tr.states[0], start);
-  if (start_error > options.start_tolerance)
-    episodes.push_back({tr.t[0], "start", start_error, tr.t[0], tr.t[0]});
-  json traj_vehicle = vehicleParamsToJson(tr.vehicle),
-       map_vehicle = vehicleParamsToJson(vehicle.params());
-  traj_vehicle.erase("name");
-  map_vehicle.erase("name");
-  if (traj_vehicle != map_vehicle) episodes.push_back({tr.t[0], "vehicle", 1, tr.t[0], tr.t[0]});
-
-  // Goal at the end of the replay.
-  const PlanarState& end = replay.knot_states.back();
-  const double t_end = tr.t.back();
-  report.goal_position_error = std::hypot(end(0) - map.goal.x, end(1) - map.goal.y);
-  report.goal_theta_error = std::abs(wrapAngle(end(2) - map.goal.theta));
-  report.final_speed = std::hypot(end(3), end(4));
-  report.final_yaw_rate = std::abs(end(5)) / vehicle.lambda();
-  const double position_excess = report.goal_position_error - map.goal.position_tolerance;
-  const double theta_excess = report.goal_theta_error - map.goal.theta_tolerance;
-  const double speed_excess =
-      map.goal.stop ? report.final_speed - options.stop_speed_tolerance : -kInf;
-  const double yaw_rate_excess =
-      map.goal.stop ? report.final_yaw_rate - options.stop_yaw_rate_tolerance : -kInf;
-  if (position_excess > 0)
-    episodes.push_back({t_end, "goal_position", position_excess, t_end, t_end});
-  if (theta_excess > 0) episodes.push_back({t_end, "goal_theta", theta_excess, t_end, t_end});
-  if (speed_excess > 0) episodes.push_back({t_end, "goal_speed", speed_excess, t_end, t_end});
-  if (yaw_rate_excess > 0)
-    episodes.push_back({t_end, "goal_yaw_rate", yaw_rate_excess, t_end, t_end});
-  report.goal_reached =
-      position_excess <= 0 && theta_excess <= 0 && speed_excess <= 0 && yaw_rate_excess <= 0;
+  checkEnds(map, tr, replay.knot_states.back(), options, report, episodes);
 
   report.violation_episodes = episodes.size();
   for (const Violation& e : episodes)
@@ -247,11 +261,41 @@ VerificationReport verifyTrajectory(const Map& map, const Trajectory& tr,
   return report;
 }
 
+const char* violationName(ViolationKind kind) {
+  switch (kind) {
+    case ViolationKind::kReaction:
+      return "reaction";
+    case ViolationKind::kClearance:
+      return "clearance";
+    case ViolationKind::kVoltage:
+      return "voltage";
+    case ViolationKind::kBounds:
+      return "bounds";
+    case ViolationKind::kFriction:
+      return "friction";
+    case ViolationKind::kGoalPosition:
+      return "goal_position";
+    case ViolationKind::kGoalTheta:
+      return "goal_theta";
+    case ViolationKind::kGoalSpeed:
+      return "goal_speed";
+    case ViolationKind::kGoalYawRate:
+      return "goal_yaw_rate";
+    case ViolationKind::kDeviation:
+      return "deviation";
+    case ViolationKind::kStart:
+      return "start";
+    case ViolationKind::kVehicle:
+      return "vehicle";
+  }
+  return "unknown";
+}
+
 json VerificationReport::toJson() const {
   json list = json::array();
   for (const Violation& v : violations)
     list.push_back({{"t", v.t},
-                    {"what", v.what},
+                    {"what", violationName(v.what)},
                     {"amount", v.amount},
                     {"t_start", v.t_start},
                     {"t_end", v.t_end}});
@@ -312,8 +356,9 @@ std::string VerificationReport::summaryText() const {
       << " rad/s\n";
   out << "  replay vs stored  " << fmt(max_state_deviation) << " max at the knots\n";
   for (const Violation& v : violations)
-    out << "  violation: " << v.what << " by " << fmt(v.amount) << " at t = " << fmt(v.t)
-        << " s (from " << fmt(v.t_start) << " to " << fmt(v.t_end) << " s)\n";
+    out << "  violation: " << violationName(v.what) << " by " << fmt(v.amount)
+        << " at t = " << fmt(v.t) << " s (from " << fmt(v.t_start) << " to " << fmt(v.t_end)
+        << " s)\n";
   if (violation_episodes > violations.size())
     out << "  ... " << violation_episodes - violations.size() << " more violations\n";
   return out.str();

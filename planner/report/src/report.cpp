@@ -310,8 +310,8 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
     std::string worst_list = "worst: ";
     for (std::size_t k = 0; k < std::min<std::size_t>(3, verification.violations.size()); ++k) {
       const Violation& v = verification.violations[k];
-      worst_list +=
-          (k ? "; " : "") + v.what + " by " + fixed(v.amount, 3) + " at " + fixed(v.t, 2) + " s";
+      worst_list += std::string(k ? "; " : "") + violationName(v.what) + " by " +
+                    fixed(v.amount, 3) + " at " + fixed(v.t, 2) + " s";
     }
     TextStyle bad = key;
     bad.fill = kLimitColour;

@@ -4,6 +4,9 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "omniplan/core/verify.hpp"
 #include "omniplan/dynamics/model.hpp"
@@ -97,7 +100,7 @@ Trajectory straightRun(const Map& map, double a, double duration, double dt = 0.
   });
 }
 
-const Violation* findViolation(const VerificationReport& r, const std::string& what) {
+const Violation* findViolation(const VerificationReport& r, ViolationKind what) {
   for (const Violation& v : r.violations)
     if (v.what == what) return &v;
   return nullptr;
@@ -141,7 +144,7 @@ TEST_CASE("Example I voltages tip the vehicle: the reaction violation starts at 
   options.reaction_tolerance = 0;
   const VerificationReport r = verifyTrajectory(map, tr, options);
   REQUIRE(!r.passed);
-  const Violation* v = findViolation(r, "reaction");
+  const Violation* v = findViolation(r, ViolationKind::kReaction);
   REQUIRE(v);
   // Spec §9: N3 first reaches 0 at t ≈ 2.69 s. Independently: simulate()'s event location.
   EventFunction lift{"N3", [&map](double, const SimState& s, const Vec3& u) {
@@ -169,12 +172,12 @@ TEST_CASE("friction: the Example I wheel 3 slips before it lifts", "[verify]") {
   // Spec §4: wheel 3 needs μ ≈ 0.8 at t = 0 and μ ≈ 2 at t = 2 s.
   map.limits.friction = 0.7;
   VerificationReport r = verifyTrajectory(map, tr);
-  const Violation* slip = findViolation(r, "friction");
+  const Violation* slip = findViolation(r, ViolationKind::kFriction);
   REQUIRE(slip);
   REQUIRE(slip->t_start == 0);
   map.limits.friction = 1.0;
   r = verifyTrajectory(map, tr);
-  slip = findViolation(r, "friction");
+  slip = findViolation(r, ViolationKind::kFriction);
   REQUIRE(slip);
   // Independently: where |F_3| / N_3 first exceeds 1 along a plain simulation.
   SimulationOptions o;
@@ -203,7 +206,7 @@ TEST_CASE("an obstacle on the path is caught when the footprint touches it", "[v
   const Trajectory tr = straightRun(map, 1.0, 4.0);
   const VerificationReport r = verifyTrajectory(map, tr);
   REQUIRE(!r.passed);
-  const Violation* hit = findViolation(r, "clearance");
+  const Violation* hit = findViolation(r, ViolationKind::kClearance);
   REQUIRE(hit);
   // x(t) = 2 + 2(t − 2) − (t − 2)²/2 after the midpoint; x = 2.5 + tol at t = 2 + 2 − sqrt(4 − 1).
   const double t_touch = 4 - std::sqrt(4 - 2 * (0.5 + 1e-3));
@@ -218,16 +221,16 @@ TEST_CASE("leaving the bounds and exceeding the voltage are caught", "[verify]")
   map.goal.x = 4;
   Trajectory tr = straightRun(map, 1.0, 4.0);
   VerificationReport r = verifyTrajectory(map, tr);
-  const Violation* out = findViolation(r, "bounds");
+  const Violation* out = findViolation(r, ViolationKind::kBounds);
   REQUIRE(out);
   REQUIRE(out->amount == Approx(4 - 2.8).margin(1e-3));  // x_max − footprint = 2.8
-  REQUIRE(!findViolation(r, "clearance"));
+  REQUIRE(!findViolation(r, ViolationKind::kClearance));
 
   map = openMap();
   map.goal.x = 4;
   map.limits.voltage = 1.0;  // the run needs more
   r = verifyTrajectory(map, tr);
-  const Violation* volts = findViolation(r, "voltage");
+  const Violation* volts = findViolation(r, ViolationKind::kVoltage);
   REQUIRE(volts);
   REQUIRE(volts->t_start == 0);
   REQUIRE(volts->amount == Approx(r.max_voltage - 1.0));
@@ -239,7 +242,7 @@ TEST_CASE("linear control interpolation is replayed as linear", "[verify]") {
   const Trajectory tr =
       makeLinearTrajectory(map, 1.0, 0.5, [](double t) { return Vec3(41 * t, 0, 0); });
   const VerificationReport r = verifyTrajectory(map, tr);
-  const Violation* volts = findViolation(r, "voltage");
+  const Violation* volts = findViolation(r, ViolationKind::kVoltage);
   REQUIRE(volts);
   CHECK(volts->t_start == Approx(40.0 / 41.0).margin(1.01e-3));
   REQUIRE(r.max_voltage == Approx(41));
@@ -252,7 +255,7 @@ TEST_CASE("goal misses, drift from the stored states and a wrong start are repor
   Trajectory tr = straightRun(map, 1.0, 4.0);
   tr.states[150](0) += 0.2;  // the stored path claims something the controls do not do
   VerificationReport r = verifyTrajectory(map, tr);
-  const Violation* drift = findViolation(r, "deviation");
+  const Violation* drift = findViolation(r, ViolationKind::kDeviation);
   REQUIRE(drift);
   REQUIRE(drift->t == Approx(1.5));
   REQUIRE(r.max_state_deviation == Approx(0.2).margin(1e-6));
@@ -262,10 +265,10 @@ TEST_CASE("goal misses, drift from the stored states and a wrong start are repor
   tr = straightRun(map, 1.0, 4.0);
   r = verifyTrajectory(map, tr);
   REQUIRE(!r.goal_reached);
-  REQUIRE(findViolation(r, "goal_position"));
-  REQUIRE(findViolation(r, "goal_theta"));
+  REQUIRE(findViolation(r, ViolationKind::kGoalPosition));
+  REQUIRE(findViolation(r, ViolationKind::kGoalTheta));
   REQUIRE(r.goal_theta_error == Approx(0.5).margin(1e-6));
-  REQUIRE(!findViolation(r, "goal_speed"));
+  REQUIRE(!findViolation(r, ViolationKind::kGoalSpeed));
 
   // Cut at the midpoint: at x = 2 moving at 2 m/s.
   map.goal = MapGoal{};
@@ -276,9 +279,9 @@ TEST_CASE("goal misses, drift from the stored states and a wrong start are repor
   cut.reactions.resize(201);
   cut.t.resize(201);
   r = verifyTrajectory(map, cut);
-  REQUIRE(findViolation(r, "goal_speed"));
+  REQUIRE(findViolation(r, ViolationKind::kGoalSpeed));
   REQUIRE(r.final_speed == Approx(2).margin(1e-3));
-  REQUIRE(!findViolation(r, "goal_position"));
+  REQUIRE(!findViolation(r, ViolationKind::kGoalPosition));
   map.goal.stop = false;
   REQUIRE(verifyTrajectory(map, cut).passed);
 
@@ -286,7 +289,7 @@ TEST_CASE("goal misses, drift from the stored states and a wrong start are repor
   map.goal.x = 4;
   map.start.x = 0.5;  // the trajectory starts at 0
   r = verifyTrajectory(map, tr);
-  REQUIRE(findViolation(r, "start"));
+  REQUIRE(findViolation(r, ViolationKind::kStart));
 }
 
 TEST_CASE("a stop goal needs the yaw rate near zero too", "[verify]") {
@@ -303,9 +306,9 @@ TEST_CASE("a stop goal needs the yaw rate near zero too", "[verify]") {
   const VerificationReport r = verifyTrajectory(map, tr);
   REQUIRE(r.final_yaw_rate == Approx(0.5).margin(1e-6));
   REQUIRE(r.final_speed < 1e-9);
-  REQUIRE(findViolation(r, "goal_yaw_rate"));
-  REQUIRE(!findViolation(r, "goal_theta"));
-  REQUIRE(!findViolation(r, "goal_speed"));
+  REQUIRE(findViolation(r, ViolationKind::kGoalYawRate));
+  REQUIRE(!findViolation(r, ViolationKind::kGoalTheta));
+  REQUIRE(!findViolation(r, ViolationKind::kGoalSpeed));
 }
 
 TEST_CASE("violations are listed worst first and bounded in number", "[verify]") {
@@ -323,4 +326,41 @@ TEST_CASE("violations are listed worst first and bounded in number", "[verify]")
   for (std::size_t k = 1; k < r.violations.size(); ++k)
     REQUIRE(r.violations[k - 1].amount >= r.violations[k].amount);
   REQUIRE(r.violations[0].amount == Approx(-r.min_clearance));
+}
+
+TEST_CASE("violation kinds keep their text form in the report's JSON", "[verify]") {
+  // The names trajectory files and docs/formats.md use; every kind has its own.
+  const std::vector<std::pair<ViolationKind, std::string>> names = {
+      {ViolationKind::kReaction, "reaction"},
+      {ViolationKind::kClearance, "clearance"},
+      {ViolationKind::kVoltage, "voltage"},
+      {ViolationKind::kBounds, "bounds"},
+      {ViolationKind::kFriction, "friction"},
+      {ViolationKind::kGoalPosition, "goal_position"},
+      {ViolationKind::kGoalTheta, "goal_theta"},
+      {ViolationKind::kGoalSpeed, "goal_speed"},
+      {ViolationKind::kGoalYawRate, "goal_yaw_rate"},
+      {ViolationKind::kDeviation, "deviation"},
+      {ViolationKind::kStart, "start"},
+      {ViolationKind::kVehicle, "vehicle"},
+  };
+  VerificationReport report;
+  for (std::size_t k = 0; k < names.size(); ++k)
+    report.violations.push_back({double(k), names[k].first, 1.0, double(k), double(k)});
+  const auto j = report.toJson();
+  REQUIRE(j["violations"].size() == names.size());
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    CHECK(std::string(violationName(names[k].first)) == names[k].second);
+    CHECK(j["violations"][k]["what"] == names[k].second);
+  }
+  // A real report writes the same text.
+  Map map = openMap();
+  map.goal.x = 4;
+  map.circles.push_back({Eigen::Vector2d(2, 0.3), 0.2});
+  const VerificationReport hit = verifyTrajectory(map, straightRun(map, 1.0, 4.0));
+  REQUIRE(findViolation(hit, ViolationKind::kClearance));
+  bool written = false;
+  const auto hit_json = hit.toJson();  // (a range over a temporary's member would dangle)
+  for (const auto& v : hit_json["violations"]) written = written || v["what"] == "clearance";
+  CHECK(written);
 }

@@ -24,12 +24,30 @@ struct VerificationOptions {
   std::size_t max_violations = 20;          // episodes kept in the report, worst first
 };
 
+// Which check failed.
+enum class ViolationKind {
+  kReaction,      // N_i − ε below 0
+  kClearance,     // footprint into an obstacle
+  kVoltage,       // |U_i| above U_max
+  kBounds,        // footprint out of the map's bounds
+  kFriction,      // μN_i − |F_i| below 0
+  kGoalPosition,  // the replay ends outside the goal disk
+  kGoalTheta,     // ... off the goal course
+  kGoalSpeed,     // ... moving, when goal.stop
+  kGoalYawRate,   // ... turning, when goal.stop
+  kDeviation,     // replay vs stored states at the knots
+  kStart,         // states[0] is not the map's start
+  kVehicle,       // the trajectory's vehicle is not the map's
+};
+
+// The text form in reports and trajectory files ("reaction", "goal_position", ...).
+const char* violationName(ViolationKind kind);
+
 // One episode of a violated check: consecutive samples where the same check fails.
 struct Violation {
-  double t;          // s, where it is worst
-  std::string what;  // "reaction", "clearance", "voltage", "bounds", "friction", "goal_position",
-                     // "goal_theta", "goal_speed", "goal_yaw_rate", "deviation", "start", "vehicle"
-  double amount;     // by how much (positive), at t, in the check's unit (N, m, V, rad, ...)
+  double t;            // s, where it is worst
+  ViolationKind what;  // written as violationName(what)
+  double amount;       // by how much (positive), at t, in the check's unit (N, m, V, rad, ...)
   double t_start = 0, t_end = 0;  // first and last failing sample of the episode
 };
 
