@@ -132,7 +132,8 @@ int main(int argc, char** argv) {
         kino.seed = seed;
         kino.time_limit = time_limit;
         const KinodynamicResult planned = planKinodynamic(map, kino);
-        if (!planned.solved || !verifyTrajectory(map, planned.trajectory).passed) {
+        if (planned.status != KinodynamicStatus::kSolved ||
+            !verifyTrajectory(map, planned.trajectory).passed) {
           std::printf("  seed %d: no verified OMPL trajectory\n", seed);
           continue;
         }

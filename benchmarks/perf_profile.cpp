@@ -30,7 +30,7 @@ int main() {
     const Summary s = measureEach(
         [&] {
           const PathProfiler profiler(vehicle, circle, l);
-          const SpeedProfile p = profiler.solve();
+          const SpeedProfile p = profiler.solve().profile;
           duration = p.duration();
           doNotOptimize(p.controls.back());
         },
@@ -48,7 +48,7 @@ int main() {
   const Summary sampled = measureEach(
       [&] {
         const Path path = Path::fromPoses(poses, false, vehicle.lambda());
-        const SpeedProfile p = PathProfiler(vehicle, path, limits).solve();
+        const SpeedProfile p = PathProfiler(vehicle, path, limits).solve().profile;
         doNotOptimize(p.t.back());
       },
       41);
@@ -74,7 +74,7 @@ int main() {
   printFigure("circle analysis, fixed heading", analysis_fixed, 1e3, "ms");
 
   // The replay that verifies a profile (1 ms checks).
-  const SpeedProfile lap = PathProfiler(vehicle, circle, limits).solve();
+  const SpeedProfile lap = PathProfiler(vehicle, circle, limits).solve().profile;
   const Summary replay = measureEach(
       [&] { doNotOptimize(verifyProfile(vehicle, limits, lap).min_reaction_margin); }, 11);
   printFigure("verification replay of the 1000-sample lap", replay, 1e3, "ms");

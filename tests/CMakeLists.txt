@@ -48,7 +48,8 @@ omniplan_folder_tests(planner/kinodynamic DATA ${planner_data} LIBS omniplan::ki
 target_include_directories(test_planner_kinodynamic SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 omniplan_folder_tests(planner/collocation DATA ${planner_data}
                       LIBS omniplan::collocation omniplan::profile PkgConfig::IPOPT)
-omniplan_folder_tests(planner/bench DATA ${planner_data} LIBS omniplan::bench)
+omniplan_folder_tests(planner/pipeline DATA ${planner_data} LIBS omniplan::planner)
+omniplan_folder_tests(planner/bench DATA ${planner_data} LIBS omniplan::bench omniplan::planner)
 omniplan_folder_tests(planner/cli DATA ${planner_data} LIBS omniplan::core)
 # Cross-references in the sources and docs/ (reads the source tree; links no library).
 omniplan_folder_tests(docs)

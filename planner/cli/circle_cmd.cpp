@@ -143,11 +143,9 @@ int runCircle(const CircleOptions& o) {
   limits.friction = o.friction;
   CircleAnalysisOptions analysis_options;
   analysis_options.uniform_accel = 2 * M_PI * o.uniform_accel;
-  CircleAnalysis analysis;
-  try {
-    analysis = analyzeCircle(vehicle, spec, limits, analysis_options);
-  } catch (const NoProfileError& e) {
-    std::cerr << "omniplan circle: " << e.what() << "\n";
+  const CircleAnalysis analysis = analyzeCircle(vehicle, spec, limits, analysis_options);
+  if (analysis.status != ProfileStatus::kSolved) {
+    std::cerr << "omniplan circle: " << analysis.message << "\n";
     return kNoSolution;
   }
 
@@ -159,10 +157,9 @@ int runCircle(const CircleOptions& o) {
     LapProfileOptions lap_options;
     lap_options.samples_per_lap = o.samples;
     lap_options.knot_interval = o.knot_interval;
-    try {
-      laps = minimumTimeLaps(vehicle, spec, limits, *o.laps, lap_options);
-    } catch (const NoProfileError& e) {
-      std::cerr << "omniplan circle: " << e.what() << "\n";
+    laps = minimumTimeLaps(vehicle, spec, limits, *o.laps, lap_options);
+    if (laps->status != ProfileStatus::kSolved) {
+      std::cerr << "omniplan circle: " << laps->message << "\n";
       return kNoSolution;
     }
     check = verifyProfile(vehicle, limits, laps->profile);

@@ -46,13 +46,12 @@ int runProfile(const ProfileOptions& o) {
   const Path path = Path::fromPoses(problem.samples, problem.closed, vehicle.lambda(),
                                     problem.from_trajectory ? "trajectory.states" : "path.samples");
   const PathProfiler profiler(vehicle, path, problem.limits);
-  SpeedProfile profile;
-  try {
-    profile = profiler.solve();
-  } catch (const NoProfileError& e) {
-    std::cerr << "omniplan profile: " << e.what() << "\n";
+  const ProfileResult solved = profiler.solve();
+  if (solved.status != ProfileStatus::kSolved) {
+    std::cerr << "omniplan profile: " << solved.message << "\n";
     return kNoSolution;
   }
+  const SpeedProfile& profile = solved.profile;
   const ProfileVerification check = verifyProfile(vehicle, problem.limits, profile);
   if (!check.passed) {
     std::cerr

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "omniplan/bench/bench.hpp"
+#include "omniplan/planner/plan_summary.hpp"
 
 namespace omniplan::bench {
 namespace {
@@ -29,85 +30,43 @@ std::string shortNumber(double value) {  // 10, not 10.000000
   return buffer;
 }
 
-double numberOr(const nlohmann::json& object, const char* key, double fallback) {
-  if (!object.is_object() || !object.contains(key)) return fallback;
-  const auto& v = object.at(key);
-  if (v.is_number()) return v.get<double>();
-  if (v.is_null()) return fallback;
-  throw std::runtime_error(std::string(key) + ": not a number");
-}
-
-bool boolOr(const nlohmann::json& object, const char* key, bool fallback) {
-  if (!object.is_object() || !object.contains(key)) return fallback;
-  const auto& v = object.at(key);
-  if (!v.is_boolean()) throw std::runtime_error(std::string(key) + ": not a boolean");
-  return v.get<bool>();
-}
-
-const nlohmann::json& memberOrNull(const nlohmann::json& object, const char* key) {
-  static const nlohmann::json null;
-  return object.is_object() && object.contains(key) ? object.at(key) : null;
-}
-
 // The log's "status" enum is OMPL's own list of PlannerStatus::StatusType.
 using Status = ompl::base::PlannerStatus;
 
-}  // namespace
-
-// The `plan --json` summary (docs/formats.md §7.4), the fields the benchmark needs:
-//   planner: {solved, approximate, first_solution_time, planning_time, duration,
-//             path_length, segments, min_reaction_margin, verification: {passed}}
-//   refinement: {ran, success, ipopt_status, message, duration, solve_time,
-//                min_reaction_margin, verification_passed}
-// plan refines only a planner trajectory that passed its own verification, so a solved run
-// whose planner trajectory failed it is "verification failed", not "refinement failed".
-void readPlanSummary(const nlohmann::json& summary, RunRecord& record) {
-  if (!summary.is_object()) throw std::runtime_error("summary: not a JSON object");
-  const auto& planner = memberOrNull(summary, "planner");
-  if (!planner.is_object()) throw std::runtime_error("summary.planner: missing");
-  const bool exact = boolOr(planner, "solved", false);
-  record.approximate = !exact && boolOr(planner, "approximate", false);
-  record.solved = exact || record.approximate;
-  record.planner_status = exact                ? Status::EXACT_SOLUTION
-                          : record.approximate ? Status::APPROXIMATE_SOLUTION
-                                               : Status::TIMEOUT;
-  record.time = exact ? numberOr(planner, "first_solution_time", kNaN)
-                      : numberOr(planner, "planning_time", kNaN);
-  if (exact) {
-    record.kinodynamic_duration = numberOr(planner, "duration", kNaN);
-    record.solution_length = numberOr(planner, "path_length", kNaN);
-    record.solution_segments = static_cast<long>(numberOr(planner, "segments", -1));
-    record.min_margin_kinodynamic = numberOr(planner, "min_reaction_margin", kNaN);
+// The fields the log takes from a `plan --json` summary (read by the pipeline's own reader).
+// plan refines only a search trajectory that passed its own verification, so a solved run whose
+// search trajectory failed it is "verification failed", not "refinement failed".
+void recordPlanSummary(const PlanSummary& s, RunRecord& record) {
+  record.approximate = s.approximate;
+  record.solved = s.solved || s.approximate;
+  record.planner_status = s.solved        ? Status::EXACT_SOLUTION
+                          : s.approximate ? Status::APPROXIMATE_SOLUTION
+                                          : Status::TIMEOUT;
+  record.time = s.time;
+  record.kinodynamic_duration = s.kinodynamic_duration;
+  record.solution_length = s.path_length;
+  record.solution_segments = s.segments;
+  record.min_margin_kinodynamic = s.min_margin_kinodynamic;
+  record.ipopt_status = s.ipopt_status;
+  record.refinement_time = s.refinement_time;
+  if (s.refinement_success) {
+    record.refined_duration = s.refined_duration;
+    record.min_margin_refined = s.min_margin_refined;
   }
-  const bool kinodynamic_failed_verification =
-      exact && !boolOr(memberOrNull(planner, "verification"), "passed", true);
-  const auto& refinement = memberOrNull(summary, "refinement");
-  const bool refined = refinement.is_object() && boolOr(refinement, "ran", true);
-  if (refined) {
-    record.ipopt_status = refinement.value("ipopt_status", std::string("other"));
-    record.refinement_time = numberOr(refinement, "solve_time", kNaN);
-    if (boolOr(refinement, "success", false) || refinement.contains("duration")) {
-      record.refined_duration = numberOr(refinement, "duration", kNaN);
-      record.min_margin_refined = numberOr(refinement, "min_reaction_margin", kNaN);
-    }
-    record.verification_passed = boolOr(refinement, "verification_passed", false);
-  }
-  if (!exact)
+  record.verification_passed = s.refinement_ran && s.refined_verified;
+  if (!s.solved)
     record.outcome = Outcome::NoSolution;
-  else if (kinodynamic_failed_verification)
+  else if (!s.kinodynamic_verified)
     record.outcome = Outcome::VerificationFailed;
-  else if (!refined || !std::isfinite(record.refined_duration))
+  else if (!s.refinement_success)
     record.outcome = Outcome::RefinementFailed;
-  else if (!record.verification_passed)
+  else if (!s.refined_verified)
     record.outcome = Outcome::VerificationFailed;
   else
     record.outcome = Outcome::Verified;
-  // A success claim needs the numbers that back it.
-  if (exact && !std::isfinite(record.kinodynamic_duration))
-    throw std::runtime_error("summary.planner.duration: missing for a solved run");
-  if (record.outcome == Outcome::Verified && !std::isfinite(record.min_margin_refined))
-    throw std::runtime_error("summary.refinement.min_reaction_margin: missing");
 }
+
+}  // namespace
 
 RunRecord recordFromProcess(const RunSpec& spec, const ProcessResult& process, double time_limit) {
   RunRecord r;
@@ -149,25 +108,21 @@ RunRecord recordFromProcess(const RunSpec& spec, const ProcessResult& process, d
                                              (stderr_line.empty() ? "" : ": " + stderr_line);
     return r;
   }
-  const RunRecord before = r;
+  PlanSummary read;
   try {
-    readPlanSummary(summary, r);
+    read = readPlanSummary(summary);
   } catch (const std::exception& e) {
-    r = before;  // nothing half-read
     r.outcome = Outcome::InvalidOutput;
     r.planner_status = Status::UNKNOWN;
     r.message = std::string("malformed summary: ") + e.what();
     return r;
   }
+  recordPlanSummary(read, r);
   if (r.outcome != Outcome::Verified) {
     r.message = outcomeName(r.outcome);
     // Why the refinement failed is in the summary; plan's last stderr line says the rest.
-    const auto& refinement = memberOrNull(summary, "refinement");
-    const std::string why = r.outcome == Outcome::RefinementFailed && refinement.is_object() &&
-                                    refinement.contains("message") &&
-                                    refinement.at("message").is_string()
-                                ? refinement.at("message").get<std::string>()
-                                : std::string();
+    const std::string why =
+        r.outcome == Outcome::RefinementFailed ? read.refinement_message : std::string();
     if (!why.empty())
       r.message += ": " + why;
     else if (!stderr_line.empty())

@@ -207,7 +207,7 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
         " N, " + std::to_string(result.margins.friction) + " N, " +
         std::to_string(result.margins.clearance) + " m, goal error " +
         std::to_string(result.goal_error.position) + " m)");
-  result.solved = true;
+  result.status = KinodynamicStatus::kSolved;
   result.trajectory.planner = result.planner;
   result.trajectory.seed = options.seed;
   result.trajectory.planning_time = result.planning_time;

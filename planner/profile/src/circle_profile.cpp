@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "omniplan/dynamics/error.hpp"
 
@@ -186,8 +187,8 @@ RateIntegral tangentRunIntegral(const PhaseConstraints& rows, double rate, bool 
     if (j < 0) continue;  // unbounded |s̈|: no time spent
     const double accel = upper ? interval.hi : -interval.lo;
     if (!(accel > 0))
-      throw NoProfileError("internal: the run is not monotone below the rate " +
-                           std::to_string(rate));
+      throw std::logic_error("internal: the run is not monotone below the rate " +
+                             std::to_string(rate));
     // |s̈| = q_j(w)/|a_j| on this piece.
     const PhaseConstraint& row = rows.rows[j];
     double i0 = 0, i1 = 0;
@@ -205,6 +206,11 @@ namespace {
 // The switching rate of the exact tangent-heading laps: the accelerating and braking angles add
 // up to the laps (bisection; the sum increases with the rate), or, when they cannot, cruising
 // just below ω* makes up the rest.
+// Inside this file only: no tangent-heading lap profile (the public calls return kNoProfile).
+struct NoLapProfile : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 struct TangentSwitch {
   double rate = 0, cruise_angle = 0;
   RateIntegral up, down;
@@ -215,7 +221,7 @@ TangentSwitch tangentSwitch(const PhaseConstraints& rows, double laps) {
   const double total = 2 * M_PI * laps;
   int binding = -1;
   const double steady = maxSteadyRate(rows, &binding);
-  if (!(steady > 0)) throw NoProfileError("no feasible profile: the vehicle cannot move at all");
+  if (!(steady > 0)) throw NoLapProfile("no feasible profile: the vehicle cannot move at all");
   auto excess = [&](double w) {
     return tangentRunIntegral(rows, w, true).angle + tangentRunIntegral(rows, w, false).angle -
            total;
@@ -327,13 +333,18 @@ LapProfile discreteLaps(const Vehicle& vehicle, const CircleSpec& spec, const Pr
   const PathProfiler profiler(vehicle, path, limits);
   LapProfile out;
   out.method = "discrete reachability";
-  out.profile = profiler.solve();
+  ProfileResult solved = profiler.solve();
+  out.status = solved.status;
+  out.message = std::move(solved.message);
+  if (solved.status != ProfileStatus::kSolved) return out;
+  out.profile = std::move(solved.profile);
   out.min_time = out.profile.duration();
   out.peak_rate = *std::max_element(out.profile.rate.begin(), out.profile.rate.end());
   if (options.error_estimate && options.samples_per_lap >= 8) {
     const Path coarse = circlePath(spec, laps, options.samples_per_lap / 2);
-    const double coarse_time = PathProfiler(vehicle, coarse, limits).solve().duration();
-    out.min_time_error_estimate = std::abs(coarse_time - out.min_time);
+    const ProfileResult coarse_result = PathProfiler(vehicle, coarse, limits).solve();
+    if (coarse_result.status == ProfileStatus::kSolved)
+      out.min_time_error_estimate = std::abs(coarse_result.profile.duration() - out.min_time);
   }
   return out;
 }
@@ -348,20 +359,35 @@ LapProfile minimumTimeLaps(const Vehicle& vehicle, const CircleSpec& spec,
     throw InputError("radius", "must be a positive number");
   if (!(options.knot_interval > 0)) throw InputError("knot_interval", "must be positive");
   const ProfileConstraintSet set(vehicle, limits);
-  if (spec.heading == CircleHeading::Tangent) return tangentLaps(vehicle, set, spec, laps, options);
-  return discreteLaps(vehicle, spec, limits, laps, options);
+  if (spec.heading != CircleHeading::Tangent)
+    return discreteLaps(vehicle, spec, limits, laps, options);
+  try {
+    LapProfile out = tangentLaps(vehicle, set, spec, laps, options);
+    out.status = ProfileStatus::kSolved;
+    return out;
+  } catch (const NoLapProfile& e) {
+    LapProfile none;
+    none.message = e.what();
+    return none;
+  }
 }
 
 double minimumLapTime(const Vehicle& vehicle, const CircleSpec& spec, const ProfileLimits& limits,
                       double laps) {
   if (spec.heading == CircleHeading::Tangent) {  // the time needs no profile
     if (!(laps > 0) || !std::isfinite(laps)) throw InputError("laps", "must be a positive number");
-    return tangentSwitch(circleConstraints(ProfileConstraintSet(vehicle, limits), spec, 0.0), laps)
-        .time();
+    try {
+      return tangentSwitch(circleConstraints(ProfileConstraintSet(vehicle, limits), spec, 0.0),
+                           laps)
+          .time();
+    } catch (const NoLapProfile&) {
+      return kInfinity;
+    }
   }
   LapProfileOptions options;
   options.error_estimate = false;
-  return minimumTimeLaps(vehicle, spec, limits, laps, options).min_time;
+  const LapProfile out = minimumTimeLaps(vehicle, spec, limits, laps, options);
+  return out.status == ProfileStatus::kSolved ? out.min_time : kInfinity;
 }
 
 // ---- Analysis ----
@@ -373,15 +399,17 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
   if (!(options.uniform_accel > 0) || !std::isfinite(options.uniform_accel))
     throw InputError("uniform_accel", "must be a positive number");
   const ProfileConstraintSet set(vehicle, limits);
-  const double standing = vehicle.staticMargin();  // min_i d_i g: N at rest
-  if (standing < limits.reaction_margin)
-    throw NoProfileError("the vehicle cannot even stand: its smallest static reaction " +
-                         std::to_string(standing) + " N is below the margin " +
-                         std::to_string(limits.reaction_margin) + " N");
   CircleAnalysis out;
   out.spec = spec;
   out.limits = limits;
   for (int k = 0; k < set.count(); ++k) out.constraint_names.push_back(set.name(k));
+  const double standing = vehicle.staticMargin();  // min_i d_i g: N at rest
+  if (standing < limits.reaction_margin) {
+    out.message = "the vehicle cannot even stand: its smallest static reaction " +
+                  std::to_string(standing) + " N is below the margin " +
+                  std::to_string(limits.reaction_margin) + " N";
+    return out;
+  }
   const bool tangent = spec.heading == CircleHeading::Tangent;
   auto rowsAt = [&](double s) { return circleConstraints(set, spec, s); };
   const PhaseConstraints constant_rows = rowsAt(0.0);
@@ -565,6 +593,7 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
   }
   run.controllable_rate = run.max_rate;
   evaluateProfile(vehicle, set, maps, rows, run);
+  out.status = ProfileStatus::kSolved;
   return out;
 }
 

@@ -131,6 +131,13 @@ std::string rowName(int wheel, const char* format) {
   return out;
 }
 
+ProfileResult noProfile(std::string why) {
+  ProfileResult result;
+  result.status = ProfileStatus::kNoProfile;
+  result.message = std::move(why);
+  return result;
+}
+
 }  // namespace
 
 // ---- Path ----
@@ -379,10 +386,11 @@ PathProfiler::PathProfiler(const Vehicle& vehicle, const Path& path, const Profi
   }
 }
 
-SpeedProfile PathProfiler::solve() const {
+ProfileResult PathProfiler::solve() const {
+  ProfileResult result;
   const std::vector<PathPoint>& points = path_->points();
   const std::size_t n = points.size();
-  SpeedProfile profile;
+  SpeedProfile& profile = result.profile;
   profile.s.resize(n);
   profile.max_rate = max_rate_;
   profile.controllable_rate.assign(n, 0.0);
@@ -420,14 +428,14 @@ SpeedProfile PathProfiler::solve() const {
         std::isfinite(interval.hi) ? std::min(x + 2 * delta * interval.hi, reach) : reach;
     x_next = std::max(x_next, 0.0);
     if (!std::isfinite(x_next))
-      throw NoProfileError("no constraint limits the speed near s = " +
-                           std::to_string(points[k + 1].s) + " (set a voltage limit)");
+      return noProfile("no constraint limits the speed near s = " +
+                       std::to_string(points[k + 1].s) + " (set a voltage limit)");
     profile.accel[k] = (x_next - x) / (2 * delta);
     profile.rate[k + 1] = std::sqrt(x_next);
     const double sum = profile.rate[k] + profile.rate[k + 1];
     if (!(sum > 0))
-      throw NoProfileError("no feasible profile: the path cannot be traversed near s = " +
-                           std::to_string(points[k].s) + " (the speed limit there is 0)");
+      return noProfile("no feasible profile: the path cannot be traversed near s = " +
+                       std::to_string(points[k].s) + " (the speed limit there is 0)");
     profile.t[k + 1] = profile.t[k] + 2 * delta / sum;
     x = x_next;
   }
@@ -436,7 +444,8 @@ SpeedProfile PathProfiler::solve() const {
   for (std::size_t k = 0; k < n; ++k) profile.poses[k] = points[k].pose;
   evaluateProfile(*vehicle_, constraints_, maps_, coefficients_, profile);
   insertSwitchRows(profile);
-  return profile;
+  result.status = ProfileStatus::kSolved;
+  return result;
 }
 
 void PathProfiler::insertSwitchRows(SpeedProfile& profile) const {

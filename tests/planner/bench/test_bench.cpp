@@ -14,6 +14,7 @@
 
 #include "omniplan/bench/bench.hpp"
 #include "omniplan/dynamics/error.hpp"
+#include "omniplan/planner/plan_summary.hpp"
 #include "test_support/run_cli.hpp"
 
 namespace fs = std::filesystem;
@@ -337,21 +338,43 @@ TEST_CASE("recordFromProcess: every failure kind is recorded, none dropped", "[b
 
 namespace {
 
-// The summary as `omniplan plan --json` prints it (planner/cli/plan_cmd.cpp, summaryJson), with
-// the parts a case changes.
-nlohmann::json planSummary() {
-  return nlohmann::json::parse(R"({
-    "map": "m", "seed": 3, "time_limit": 10,
-    "planner": {"name": "SST", "solved": true, "approximate": false, "planning_time": 2.5,
-                "iterations": 1000, "stopped_by_time_limit": false,
-                "first_solution_time": 0.75, "duration": 12.5, "path_length": 6.25,
-                "segments": 40, "min_reaction_margin": 0.125,
-                "verification": {"passed": true, "min_reaction_margin": 0.125}},
-    "refinement": {"ran": true, "success": true, "ipopt_status": "Solve_Succeeded",
-                   "message": "", "solve_time": 4.5, "iterations": 80, "mesh_rounds": 1,
-                   "verification_passed": true, "duration": 6.5,
-                   "min_reaction_margin": 0.0625},
-    "stage": "collocation", "duration": 6.5})");
+// A run's result as planTrajectory returns it, small and made by hand; its summary is what
+// `omniplan plan --json` prints for it (toJson, beside readPlanSummary in omniplan::planner).
+PlanResult planResult() {
+  PlanResult r;
+  r.map_name = "m";
+  r.search.status = KinodynamicStatus::kSolved;
+  r.search.planner = "SST";
+  r.search.planning_time = 2.5;
+  r.search.iterations = 1000;
+  r.search.first_solution_time = 0.75;
+  r.search.path_length = 6.25;
+  r.search.segments = 40;
+  r.search.trajectory.t = {0, 12.5};
+  r.search_verification.emplace();
+  r.search_verification->passed = true;
+  r.search_verification->min_reaction_margin = 0.125;
+  RefinementResult& refined = r.refinement.emplace();
+  refined.success = true;
+  refined.ipopt_status = "Solve_Succeeded";
+  refined.solve_time = 4.5;
+  refined.iterations = 80;
+  refined.mesh_rounds = 1;
+  refined.verification.passed = true;
+  refined.verification.min_reaction_margin = 0.0625;
+  refined.trajectory.t = {0, 6.5};
+  refined.trajectory.stage = "refined";
+  r.trajectory = refined.trajectory;
+  r.verification = refined.verification;
+  r.status = PlanStatus::kVerified;
+  return r;
+}
+
+nlohmann::json planSummary(const PlanResult& result = planResult()) {
+  PlanOptions options;
+  options.seed = 3;
+  options.time_limit = 10;
+  return toJson(result, options, PlanOutputs{"run0.json", ""});
 }
 
 RunRecord recordOf(const nlohmann::json& summary, int exit_code, const std::string& err = "") {
@@ -365,7 +388,7 @@ RunRecord recordOf(const nlohmann::json& summary, int exit_code, const std::stri
 
 }  // namespace
 
-TEST_CASE("readPlanSummary takes every field the log needs from plan --json", "[bench]") {
+TEST_CASE("recordFromProcess takes every field the log needs from plan --json", "[bench]") {
   SECTION("verified") {
     const RunRecord r = recordOf(planSummary(), 0);
     CHECK(r.outcome == Outcome::Verified);
@@ -385,11 +408,13 @@ TEST_CASE("readPlanSummary takes every field the log needs from plan --json", "[
     CHECK(r.message.empty());
   }
   SECTION("no solution: exit 3, the search time, nothing refined") {
-    nlohmann::json j = planSummary();
-    j["planner"] = {{"name", "SST"},   {"solved", false},        {"approximate", true},
-                    {"iterations", 9}, {"planning_time", 10.25}, {"stopped_by_time_limit", true}};
-    j["refinement"] = {{"ran", false}};
-    const RunRecord r = recordOf(j, 3, "omniplan plan: no solution within 10 s\n");
+    PlanResult none;
+    none.search.planner = "SST";
+    none.search.approximate = true;
+    none.search.iterations = 9;
+    none.search.planning_time = 10.25;
+    none.search.stopped_by_time_limit = true;
+    const RunRecord r = recordOf(planSummary(none), 3, "omniplan plan: no solution within 10 s\n");
     CHECK(r.outcome == Outcome::NoSolution);
     CHECK(r.solved);  // as OMPL counts an approximate solution
     CHECK(r.approximate);
@@ -399,24 +424,29 @@ TEST_CASE("readPlanSummary takes every field the log needs from plan --json", "[
     CHECK(r.message == "no solution: omniplan plan: no solution within 10 s");
   }
   SECTION("the planner's trajectory failed verification: not refined, verification failed") {
-    nlohmann::json j = planSummary();
-    j["planner"]["verification"]["passed"] = false;
-    j["refinement"] = {{"ran", false}};
-    const RunRecord r = recordOf(j, 4, "omniplan plan: the trajectory failed verification\n");
+    PlanResult failed = planResult();
+    failed.search_verification->passed = false;
+    failed.refinement.reset();
+    failed.trajectory = failed.search.trajectory;
+    failed.verification = *failed.search_verification;
+    failed.status = PlanStatus::kVerificationFailed;
+    const RunRecord r =
+        recordOf(planSummary(failed), 4, "omniplan plan: the trajectory failed verification\n");
     CHECK(r.outcome == Outcome::VerificationFailed);
     CHECK_FALSE(r.verification_passed);
     CHECK(r.kinodynamic_duration == 12.5);
     CHECK(r.message.find("failed verification") != std::string::npos);
   }
   SECTION("the refinement failed: its status and reason, no refined numbers") {
-    nlohmann::json j = planSummary();
-    j["refinement"] = {{"ran", true},
-                       {"success", false},
-                       {"ipopt_status", "Maximum_Iterations_Exceeded"},
-                       {"message", "Ipopt failed: Maximum_Iterations_Exceeded"},
-                       {"solve_time", 7.5},
-                       {"verification_passed", false}};
-    const RunRecord r = recordOf(j, 0);
+    PlanResult kept = planResult();
+    kept.refinement->success = false;
+    kept.refinement->ipopt_status = "Maximum_Iterations_Exceeded";
+    kept.refinement->message = "Ipopt failed: Maximum_Iterations_Exceeded";
+    kept.refinement->solve_time = 7.5;
+    kept.refinement->verification.passed = false;
+    kept.trajectory = kept.search.trajectory;
+    kept.verification = *kept.search_verification;
+    const RunRecord r = recordOf(planSummary(kept), 0);
     CHECK(r.outcome == Outcome::RefinementFailed);
     CHECK(r.ipopt_status == "Maximum_Iterations_Exceeded");
     CHECK(r.refinement_time == 7.5);

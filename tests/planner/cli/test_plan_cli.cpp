@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -196,4 +197,76 @@ TEST_CASE("plan: bad options exit 1 (or 2 for usage) with one line naming the op
   const CliResult missing = plan("no_such_map_anywhere --quiet");
   CHECK(missing.exit_code == 1);
   CHECK(missing.err.find("map") != std::string::npos);
+}
+
+TEST_CASE("plan: a trajectory that fails verification exits 4 and writes nothing", "[plan][cli]") {
+  // A tolerance of 0 on replay vs stored states: the planner's RK4 states and the adaptive
+  // replay differ by round-off at least, so the search's own trajectory fails its check.
+  const fs::path out = scratch("failed.json"), report = scratch("failed.svg");
+  for (const fs::path& file : {out, report}) std::ofstream(file) << "an earlier result\n";
+  const CliResult r = plan("'" + dataFile("kinodynamic/tiny.json") +
+                           "' --seed 1 --deviation-tolerance 0 --quiet --json --out '" +
+                           out.string() + "' --report '" + report.string() + "'");
+  INFO(r.err << r.out);
+  REQUIRE(r.exit_code == 4);
+  CHECK(r.err.find("failed verification; nothing was written") != std::string::npos);
+  const nlohmann::json summary = nlohmann::json::parse(r.out);
+  CHECK(summary.at("planner").at("solved") == true);
+  CHECK(summary.at("planner").at("verification").at("passed") == false);
+  CHECK(summary.at("refinement").at("ran") == false);  // only a verified trajectory is refined
+  CHECK(summary.at("verification").at("violations").at(0).at("what") == "deviation");
+  CHECK(summary.at("out").is_null());
+  CHECK(summary.at("report").is_null());
+  for (const fs::path& file : {out, report}) CHECK(readText(file) == "an earlier result\n");
+  // The same run at the default tolerance passes and writes both.
+  const CliResult ok =
+      plan("'" + dataFile("kinodynamic/tiny.json") + "' --seed 1 --no-refine --quiet --out '" +
+           out.string() + "' --report '" + report.string() + "'");
+  REQUIRE(ok.exit_code == 0);
+  CHECK(readTrajectoryFile(out.string()).stage == "kinodynamic");
+  CHECK(readText(report).find("verification PASSED") != std::string::npos);
+  fs::remove(out);
+  fs::remove(report);
+}
+
+TEST_CASE("plan: an output path that cannot be written is refused before the search",
+          "[plan][cli]") {
+  const fs::path file = scratch("not_a_folder");
+  std::ofstream(file) << "a regular file\n";
+  const std::string map = "'" + dataFile("kinodynamic/walled_goal.json") + "' --time-limit 5";
+  // Not --quiet: a search would print progress lines (and the no-solution line) on stderr.
+  for (const std::string option : {"--out", "--report"}) {
+    const std::string other = option == "--out" ? " --report ''" : "";
+    const CliResult r =
+        plan(map + other + " " + option + " '" + (file / "trajectory.json").string() + "'");
+    INFO(r.err);
+    CHECK(r.exit_code == 1);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(r.err.rfind("omniplan: " + option + ": cannot write '", 0) == 0);
+    CHECK(r.err.find("is not a folder") != std::string::npos);
+  }
+  CHECK(readText(file) == "a regular file\n");
+  fs::remove(file);
+}
+
+TEST_CASE("plan: --condition ball refines with the Theorem 2 ball, verified", "[plan][cli]") {
+  const fs::path out = scratch("ball.json");
+  const CliResult r = plan("'" + dataFile("kinodynamic/tiny.json") +
+                           "' --seed 3 --nodes 30 --condition ball --quiet --report '' --json" +
+                           " --out '" + out.string() + "'");
+  INFO(r.err << r.out);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json summary = nlohmann::json::parse(r.out);
+  CHECK(summary.at("refinement").at("condition") == "ball");
+  CHECK(summary.at("refinement").at("success") == true);
+  CHECK(summary.at("stage") == "refined");
+  const Trajectory refined = readTrajectoryFile(out.string());
+  CHECK(refined.verification.at("refinement").at("condition") == "ball");
+  // The ball is inside the exact condition's set: the replay passes the exact check.
+  const VerificationReport again =
+      verifyTrajectory(loadMap(dataFile("kinodynamic/tiny.json")), refined);
+  CHECK(again.passed);
+  CHECK(again.min_reaction_margin ==
+        Approx(summary.at("refinement").at("min_reaction_margin").get<double>()).margin(1e-9));
+  fs::remove(out);
 }

@@ -32,8 +32,9 @@ TEST_CASE("every planner's trajectories keep N_i >= eps, on a map where full vol
     options.seed = 2;
     options.time_limit = 2.5;
     const KinodynamicResult result = planKinodynamic(map, options);
-    INFO(name << ": solved " << result.solved << " after " << result.iterations << " iterations");
-    if (!result.solved) continue;
+    INFO(name << ": solved " << (result.status == KinodynamicStatus::kSolved) << " after "
+              << result.iterations << " iterations");
+    if (result.status != KinodynamicStatus::kSolved) continue;
     ++solved;
     const VerificationReport report = verifyTrajectory(map, result.trajectory);
     INFO(report.summaryText());
@@ -55,7 +56,7 @@ TEST_CASE("same seed, same trajectory; another seed, another", "[kinodynamic]") 
   options.time_limit = 120;  // far more than needed: the iteration budget ends the search
   const KinodynamicResult a = planKinodynamic(map, options);
   const KinodynamicResult b = planKinodynamic(map, options);
-  REQUIRE(a.solved);
+  REQUIRE(a.status == KinodynamicStatus::kSolved);
   REQUIRE_FALSE(a.stopped_by_time_limit);
   REQUIRE_FALSE(b.stopped_by_time_limit);
   CHECK(a.iterations == b.iterations);
@@ -67,7 +68,7 @@ TEST_CASE("same seed, same trajectory; another seed, another", "[kinodynamic]") 
   }
   options.seed = 6;
   const KinodynamicResult c = planKinodynamic(map, options);
-  REQUIRE(c.solved);
+  REQUIRE(c.status == KinodynamicStatus::kSolved);
   CHECK(c.trajectory.controls != a.trajectory.controls);
 }
 
@@ -82,8 +83,8 @@ TEST_CASE("SST keeps improving the duration after its first solution", "[kinodyn
   improved.min_improvement_iterations = 40000;
   const KinodynamicResult a = planKinodynamic(map, first);
   const KinodynamicResult b = planKinodynamic(map, improved);
-  REQUIRE(a.solved);
-  REQUIRE(b.solved);
+  REQUIRE(a.status == KinodynamicStatus::kSolved);
+  REQUIRE(b.status == KinodynamicStatus::kSolved);
   // Identical up to the first solution (same seed), then only better durations are accepted.
   CHECK(a.first_solution_iteration == b.first_solution_iteration);
   CHECK(b.trajectory.duration() <= a.trajectory.duration());
@@ -95,7 +96,7 @@ TEST_CASE("a goal behind walls gives no solution within the time limit", "[kinod
   KinodynamicOptions options;
   options.time_limit = 1.0;
   const KinodynamicResult result = planKinodynamic(map, options);
-  CHECK_FALSE(result.solved);
+  CHECK(result.status == KinodynamicStatus::kNoSolution);
   CHECK(result.stopped_by_time_limit);
   CHECK(result.trajectory.t.empty());
   CHECK(result.planning_time < 2.0);

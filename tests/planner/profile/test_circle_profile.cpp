@@ -412,3 +412,30 @@ TEST_CASE("omniplan profile times the path of a trajectory file", "[profile][cli
   REQUIRE(j.at("limits").at("voltage").get<double>() == 20);
   std::filesystem::remove(file);
 }
+
+TEST_CASE("no circle profile is a status with its reason, not an exception", "[profile][circle]") {
+  // ε = 20 N is above the paper vehicle's smallest static reaction: it cannot even stand.
+  const ProfileLimits cannot_stand = limitsWith(48.0, 20.0);
+  const CircleAnalysis analysis = analyzeCircle(paperVehicle(), CircleSpec{}, cannot_stand);
+  CHECK(analysis.status == ProfileStatus::kNoProfile);
+  CHECK(analysis.message.find("cannot even stand") != std::string::npos);
+  CHECK(analyzeCircle(paperVehicle(), CircleSpec{}, limitsWith(48.0, 0.0)).status ==
+        ProfileStatus::kSolved);
+  for (const CircleHeading heading : {CircleHeading::Tangent, CircleHeading::Fixed}) {
+    CircleSpec spec;
+    spec.heading = heading;
+    LapProfileOptions options;
+    options.samples_per_lap = 200;
+    const LapProfile none = minimumTimeLaps(paperVehicle(), spec, cannot_stand, 1.0, options);
+    INFO("fixed heading: " << (heading == CircleHeading::Fixed));
+    CHECK(none.status == ProfileStatus::kNoProfile);
+    CHECK(none.message.find("no feasible profile") != std::string::npos);
+    CHECK(none.profile.t.empty());
+    CHECK(std::isinf(minimumLapTime(paperVehicle(), spec, cannot_stand, 1.0)));
+    const LapProfile some =
+        minimumTimeLaps(paperVehicle(), spec, limitsWith(48.0, 0.0), 1.0, options);
+    CHECK(some.status == ProfileStatus::kSolved);
+    CHECK(some.message.empty());
+    CHECK(some.min_time == Approx(some.profile.duration()));
+  }
+}

@@ -196,7 +196,7 @@ TEST_CASE("a sampled circle gives the same profile time as the exact circle", "[
   const Path sampled = Path::fromPoses(poses, true, vehicle.lambda());
   REQUIRE(sampled.size() == n + 1);
   REQUIRE(sampled.points().back().pose(2) == Approx(2 * M_PI));  // θ unwrapped over the lap
-  const double sampled_time = PathProfiler(vehicle, sampled, limits).solve().duration();
+  const double sampled_time = PathProfiler(vehicle, sampled, limits).solve().profile.duration();
   const double exact_time = minimumLapTime(vehicle, spec, limits, 1.0);
   REQUIRE(sampled_time == Approx(exact_time).epsilon(1e-3));
 }
@@ -210,7 +210,8 @@ TEST_CASE("discrete solver converges at first order to the exact tangent optimum
   double previous_error = 0;
   for (int n : {250, 500, 1000, 2000}) {
     const Path path = circlePath(spec, laps, n);
-    const double error = std::abs(PathProfiler(vehicle, path, limits).solve().duration() - exact);
+    const double error =
+        std::abs(PathProfiler(vehicle, path, limits).solve().profile.duration() - exact);
     INFO("samples per lap " << n << ": error " << error);
     REQUIRE(error < 2e-3 * exact * 250 / n);
     if (previous_error > 0) REQUIRE(error / previous_error == Approx(0.5).margin(0.1));
@@ -227,7 +228,7 @@ TEST_CASE("discrete solver equals a brute-force dynamic programme on a coarse gr
   spec.heading = CircleHeading::Fixed;
   const Path path = circlePath(spec, 0.5, 24);  // 12 segments
   const PathProfiler profiler(vehicle, path, limits);
-  const double solver_time = profiler.solve().duration();
+  const double solver_time = profiler.solve().profile.duration();
   const std::size_t n = path.size();
   const auto& mvc = profiler.maxVelocityCurve();
   const double x_top = std::pow(*std::max_element(mvc.begin(), mvc.end()), 2);
@@ -270,7 +271,7 @@ TEST_CASE("the profile saturates a constraint at every knot but the switches", "
   CircleSpec spec;
   spec.heading = CircleHeading::Fixed;
   const Path path = circlePath(spec, 2.0, 600);
-  const SpeedProfile profile = PathProfiler(vehicle, path, limits).solve();
+  const SpeedProfile profile = PathProfiler(vehicle, path, limits).solve().profile;
   int unsaturated = 0, switches = 0;
   for (std::size_t k = 0; k + 1 < profile.s.size(); ++k) {
     // Rows 1 µs before a knot are the left limits of a jump of s̈, not segments of their own.
@@ -291,7 +292,7 @@ TEST_CASE("a sampled S-curve profile is verified by re-simulation", "[profile]")
   const Vehicle& vehicle = paperVehicle();
   for (const ProfileLimits& limits : {limitsWith(24.0, 1.0), limitsWith(24.0, 1.0, 0.6)}) {
     const Path path = Path::fromPoses(sCurvePoses(800), false, vehicle.lambda());
-    const SpeedProfile profile = PathProfiler(vehicle, path, limits).solve();
+    const SpeedProfile profile = PathProfiler(vehicle, path, limits).solve().profile;
     REQUIRE(profile.duration() > 0);
     // Constraints hold at every knot (exactly, up to round-off) ...
     for (std::size_t k = 0; k < profile.t.size(); ++k) {
@@ -322,14 +323,19 @@ TEST_CASE("bad paths are rejected with the field named", "[profile]") {
   // A margin above the static reactions: the vehicle cannot even stand.
   const Path path = Path::fromPoses(sCurvePoses(20), false, vehicle.lambda());
   const PathProfiler profiler(vehicle, path, limitsWith(24.0, 20.0));
-  REQUIRE_THROWS_AS(profiler.solve(), NoProfileError);
+  const ProfileResult cannot_stand = profiler.solve();
+  REQUIRE(cannot_stand.status == ProfileStatus::kNoProfile);
+  REQUIRE(cannot_stand.message.find("cannot be traversed") != std::string::npos);
+  REQUIRE(cannot_stand.profile.t.empty());
   // Turning in place with no voltage limit: nothing limits the speed (N does not depend on it
   // for the symmetric vehicle), which is reported rather than returned as an infinite profile.
   std::vector<Vec3> spin;
   for (int k = 0; k < 10; ++k) spin.emplace_back(0, 0, 0.1 * k);
   const Path spin_path = Path::fromPoses(spin, false, vehicle.lambda());
   const PathProfiler unbounded(vehicle, spin_path, limitsWith(INFINITY, 0.0));
-  REQUIRE_THROWS_AS(unbounded.solve(), NoProfileError);
-  REQUIRE(
-      std::isfinite(PathProfiler(vehicle, spin_path, limitsWith(24.0, 0.0)).solve().duration()));
+  const ProfileResult no_limit = unbounded.solve();
+  REQUIRE(no_limit.status == ProfileStatus::kNoProfile);
+  REQUIRE(no_limit.message.find("no constraint limits the speed") != std::string::npos);
+  REQUIRE(std::isfinite(
+      PathProfiler(vehicle, spin_path, limitsWith(24.0, 0.0)).solve().profile.duration()));
 }

@@ -114,11 +114,10 @@ struct RunRecord {
   std::string message;  // why it failed (last stderr line, watchdog, ...), empty on success
 };
 
-// The record of a finished run from its process result and its `plan --json` summary. Never
-// throws: whatever went wrong becomes the outcome (timeout, crash, error, invalid output).
+// The record of a finished run from its process result and its `plan --json` summary (read by
+// omniplan::planner's readPlanSummary). Never throws: whatever went wrong becomes the outcome
+// (timeout, crash, error, invalid output).
 RunRecord recordFromProcess(const RunSpec& spec, const ProcessResult& process, double time_limit);
-// The fields a `plan --json` summary provides, into `record` (throws on malformed JSON).
-void readPlanSummary(const nlohmann::json& summary, RunRecord& record);
 
 // ---------------------------------------------------------------- statistics
 

@@ -56,13 +56,20 @@ struct KinodynamicOptions {
   double progress_interval = 2.0;
 };
 
+// The "no answer" convention of every stage (docs/planning.md §1.1): a status, not a flag or an
+// exception. kNoSolution is an answer, not an error: nothing reached the goal region in time.
+enum class KinodynamicStatus {
+  kSolved,      // an exact solution (the goal region reached)
+  kNoSolution,  // none within the limits (see `approximate` for OMPL's closest approach)
+};
+
 struct KinodynamicResult {
-  bool solved = false;             // an exact solution (the goal region reached)
+  KinodynamicStatus status = KinodynamicStatus::kNoSolution;
   bool approximate = false;        // no exact solution, but OMPL reported an approximate one
-  Trajectory trajectory;           // stage "kinodynamic", zero-order hold; set when solved
+  Trajectory trajectory;           // stage "kinodynamic", zero-order hold; set when kSolved
   std::string planner;             // canonical name
   double planning_time = 0;        // s, wall
-  double first_solution_time = 0;  // s, wall (when solved)
+  double first_solution_time = 0;  // s, wall (when kSolved)
   unsigned long iterations = 0;    // planner iterations run
   unsigned long first_solution_iteration = 0;
   bool stopped_by_time_limit = false;  // the wall clock, not the seed, ended the search

@@ -51,6 +51,10 @@ struct CircleAnalysisOptions {
 };
 
 struct CircleAnalysis {
+  // kNoProfile: the vehicle cannot even stand, or cannot move at all (`message`); only spec,
+  // limits and constraint_names are set then.
+  ProfileStatus status = ProfileStatus::kNoProfile;
+  std::string message;
   CircleSpec spec;
   ProfileLimits limits;
   std::vector<std::string> constraint_names;
@@ -90,6 +94,8 @@ struct LapProfileOptions {
 };
 
 struct LapProfile {
+  ProfileStatus status = ProfileStatus::kNoProfile;  // the rest is set when kSolved
+  std::string message;                               // why there is none (kNoProfile)
   SpeedProfile profile;
   double min_time = 0;  // s
   std::string method;   // "exact bang-bang" or "discrete reachability"
@@ -100,7 +106,7 @@ struct LapProfile {
 };
 
 // Minimum-time rest-to-rest profile for `laps` laps (exact for the tangent heading; discrete
-// reachability for the fixed heading). Throws NoProfileError if none exists.
+// reachability for the fixed heading); kNoProfile if none exists.
 LapProfile minimumTimeLaps(const Vehicle& vehicle, const CircleSpec& spec,
                            const ProfileLimits& limits, double laps,
                            const LapProfileOptions& options = {});

@@ -2,8 +2,8 @@
 // Time-optimal speed profiles along a fixed path p(s) = (x(s), y(s), θ(s)) (docs/profiles.md §2).
 //
 // Along the path the pseudovelocities are v = e(s) ṡ and v̇ = e(s) s̈ + e′(s) ṡ². Inverse
-// dynamics (docs/model.md §3) makes U affine in s̈, ṡ² and ṡ (the ṡ term is the motors' back-EMF c2), and
-// N, F (docs/model.md §4) are affine in U and v̇ and quadratic in v, so every constraint is
+// dynamics (docs/model.md §3) makes U affine in s̈, ṡ² and ṡ (the ṡ term is the motors' back-EMF
+// c2), and N, F (docs/model.md §4) are affine in U and v̇ and quadratic in v, so every constraint is
 //
 //     a(s) s̈ + b(s) ṡ² + c(s) ṡ + d(s) ≥ 0.
 //
@@ -157,6 +157,19 @@ struct SpeedProfile {
   double duration() const { return t.empty() ? 0.0 : t.back() - t.front(); }
 };
 
+// The "no answer" convention of every stage (docs/planning.md §1.1): a status, not an exception.
+// kNoProfile is an answer, not an error (exit code 3 in the CLI).
+enum class ProfileStatus {
+  kSolved,     // `profile` is the minimum-time profile
+  kNoProfile,  // no feasible profile exists; `message` says where and why
+};
+
+struct ProfileResult {
+  ProfileStatus status = ProfileStatus::kNoProfile;
+  SpeedProfile profile;  // when kSolved
+  std::string message;   // when kNoProfile
+};
+
 // The discrete reachability method (docs/profiles.md §2.3): on the grid s_0 < … < s_n with s̈
 // constant on each segment (so ṡ² is linear in s), constraints are enforced exactly at every
 // knot. A backward pass computes the controllable set K_k = [0, X_k] of ṡ² (connected component
@@ -175,9 +188,9 @@ class PathProfiler {
   const std::vector<PathVelocityMap>& velocityMaps() const { return maps_; }
   const std::vector<double>& maxVelocityCurve() const { return max_rate_; }
 
-  // Minimum-time profile from rest at s_0 to rest at s_n. Throws NoProfileError when the path
-  // cannot be traversed (the maximum velocity curve is 0 somewhere inside it).
-  SpeedProfile solve() const;
+  // Minimum-time profile from rest at s_0 to rest at s_n; kNoProfile when the path cannot be
+  // traversed (the maximum velocity curve is 0 somewhere inside it) or nothing limits the speed.
+  ProfileResult solve() const;
 
  private:
   void insertSwitchRows(SpeedProfile& profile) const;
@@ -188,12 +201,6 @@ class PathProfiler {
   std::vector<PathVelocityMap> maps_;
   std::vector<PhaseConstraints> coefficients_;
   std::vector<double> max_rate_;
-};
-
-// No feasible profile exists (not an input error: exit code 3 in the CLI).
-class NoProfileError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
 };
 
 // Fills controls, reactions, v, tangents and active of a profile from s, rate, accel (inverse

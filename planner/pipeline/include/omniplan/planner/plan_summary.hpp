@@ -1,0 +1,43 @@
+#pragma once
+// The `plan --json` summary (docs/formats.md §7.4): its writer and its reader side by side, so
+// that `omniplan bench`, which reads what `omniplan plan` printed, cannot drift from it.
+#include <limits>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "omniplan/planner/plan.hpp"
+
+namespace omniplan {
+
+// The summary of one run, as `omniplan plan --json` prints it: `out` and `report` are the files
+// writePlanOutputs wrote (null when it wrote none).
+nlohmann::json toJson(const PlanResult& result, const PlanOptions& options,
+                      const PlanOutputs& outputs);
+
+// What the benchmark takes from a summary.
+struct PlanSummary {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  bool solved = false;                   // planner.solved: an exact solution
+  bool approximate = false;              // only an approximate one
+  double time = kNaN;                    // s to the first exact solution, or spent without one
+  double kinodynamic_duration = kNaN;    // s, of the search's trajectory
+  double path_length = kNaN;             // m
+  long segments = -1;                    // control segments
+  double min_margin_kinodynamic = kNaN;  // min N_i − ε [N] of the search's trajectory
+  bool kinodynamic_verified = false;     // it passed the built-in verification
+  bool refinement_ran = false;
+  bool refinement_success = false;
+  std::string ipopt_status = "not run";
+  std::string refinement_message;  // why the refinement failed
+  double refinement_time = kNaN;   // s, wall
+  double refined_duration = kNaN;  // s, when it succeeded
+  double min_margin_refined = kNaN;
+  bool refined_verified = false;  // the refined trajectory passed its verification
+};
+
+// Throws std::runtime_error naming the member when the summary is malformed, or claims a
+// success without the numbers that back it.
+PlanSummary readPlanSummary(const nlohmann::json& summary);
+
+}  // namespace omniplan
