@@ -101,7 +101,8 @@ int main(int argc, char** argv) {
           const KinodynamicResult r = planKinodynamic(map, options);
           search.push_back(r.planning_time);
           bool passed = false;
-          if (r.solved) {
+          const bool solved_here = r.status == KinodynamicStatus::kSolved;
+          if (solved_here) {
             ++solved;
             first.push_back(r.first_solution_time);
             duration.push_back(r.trajectory.duration());
@@ -113,9 +114,9 @@ int main(int argc, char** argv) {
                        "%s %s seed %d: %s, first %.2f s, search %.2f s, duration %.2f s, "
                        "%lu iterations%s\n",
                        map.name.c_str(), r.planner.c_str(), seed,
-                       r.solved ? (passed ? "verified" : "VERIFICATION FAILED") : "no solution",
+                       solved_here ? (passed ? "verified" : "VERIFICATION FAILED") : "no solution",
                        r.first_solution_time, r.planning_time,
-                       r.solved ? r.trajectory.duration() : 0.0, r.iterations,
+                       solved_here ? r.trajectory.duration() : 0.0, r.iterations,
                        r.stopped_by_time_limit ? " (time limit)" : "");
         }
         std::printf("| %s | %s | %d/%d | %d/%d | %s | %s | %s |\n", map.name.c_str(),

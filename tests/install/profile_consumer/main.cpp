@@ -11,7 +11,8 @@ int main(int argc, char** argv) {
   const omniplan::Path path =
       omniplan::Path::fromPoses(problem.samples, problem.closed, vehicle.lambda(), "path.samples");
   const omniplan::PathProfiler profiler(vehicle, path, problem.limits);
-  const omniplan::SpeedProfile profile = profiler.solve();
-  std::printf("%.6f\n", profile.duration());
-  return profile.duration() > 0 ? 0 : 1;
+  const omniplan::ProfileResult result = profiler.solve();
+  if (result.status != omniplan::ProfileStatus::kSolved) return 3;
+  std::printf("%.6f\n", result.profile.duration());
+  return result.profile.duration() > 0 ? 0 : 1;
 }
