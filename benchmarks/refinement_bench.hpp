@@ -37,7 +37,8 @@ inline std::optional<Trajectory> verifiedOmplTrajectory(const Map& map, int seed
   kino.seed = seed;
   kino.time_limit = time_limit;
   const KinodynamicResult planned = planKinodynamic(map, kino);
-  if (!planned.solved || !verifyTrajectory(map, planned.trajectory).passed) {
+  if (planned.status != KinodynamicStatus::kSolved ||
+      !verifyTrajectory(map, planned.trajectory).passed) {
     std::printf("  seed %d: no verified OMPL trajectory\n", seed);
     return std::nullopt;
   }
