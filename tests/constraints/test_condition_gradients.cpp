@@ -6,6 +6,7 @@
 #include "omniplan/constraints/reaction_condition.hpp"
 #include "omniplan/constraints/voltage_box.hpp"
 #include "test_support/finite_difference.hpp"
+#include "test_support/momentum_balance.hpp"
 #include "test_support/random_vehicle.hpp"
 
 using namespace omniplan;
@@ -56,7 +57,10 @@ TEST_CASE("ReactionCondition: value, gradients and half-space form", "[constrain
       const Vec3 v = test::randomVelocity(rng, vehicle), U = test::randomVoltage(rng);
       Mat3 d_dv, d_dU;
       const Vec3 g = condition.valueWithGradient(v, U, d_dv, d_dU);
-      CHECK((g - condition.value(v, U)).norm() == 0.0);
+      // N_i − ε with N from Statement 1's A N = r, assembled independently of A^N … D^N.
+      const Vec3 independent =
+          test::reactionsFromMomentumTheorems(vehicle, v, U) - Vec3::Constant(condition.margin());
+      CHECK(relativeError(g, independent) < 1e-10);
       CHECK(relativeError(d_dv, centralJacobian<3, 3>(
                                     [&](const Vec3& x) { return condition.value(x, U); }, v)) <
             1e-7);

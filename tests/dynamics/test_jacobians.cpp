@@ -4,6 +4,7 @@
 
 #include "omniplan/dynamics/model.hpp"
 #include "test_support/finite_difference.hpp"
+#include "test_support/momentum_balance.hpp"
 #include "test_support/random_vehicle.hpp"
 
 using namespace omniplan;
@@ -52,8 +53,7 @@ TEST_CASE("reactionOffsetJacobian and reactionsWithJacobian match finite differe
     const Mat3 fd_f =
         centralJacobian<3, 3>([&](const Vec3& x) { return reactionOffset(vehicle, x); }, v);
     Mat3 dN_dv, dN_dU;
-    const Vec3 N = reactionsWithJacobian(vehicle, v, U, dN_dv, dN_dU);
-    CHECK((N - reactions(vehicle, v, U)).norm() == 0.0);
+    reactionsWithJacobian(vehicle, v, U, dN_dv, dN_dU);
     CHECK(relativeError(dN_dv, fd_v) < kTolerance);
     CHECK(relativeError(dN_dU, fd_U) < kTolerance);
     CHECK(relativeError(reactionOffsetJacobian(vehicle, v), fd_f) < kTolerance);
@@ -67,10 +67,24 @@ TEST_CASE("tractionWithJacobian matches finite differences", "[dynamics][jacobia
     const Mat3 fd_U =
         centralJacobian<3, 3>([&](const Vec3& x) { return traction(vehicle, v, x); }, U);
     Mat3 dF_dv, dF_dU;
-    const Vec3 F = tractionWithJacobian(vehicle, v, U, dF_dv, dF_dU);
-    CHECK((F - traction(vehicle, v, U)).norm() == 0.0);
+    tractionWithJacobian(vehicle, v, U, dF_dv, dF_dU);
     CHECK(relativeError(dF_dv, fd_v) < kTolerance);
     CHECK(relativeError(dF_dU, fd_U) < kTolerance);
+  });
+}
+
+// The values the *WithJacobian functions return, against the momentum theorems they come from
+// (docs/model.md §4): N solves A N = r, and the traction reactions F_i r_i give m a_S and Λ² θ̈.
+TEST_CASE("reactionsWithJacobian and tractionWithJacobian values satisfy the momentum theorems",
+          "[dynamics][jacobian][momentum]") {
+  forRandomStates([](const Vehicle& vehicle, const Vec3& v, const Vec3& U) {
+    Mat3 a, b;
+    const Vec3 N = reactionsWithJacobian(vehicle, v, U, a, b);
+    const Vec3 N_independent = test::reactionsFromMomentumTheorems(vehicle, v, U);
+    CHECK(relativeError(N, N_independent) < 1e-10);
+    const Vec3 F = tractionWithJacobian(vehicle, v, U, a, b);
+    const Vec3 required = test::requiredHorizontalResultant(vehicle, v, U);
+    CHECK(relativeError(test::horizontalResultant(vehicle, F), required) < 1e-10);
   });
 }
 
