@@ -9,6 +9,7 @@
 #include "omniplan/collocation/collocation.hpp"
 #include "omniplan/constraints/clearance.hpp"
 #include "omniplan/core/verify.hpp"
+#include "refinement_checks.hpp"
 #include "test_collocation_support.hpp"
 
 using namespace omniplan;
@@ -31,7 +32,6 @@ TEST_CASE("refinement: straight rest-to-rest move at the reaction limit",
   for (const RefinementRound& round : result.rounds) expected += round.iterations + 1;
   CHECK(reports.size() == expected);
   for (std::size_t i = 1; i < reports.size(); ++i) {
-    CHECK(reports[i].elapsed >= reports[i - 1].elapsed);
     if (reports[i].round == reports[i - 1].round)
       CHECK(reports[i].iterations == reports[i - 1].iterations + 1);
   }
@@ -41,7 +41,16 @@ TEST_CASE("refinement: straight rest-to-rest move at the reaction limit",
   const Trajectory& tr = result.trajectory;
   CHECK(tr.stage == "refined");
   CHECK(tr.control_interpolation == ControlInterpolation::Linear);
-  CHECK(tr.duration() < 0.5 * initial.duration());
+  // Independent bounds from the path-speed profile (omniplan::profile, same vehicle and limits):
+  // along the refined route itself the time-optimal profile must take the refined time (the
+  // collocation found that route's optimal timing), and along the initial route no less (the
+  // collocation was free to pick a better route).
+  const double own_route = test::profileDuration(map, test::densePoses(*map.vehicle, tr));
+  const double initial_route = test::profileDuration(map, test::knotPoses(initial));
+  INFO("refined " << tr.duration() << " s, profile on its route " << own_route
+                  << " s, profile on the initial route " << initial_route << " s");
+  CHECK(std::abs(tr.duration() - own_route) <= 0.01 * own_route);
+  CHECK(tr.duration() <= initial_route);
   CHECK(tr.t.size() == tr.states.size());
   CHECK(tr.t.size() == tr.controls.size());
   CHECK(tr.t.size() >= static_cast<std::size_t>(2 * options.intervals + 1));

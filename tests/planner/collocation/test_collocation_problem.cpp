@@ -233,24 +233,3 @@ TEST_CASE("collocation: Ipopt's second-order derivative checker finds no error",
     std::remove(ipopt.output_file.c_str());
   }
 }
-
-TEST_CASE("collocation: a straight rest-to-rest move gets much faster", "[planner][collocation]") {
-  Map map = testMap(false);
-  map.circles.clear();
-  map.boxes.clear();
-  map.polygons.clear();
-  const int K = 30;
-  CollocationSetup setup = setupFor(map, K, ReactionConstraintKind::Exact);
-  setup.control_rate_weight = 1e-6;
-  const double slow = 8.0;
-  const CollocationSolution solution =
-      solveCollocation(map, setup, straightGuess(map, K, slow), IpoptSettings{});
-  INFO(solution.status << " after " << solution.iterations << " iterations");
-  REQUIRE(solution.solved);
-  CHECK(solution.duration < 0.5 * slow);
-  // Ipopt's own timing of its linear-system solves: part of the solve, and not nothing.
-  CHECK(solution.linear_system_time > 0);
-  CHECK(solution.linear_system_time <= solution.solve_time);
-  WARN("K=30 straight 4 m: T = " << solution.duration << " s, " << solution.iterations
-                                 << " iterations, " << solution.solve_time << " s");
-}

@@ -70,8 +70,8 @@ inline CollocationGuess straightGuess(const Map& map, int intervals, double dura
   return guess;
 }
 
-// A slow zero-order-hold "kinodynamic" trajectory of the straight move (as OMPL would hand over).
-inline Trajectory straightInitialTrajectory(const Map& map, double duration, int knots) {
+// An empty zero-order-hold "kinodynamic" trajectory on the map (as OMPL would hand over).
+inline Trajectory kinodynamicTrajectoryOn(const Map& map) {
   Trajectory tr;
   tr.map = map.name;
   tr.vehicle = map.vehicle->params();
@@ -80,6 +80,12 @@ inline Trajectory straightInitialTrajectory(const Map& map, double duration, int
   tr.reaction_margin = map.limits.reaction_margin;
   tr.voltage_limit = map.limits.voltage;
   tr.planner = "test";
+  return tr;
+}
+
+// A slow zero-order-hold "kinodynamic" trajectory of the straight move (as OMPL would hand over).
+inline Trajectory straightInitialTrajectory(const Map& map, double duration, int knots) {
+  Trajectory tr = kinodynamicTrajectoryOn(map);
   for (int k = 0; k < knots; ++k) {
     const double s = double(k) / (knots - 1);
     const CollocationPoint z = straightMovePoint(map, duration, s);
