@@ -7,8 +7,12 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <random>
+#include <regex>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "omniplan/core/trajectory_io.hpp"
 #include "omniplan/dynamics/json_fields.hpp"
@@ -101,6 +105,102 @@ TEST_CASE("trajectory file round trip is exact", "[trajectory_io]") {
     for (const auto& entry : fs::directory_iterator(file.parent_path()))
       REQUIRE(entry.path().filename().string().find(".tmp") == std::string::npos);
     fs::remove_all(file.parent_path());
+  }
+}
+
+namespace {
+// The keys of the docs/formats.md §6 example, in its order.
+std::vector<std::string> documentedKeys() {
+  std::ifstream in(std::string(OMNIPLAN_SOURCE_DIR) + "/docs/formats.md");
+  REQUIRE(in);
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t section = doc.find("## 6. Trajectory file");
+  REQUIRE(section != std::string::npos);
+  const std::size_t begin = doc.find("```json", section), end = doc.find("```", begin + 7);
+  REQUIRE(end != std::string::npos);
+  const std::string example = doc.substr(begin, end - begin);
+  std::vector<std::string> keys;
+  const std::regex key("\"([a-z_]+)\":");
+  for (auto it = std::sregex_iterator(example.begin(), example.end(), key);
+       it != std::sregex_iterator(); ++it)
+    keys.push_back((*it)[1]);
+  return keys;
+}
+
+// A line `  "key": value,` (or without the comma): the value's text.
+std::string valueText(const std::string& line, const std::string& key, bool no_comma) {
+  const std::string head = "  \"" + key + "\": ";
+  REQUIRE(line.compare(0, head.size(), head) == 0);
+  std::string value = line.substr(head.size());
+  if (!no_comma) {
+    REQUIRE(!value.empty());
+    REQUIRE(value.back() == ',');
+    value.pop_back();
+  }
+  return value;
+}
+
+std::vector<std::string> fileLines(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// docs/formats.md §6: "keys in this order, each on one line, one line per row of a table".
+void requireDocumentedLayout(const std::vector<std::string>& lines, const Trajectory& written) {
+  const std::vector<std::string> keys = documentedKeys();
+  REQUIRE(keys.size() == 15);
+  const json whole = trajectoryToJson(written);
+  const std::size_t rows = written.t.size();
+  // "{", one line per key, plus per table ("states", "controls", "reactions") one line per row
+  // and the closing bracket's line, then "}".
+  REQUIRE(lines.size() == 2 + keys.size() + 3 * (rows + 1));
+  REQUIRE(lines.front() == "{");
+  REQUIRE(lines.back() == "}");
+  std::size_t at = 1;
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const std::string& key = keys[k];
+    const bool last = k + 1 == keys.size();
+    INFO("key " << key << ", line " << at + 1 << ": " << lines[at]);
+    const bool table = key == "states" || key == "controls" || key == "reactions";
+    // A table's comma follows its closing bracket.
+    const std::string value = valueText(lines[at++], key, last || table);
+    if (table) {
+      REQUIRE(value == "[");
+      for (std::size_t r = 0; r < rows; ++r) {
+        std::string row = lines[at++];
+        INFO("row " << r << ": " << row);
+        REQUIRE(row.compare(0, 4, "    ") == 0);
+        if (r + 1 < rows) {
+          REQUIRE(row.back() == ',');
+          row.pop_back();
+        }
+        const json parsed = json::parse(row.substr(4));
+        REQUIRE(parsed.size() == (key == "states" ? 6u : 3u));
+        REQUIRE(parsed == whole.at(key)[r]);
+      }
+      REQUIRE(lines[at++] == (last ? "  ]" : "  ],"));
+    } else {
+      // The whole value (the vehicle and verification objects, and the t array) on its line.
+      REQUIRE(json::parse(value) == whole.at(key));
+    }
+  }
+  REQUIRE(at + 1 == lines.size());
+  // The numbers on the lines are the doubles written (round-trip precision).
+  REQUIRE(json::parse(valueText(lines[1 + 4], "t", false)).get<std::vector<double>>() == written.t);
+}
+}  // namespace
+
+TEST_CASE("trajectory file: the documented line layout on a written file", "[trajectory_io]") {
+  for (ControlInterpolation interpolation :
+       {ControlInterpolation::ZeroOrderHold, ControlInterpolation::Linear}) {
+    const Trajectory written = randomTrajectory(6, interpolation);
+    const fs::path file = scratch("layout.json");
+    writeTrajectoryFile(file.string(), written);
+    const std::vector<std::string> lines = fileLines(file);
+    fs::remove_all(file.parent_path());
+    requireDocumentedLayout(lines, written);
   }
 }
 
