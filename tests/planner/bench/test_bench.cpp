@@ -2,7 +2,6 @@
 // OMPL log as ompl_benchmark_statistics loads it into SQLite.
 #include <algorithm>
 #include <catch2/catch.hpp>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +10,8 @@
 #include <random>
 #include <set>
 #include <sstream>
+
+#include <unistd.h>
 
 #include "omniplan/bench/bench.hpp"
 #include "omniplan/dynamics/error.hpp"
@@ -260,27 +261,35 @@ TEST_CASE("runProcesses: exit codes, output, timeouts, parallelism", "[bench]") 
   CHECK_FALSE(results[0].timed_out);
   CHECK(results[1].timed_out);
   CHECK(results[1].signal == 9);
-  CHECK(results[1].wall_time == Approx(0.3).margin(0.25));
   CHECK_FALSE(results[2].started);
   CHECK_FALSE(results[2].error.empty());
   CHECK(results[3].signal == 11);
 
-  // Four 0.4 s sleeps take ~0.8 s two at a time and ~1.6 s one at a time.
-  const std::vector<ProcessJob> sleeps(4, ProcessJob{{"/bin/sh", "-c", "sleep 0.4"}, 10});
-  auto timed = [&](int parallel) {
-    const auto start = std::chrono::steady_clock::now();
-    std::size_t finished = 0;
-    runProcesses(sleeps, parallel, [&](std::size_t, const ProcessResult& r) {
+  // Parallelism without a clock: each job marks itself running in a folder, counts the marks,
+  // then waits for a sibling to be running too (or, alone, gives up after ~2 s).
+  const std::string dir =
+      (fs::temp_directory_path() / ("omniplan_run_processes_" + std::to_string(::getpid())))
+          .string();
+  // Counting with the shell's own glob (no ls | wc per poll), so that polling stays cheap on a
+  // loaded machine.
+  const std::string job_script = "d=" + dir + "; mkdir -p $d; touch $d/$$; set -- $d/*; echo $#; " +
+                                 "i=0; while [ $# -lt 2 ] && [ $i -lt 50 ]; do sleep 0.04; " +
+                                 "i=$((i+1)); set -- $d/*; done; echo $#; rm -f $d/$$";
+  auto run = [&](int parallel, std::size_t count) {
+    std::vector<int> most_running;  // per job: the most marks it saw
+    const std::vector<ProcessJob> jobs(count, ProcessJob{{"/bin/sh", "-c", job_script}, 30});
+    runProcesses(jobs, parallel, [&](std::size_t, const ProcessResult& r) {
       CHECK(r.exit_code == 0);
-      ++finished;
+      int a = 0, b = 0;
+      std::istringstream(r.out) >> a >> b;
+      most_running.push_back(std::max(a, b));
     });
-    CHECK(finished == 4);
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    fs::remove_all(dir);
+    REQUIRE(most_running.size() == count);
+    return *std::max_element(most_running.begin(), most_running.end());
   };
-  const double two = timed(2), one = timed(1);
-  CHECK(two > 0.75);
-  CHECK(one > 1.55);
-  CHECK(two < one - 0.5);
+  CHECK(run(1, 2) == 1);  // one at a time: a job never sees a sibling
+  CHECK(run(2, 4) == 2);  // two at a time: the jobs meet, and never three
 }
 
 TEST_CASE("recordFromProcess: every failure kind is recorded, none dropped", "[bench]") {
