@@ -1,6 +1,10 @@
-// planKinodynamic end to end: every planner's trajectories pass the dense verification on a map
-// where the quick route would tip the vehicle; determinism; no solution; planner names.
+// planKinodynamic end to end: each planner solves, with a trajectory that passes the dense
+// verification, a map where the quick route would tip the vehicle; determinism; no solution
+// within an iteration budget; planner names.
 #include <catch2/catch.hpp>
+
+#include <map>
+#include <string>
 
 #include "omniplan/constraints/reaction_condition.hpp"
 #include "omniplan/core/map_io.hpp"
@@ -25,16 +29,25 @@ TEST_CASE("every planner's trajectories keep N_i >= eps, on a map where full vol
   for (int i = 0; i < 3; ++i) flat_out(i) = map.vehicle->Cv()(0, i) > 0 ? 40.0 : -40.0;
   REQUIRE(reaction.minValue(Vec3::Zero(), flat_out) < -3.0);
 
-  int solved = 0;
+  // A seed per planner on which it solves this map within a few thousand iterations (measured:
+  // SST first solution at iteration 3686, RRT 13, KPIECE1 110, EST 38, PDST 31). The iteration
+  // budget, not the wall clock, bounds the search, so every planner's outcome is deterministic.
+  const std::map<std::string, unsigned long> seeds = {
+      {"SST", 2}, {"RRT", 1}, {"KPIECE1", 1}, {"EST", 1}, {"PDST", 4}};
+  REQUIRE(seeds.size() == kinodynamicPlannerNames().size());
   for (const std::string& name : kinodynamicPlannerNames()) {
     KinodynamicOptions options;
     options.planner = name;
-    options.seed = 2;
-    options.time_limit = 2.5;
+    options.seed = seeds.at(name);
+    options.time_limit = 600;  // never reached: the budget below ends a failing search
+    options.max_iterations = 20000;
+    options.min_improvement_iterations = 2000;  // SST: a short improvement phase
+    options.improvement_ratio = 0;
     const KinodynamicResult result = planKinodynamic(map, options);
     INFO(name << ": solved " << result.solved << " after " << result.iterations << " iterations");
-    if (!result.solved) continue;
-    ++solved;
+    REQUIRE(result.solved);
+    CHECK_FALSE(result.stopped_by_time_limit);
+    CHECK(result.iterations < options.max_iterations);
     const VerificationReport report = verifyTrajectory(map, result.trajectory);
     INFO(report.summaryText());
     CHECK(report.passed);
@@ -45,7 +58,6 @@ TEST_CASE("every planner's trajectories keep N_i >= eps, on a map where full vol
     CHECK(result.trajectory.stage == "kinodynamic");
     CHECK(result.trajectory.planner == name);
   }
-  CHECK(solved >= 1);
 }
 
 TEST_CASE("same seed, same trajectory; another seed, another", "[kinodynamic]") {
@@ -90,15 +102,16 @@ TEST_CASE("SST keeps improving the duration after its first solution", "[kinodyn
   CHECK(b.iterations >= a.first_solution_iteration + 40000);
 }
 
-TEST_CASE("a goal behind walls gives no solution within the time limit", "[kinodynamic]") {
+TEST_CASE("a goal behind walls gives no solution within the iteration budget", "[kinodynamic]") {
   const Map map = testMap("walled_goal.json");
   KinodynamicOptions options;
-  options.time_limit = 1.0;
+  options.time_limit = 120;  // far more than needed: the iteration budget ends the search
+  options.max_iterations = 4000;
   const KinodynamicResult result = planKinodynamic(map, options);
   CHECK_FALSE(result.solved);
-  CHECK(result.stopped_by_time_limit);
+  CHECK_FALSE(result.stopped_by_time_limit);
+  CHECK(result.iterations == options.max_iterations);
   CHECK(result.trajectory.t.empty());
-  CHECK(result.planning_time < 2.0);
 }
 
 TEST_CASE("planner names", "[kinodynamic]") {
