@@ -14,6 +14,7 @@
 // It ends with one Markdown table per figure group; benchmarks/README.md quotes them.
 #include <algorithm>
 #include <cmath>
+#include <fmt/core.h>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -32,11 +33,9 @@ using namespace omniplan;
 
 namespace {
 
+// Fixed-point, "-" for no value.
 std::string format(double value, int digits = 2) {
-  if (!std::isfinite(value)) return "-";
-  char buffer[48];
-  std::snprintf(buffer, sizeof buffer, "%.*f", digits, value);
-  return buffer;
+  return std::isfinite(value) ? fmt::format("{:.{}f}", value, digits) : "-";
 }
 
 double medianOr(const std::vector<double>& values) {

@@ -10,6 +10,7 @@
 // not part of this benchmark (see `omniplan bench`). First: the cost of one propagation step.
 #include <algorithm>
 #include <cmath>
+#include <fmt/core.h>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -30,9 +31,7 @@ namespace {
 
 std::string cell(const std::vector<double>& values, int runs) {
   if (values.empty()) return "-";
-  char buffer[48];
-  std::snprintf(buffer, sizeof buffer, "%.2f", timing::median(values));
-  std::string s = buffer;
+  std::string s = fmt::format("{:.2f}", timing::median(values));
   if (static_cast<int>(values.size()) < runs) s += " (of " + std::to_string(values.size()) + ")";
   return s;
 }
@@ -76,11 +75,10 @@ int main(int argc, char** argv) {
         timing::doNotOptimize(next);
         timing::doNotOptimize(margins);
       });
-      char name[160];
-      std::snprintf(name, sizeof name,
-                    "propagation step, %s (%.3f s, RK4 sub-steps of %.3f s, margins at each)",
-                    maps.front().c_str(), defaults.propagation_step, defaults.substep);
-      timing::printFigure(name, step, 1e9, "ns");
+      timing::printFigure(
+          fmt::format("propagation step, {} ({:.3f} s, RK4 sub-steps of {:.3f} s, margins at each)",
+                      maps.front(), defaults.propagation_step, defaults.substep),
+          step, 1e9, "ns");
       std::printf("\n");
     }
     std::printf(

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/profile/circle_profile.hpp"
 #include "timing.hpp"
 
@@ -43,7 +44,7 @@ int main() {
   std::vector<Vec3> poses;
   for (int k = 0; k < 1000; ++k) {
     const double t = 2.0 * k / 999;
-    poses.emplace_back(t, 0.4 * std::sin(M_PI * t), 0.6 * std::sin(0.5 * M_PI * t));
+    poses.emplace_back(t, 0.4 * std::sin(kPi * t), 0.6 * std::sin(0.5 * kPi * t));
   }
   const Summary sampled = measureEach(
       [&] {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "omniplan/constraints/concise_conditions.hpp"
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "timing.hpp"
 
@@ -40,7 +41,7 @@ VehicleParams genericParams() {
   p.name = "paper_symmetric_offset";
   p.com_offset = 0.02;
   p.wheels[1].axle_angle += 0.2;
-  p.wheels[2].roller_angle = M_PI / 4;
+  p.wheels[2].roller_angle = kPi / 4;
   return p;
 }
 

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <fmt/core.h>
 #include <filesystem>
 #include <iostream>
 #include <regex>
@@ -133,8 +134,7 @@ int main(int argc, char** argv) {
         {{{program.string()}, 0}}, 1,
         [&](std::size_t, const omniplan::bench::ProcessResult& r) { result = r; });
     std::cout << "## " << name << "\n\n";
-    char took[64];
-    std::snprintf(took, sizeof took, "%.1f s", result.wall_time);
+    const std::string took = fmt::format("{:.1f} s", result.wall_time);
     if (!result.started || result.exit_code != 0) {
       ++failures;
       std::cout << "FAILED ("

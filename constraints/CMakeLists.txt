@@ -5,4 +5,4 @@ set_target_properties(omniplan_constraints PROPERTIES EXPORT_NAME constraints LI
 target_include_directories(omniplan_constraints PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(omniplan_constraints PUBLIC omniplan::dynamics PRIVATE omniplan_warnings)
+target_link_libraries(omniplan_constraints PUBLIC omniplan::dynamics PRIVATE fmt::fmt omniplan_warnings)

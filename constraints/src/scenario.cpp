@@ -1,11 +1,13 @@
 #include "omniplan/constraints/scenario.hpp"
 
+#include <fmt/core.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <initializer_list>
 
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/file_io.hpp"
 #include "omniplan/dynamics/json_fields.hpp"
 #include "omniplan/dynamics/model.hpp"
@@ -156,7 +158,7 @@ struct CircleReference {
 };
 
 CircleReference circleReference(const Scenario& s) {
-  const double two_pi_eps = 2 * M_PI * s.control.angular_acceleration_rev;
+  const double two_pi_eps = 2 * kPi * s.control.angular_acceleration_rev;
   const double turn = s.control.clockwise ? -1.0 : 1.0;
   return {Vec3(0, two_pi_eps * s.control.circle_radius, turn * two_pi_eps * s.vehicle->lambda())};
 }
@@ -343,10 +345,9 @@ void writeSamplesCsv(const Scenario& scenario, const ScenarioResult& result,
   const NoOverturnMonitor monitor(scenario.vehicle, scenario.margin);
   const SimulationResult& sim = result.simulation;
   std::string out = "t,x,y,theta,v1,v2,v3,chi1,chi2,chi3,U1,U2,U3,N1,N2,N3,r2,r3,r4\n";
-  char buffer[64];
   auto add = [&](double x, bool last) {
-    std::snprintf(buffer, sizeof buffer, "%.12g%c", x, last ? '\n' : ',');
-    out += buffer;
+    out += fmt::format("{:.12g}", x);
+    out += last ? '\n' : ',';
   };
   for (std::size_t k = 0; k < sim.t.size(); ++k) {
     const SimState& s = sim.states[k];

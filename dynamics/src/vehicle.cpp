@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 
 namespace omniplan {
@@ -63,8 +64,8 @@ VehicleParams paperSymmetricParams() {
   p.motor_c2 = 2.5e-4;
   p.gravity = 9.81;
   p.footprint_radius = 0.2;
-  const double angles[3] = {-M_PI / 6, M_PI / 2, 7 * M_PI / 6};
-  for (int i = 0; i < 3; ++i) p.wheels[i] = {0.15, angles[i], angles[i], M_PI / 2};
+  const double angles[3] = {-kPi / 6, kPi / 2, 7 * kPi / 6};
+  for (int i = 0; i < 3; ++i) p.wheels[i] = {0.15, angles[i], angles[i], kPi / 2};
   return p;
 }
 

@@ -2,7 +2,7 @@
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(omniplan ${cli_sources})
 target_link_libraries(omniplan PRIVATE omniplan::core omniplan::kinodynamic omniplan::collocation
-                      omniplan::profile omniplan::report omniplan::bench CLI11::CLI11
+                      omniplan::profile omniplan::report omniplan::bench CLI11::CLI11 fmt::fmt
                       omniplan_warnings)
 set_target_properties(omniplan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/planner)
 install(TARGETS omniplan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,6 +1,7 @@
 // omniplan bench: every planner on every map, N seeds each, into OMPL benchmark logs.
 #include <unistd.h>
 
+#include <fmt/core.h>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -53,13 +54,11 @@ std::string selfExecutable() {
 }
 
 std::string describe(const bench::RunRecord& r, const std::vector<std::string>& map_names) {
-  char buffer[256];
   std::string text = map_names.at(r.map) + " " + r.planner + " seed " + std::to_string(r.seed) +
                      ": " + bench::outcomeName(r.outcome);
   if (r.outcome == bench::Outcome::Verified) {
-    std::snprintf(buffer, sizeof buffer, " (t1 %.2f s, T %.2f -> %.2f s, margin %.3g N)", r.time,
-                  r.kinodynamic_duration, r.refined_duration, r.min_margin_refined);
-    text += buffer;
+    text += fmt::format(" (t1 {:.2f} s, T {:.2f} -> {:.2f} s, margin {:.3g} N)", r.time,
+                        r.kinodynamic_duration, r.refined_duration, r.min_margin_refined);
   } else if (!r.message.empty() && r.message != bench::outcomeName(r.outcome)) {
     text += " -- " + r.message;
   }

@@ -1,5 +1,6 @@
 // omniplan circle [VEHICLE.json] --radius R: how fast the vehicle may speed up, run and brake on a
 // circle without N_i < ε or |U_i| > U_max (docs/profiles.md §3).
+#include <fmt/core.h>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -7,6 +8,7 @@
 
 #include "commands.hpp"
 #include "omniplan/core/map_io.hpp"
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/file_io.hpp"
 #include "omniplan/dynamics/vehicle_io.hpp"
@@ -34,28 +36,24 @@ struct CircleOptions {
   std::string report;
 };
 
-std::string fmt(double value, const char* format = "%.6g") {
-  if (!std::isfinite(value)) return value > 0 ? "inf" : "-inf";
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, format, value);
-  return buffer;
-}
-
 std::string row(const CircleAnalysis& a, int k) {
   return k >= 0 ? a.constraint_names[k] : std::string("none");
 }
 
 void printAnalysis(const CircleAnalysis& a, const std::string& vehicle_name) {
   const bool tangent = a.spec.heading == CircleHeading::Tangent;
-  std::cout << "omniplan circle: " << vehicle_name << ", R = " << fmt(a.spec.radius) << " m, "
+  std::cout << "omniplan circle: " << vehicle_name
+            << ", R = " << fmt::format("{:.6g}", a.spec.radius) << " m, "
             << (a.spec.clockwise ? "clockwise" : "counterclockwise") << ", "
             << (tangent ? "tangent heading (v1 = 0, v2 = R w, v3 = +-Lambda w)"
-                        : "fixed heading theta = " + fmt(a.spec.course_angle) + " rad (v3 = 0)")
+                        : "fixed heading theta = " + fmt::format("{:.6g}", a.spec.course_angle) +
+                              " rad (v3 = 0)")
             << "\n";
-  std::cout << "limits: Umax = " << fmt(a.limits.voltage_limit)
-            << " V, eps = " << fmt(a.limits.reaction_margin) << " N, friction "
-            << (a.limits.friction ? "mu = " + fmt(*a.limits.friction) : std::string("none")) << " ("
-            << a.constraint_names.size() << " constraint rows)\n";
+  std::cout << "limits: Umax = " << fmt::format("{:.6g}", a.limits.voltage_limit)
+            << " V, eps = " << fmt::format("{:.6g}", a.limits.reaction_margin) << " N, friction "
+            << (a.limits.friction ? "mu = " + fmt::format("{:.6g}", *a.limits.friction)
+                                  : std::string("none"))
+            << " (" << a.constraint_names.size() << " constraint rows)\n";
   std::cout << "s = orbit angle [rad], w = ds/dt [rad/s]; multiply by R for m, m/s, m/s^2\n\n";
   std::cout << (tangent ? "admissible tangential acceleration dw/dt vs w [rad/s^2]:\n"
                         : "dw/dt admissible at every phase vs w [rad/s^2]:\n");
@@ -70,8 +68,8 @@ void printAnalysis(const CircleAnalysis& a, const std::string& vehicle_name) {
     }
     std::printf(
         "  %-10.4f  %-10s  %-10s  %s\n", a.rates[r],
-        all.empty() ? "empty" : fmt(all.lo, "%.4f").c_str(),
-        all.empty() ? "" : fmt(all.hi, "%.4f").c_str(),
+        all.empty() ? "empty" : fmt::format("{:.4f}", all.lo).c_str(),
+        all.empty() ? "" : fmt::format("{:.4f}", all.hi).c_str(),
         all.empty() ? "" : (row(a, all.lo_constraint) + " / " + row(a, all.hi_constraint)).c_str());
   }
   if (!tangent) {
@@ -79,31 +77,36 @@ void printAnalysis(const CircleAnalysis& a, const std::string& vehicle_name) {
               << "  phase [deg]  max steady w  max w (MVC)  interval at rest\n";
     const std::size_t every = std::max<std::size_t>(1, a.steady_phases.size() / 12);
     for (std::size_t k = 0; k < a.steady_phases.size(); k += every)
-      std::printf("  %-11.1f  %-12.5f  %-11.5f  [%.4f, %.4f]\n", a.steady_phases[k] * 180 / M_PI,
+      std::printf("  %-11.1f  %-12.5f  %-11.5f  [%.4f, %.4f]\n", a.steady_phases[k] * 180 / kPi,
                   a.steady_by_phase[k], a.max_rate_by_phase[k], a.rest_by_phase[k].lo,
                   a.rest_by_phase[k].hi);
   }
-  std::cout << "\nmax steady rate w* = " << fmt(a.max_steady_rate, "%.6f") << " rad/s ("
-            << fmt(a.max_steady_rate * a.spec.radius, "%.4f") << " m/s), bound by "
+  std::cout << "\nmax steady rate w* = " << fmt::format("{:.6f}", a.max_steady_rate) << " rad/s ("
+            << fmt::format("{:.4f}", a.max_steady_rate * a.spec.radius) << " m/s), bound by "
             << row(a, a.steady_binding)
-            << (tangent ? "" : " at phase " + fmt(a.steady_phase * 180 / M_PI, "%.2f") + " deg")
+            << (tangent ? ""
+                        : " at phase " + fmt::format("{:.2f}", a.steady_phase * 180 / kPi) + " deg")
             << "\n";
-  std::cout << "highest rate with any admissible acceleration: " << fmt(a.max_rate, "%.6f")
-            << " rad/s\n";
+  std::cout << "highest rate with any admissible acceleration: "
+            << fmt::format("{:.6f}", a.max_rate) << " rad/s\n";
   std::cout << "acceleration interval at rest" << (tangent ? "" : " (every phase)") << ": ["
-            << fmt(a.accel_at_rest.lo, "%.6f") << ", " << fmt(a.accel_at_rest.hi, "%.6f")
-            << "] rad/s^2, bound by " << row(a, a.accel_at_rest.lo_constraint) << " / "
+            << fmt::format("{:.6f}", a.accel_at_rest.lo) << ", "
+            << fmt::format("{:.6f}", a.accel_at_rest.hi) << "] rad/s^2, bound by "
+            << row(a, a.accel_at_rest.lo_constraint) << " / "
             << row(a, a.accel_at_rest.hi_constraint) << "\n";
-  std::cout << "time-optimal speed-up from rest: 95% of w* at " << fmt(a.time_to_95, "%.4f")
-            << " s, 99% at " << fmt(a.time_to_99, "%.4f") << " s (" << a.speedup_method << ")\n";
+  std::cout << "time-optimal speed-up from rest: 95% of w* at "
+            << fmt::format("{:.4f}", a.time_to_95) << " s, 99% at "
+            << fmt::format("{:.4f}", a.time_to_99) << " s (" << a.speedup_method << ")\n";
   const UniformComparison& u = a.uniform;
-  std::cout << "paper's uniform acceleration " << fmt(u.accel / (2 * M_PI)) << " rev/s^2 ("
-            << fmt(u.accel, "%.4f") << " rad/s^2): unsafe at t = " << fmt(u.unsafe_time, "%.4f")
-            << " s (w = " << fmt(u.unsafe_rate, "%.4f") << " rad/s, " << row(a, u.binding) << ")\n";
+  std::cout << "paper's uniform acceleration " << fmt::format("{:.6g}", u.accel / (2 * kPi))
+            << " rev/s^2 (" << fmt::format("{:.4f}", u.accel)
+            << " rad/s^2): unsafe at t = " << fmt::format("{:.4f}", u.unsafe_time)
+            << " s (w = " << fmt::format("{:.4f}", u.unsafe_rate) << " rad/s, " << row(a, u.binding)
+            << ")\n";
   if (u.optimum_time)
     std::cout << "  the time-optimal speed-up reaches that rate at t = "
-              << fmt(*u.optimum_time, "%.4f")
-              << " s: " << fmt(u.unsafe_time - *u.optimum_time, "%.4f") << " s sooner\n";
+              << fmt::format("{:.4f}", *u.optimum_time)
+              << " s: " << fmt::format("{:.4f}", u.unsafe_time - *u.optimum_time) << " s sooner\n";
   else
     std::cout << "  the maximum-acceleration run meets the maximum velocity curve before that "
                  "rate (it is above the lap-wide limit)\n";
@@ -142,7 +145,7 @@ int runCircle(const CircleOptions& o) {
   limits.reaction_margin = o.margin;
   limits.friction = o.friction;
   CircleAnalysisOptions analysis_options;
-  analysis_options.uniform_accel = 2 * M_PI * o.uniform_accel;
+  analysis_options.uniform_accel = 2 * kPi * o.uniform_accel;
   CircleAnalysis analysis;
   try {
     analysis = analyzeCircle(vehicle, spec, limits, analysis_options);
@@ -194,28 +197,30 @@ int runCircle(const CircleOptions& o) {
     printAnalysis(analysis, vehicle.params().name);
     std::cout << "  replay of the speed-up's voltages (" << speedup_check.checks
               << " checks at 1 ms): PASSED, min N - eps = "
-              << fmt(speedup_check.min_reaction_margin, "%.5f")
-              << " N, max |U| = " << fmt(speedup_check.max_voltage, "%.6f") << " V\n";
+              << fmt::format("{:.5f}", speedup_check.min_reaction_margin)
+              << " N, max |U| = " << fmt::format("{:.6f}", speedup_check.max_voltage) << " V\n";
     if (laps) {
-      std::cout << "\nminimum-time rest-to-rest profile for " << fmt(*o.laps)
-                << " laps: " << fmt(laps->min_time, "%.6f") << " s (" << laps->method;
+      std::cout << "\nminimum-time rest-to-rest profile for " << fmt::format("{:.6g}", *o.laps)
+                << " laps: " << fmt::format("{:.6f}", laps->min_time) << " s (" << laps->method;
       if (laps->min_time_error_estimate)
-        std::cout << ", first-order error estimate " << fmt(*laps->min_time_error_estimate, "%.2g")
-                  << " s";
-      std::cout << "), peak rate " << fmt(laps->peak_rate, "%.5f") << " rad/s";
+        std::cout << ", first-order error estimate "
+                  << fmt::format("{:.2g}", *laps->min_time_error_estimate) << " s";
+      std::cout << "), peak rate " << fmt::format("{:.5f}", laps->peak_rate) << " rad/s";
       if (laps->cruise_time > 0)
-        std::cout << ", cruising " << fmt(laps->cruise_time, "%.3f") << " s";
+        std::cout << ", cruising " << fmt::format("{:.3f}", laps->cruise_time) << " s";
       std::cout << ", " << laps->profile.t.size() << " knots\n";
       std::cout << "replay of its voltages (" << check->control << ", adaptive integrator, "
                 << check->checks << " checks at 1 ms): " << (check->passed ? "PASSED" : "FAILED")
-                << "\n  min N - eps = " << fmt(check->min_reaction_margin, "%.5f")
-                << " N at t = " << fmt(check->min_reaction_margin_time, "%.3f")
-                << " s, max |U| = " << fmt(check->max_voltage, "%.6f") << " V";
+                << "\n  min N - eps = " << fmt::format("{:.5f}", check->min_reaction_margin)
+                << " N at t = " << fmt::format("{:.3f}", check->min_reaction_margin_time)
+                << " s, max |U| = " << fmt::format("{:.6f}", check->max_voltage) << " V";
       if (check->min_friction_margin)
-        std::cout << ", min mu N - |F| = " << fmt(*check->min_friction_margin, "%.5f") << " N";
-      std::cout << "\n  drift from the profile: rate " << fmt(check->max_rate_error, "%.2e")
-                << ", position " << fmt(check->max_position_error, "%.2e") << " m, final speed "
-                << fmt(check->final_speed, "%.2e") << " m/s\n";
+        std::cout << ", min mu N - |F| = " << fmt::format("{:.5f}", *check->min_friction_margin)
+                  << " N";
+      std::cout << "\n  drift from the profile: rate "
+                << fmt::format("{:.2e}", check->max_rate_error) << ", position "
+                << fmt::format("{:.2e}", check->max_position_error) << " m, final speed "
+                << fmt::format("{:.2e}", check->final_speed) << " m/s\n";
     }
     if (!o.out.empty()) std::cout << "wrote " << o.out << "\n";
     if (!o.report.empty()) std::cout << "wrote " << o.report << "\n";

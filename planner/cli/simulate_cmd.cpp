@@ -1,5 +1,6 @@
 // omniplan simulate SCENARIO.json: adaptive simulation with the no-overturn events, the event
 // table beside the paper's reported times, and the samples as CSV.
+#include <fmt/core.h>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -30,9 +31,7 @@ std::string defaultSamplesPath(const std::string& scenario_name) {
 
 std::string formatTime(const std::optional<double>& t) {
   if (!t) return "-";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.4f", *t);
-  return buffer;
+  return fmt::format("{:.4f}", *t);
 }
 
 std::optional<double> paperTime(const Scenario& s, const std::string& key) {

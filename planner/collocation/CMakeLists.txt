@@ -1,1 +1,1 @@
-omniplan_stage_library(collocation PUBLIC omniplan::core PRIVATE PkgConfig::IPOPT)
+omniplan_stage_library(collocation PUBLIC omniplan::core PRIVATE PkgConfig::IPOPT fmt::fmt)

@@ -11,6 +11,7 @@
 #include "omniplan/constraints/concise_conditions.hpp"
 #include "omniplan/constraints/no_slip_condition.hpp"
 #include "omniplan/constraints/reaction_condition.hpp"
+#include "omniplan/constraints/voltage_polytope.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "test_support/random_vehicle.hpp"
 
@@ -167,4 +168,32 @@ TEST_CASE("per-state evaluations and the concise radii allocate nothing",
     CHECK(std::isfinite(sink));
     CHECK(allocations == 0);
   }
+}
+
+TEST_CASE("the voltage polytope at a state allocates nothing", "[constraints][allocation]") {
+  std::mt19937 rng(92);
+  const Vehicle vehicle = test::randomVehicle(rng);
+  const ReactionCondition reaction(vehicle, 0.5);
+  const NoSlipCondition no_slip(vehicle, 0.8);
+  const VoltageBox box(12);
+  std::vector<Vec3> vs, Us;
+  for (int s = 0; s < 20; ++s) {
+    vs.push_back(test::randomVelocity(rng, vehicle));
+    Us.push_back(test::randomVoltage(rng, 12));
+  }
+  double sink = 0;
+  long allocations = 0;
+  {
+    AllocationCounter counter;
+    for (std::size_t s = 0; s < vs.size(); ++s) {
+      const VoltagePolytope p = voltagePolytope(reaction, s % 2 ? &no_slip : nullptr, box, vs[s]);
+      Vec3 centroid;
+      sink += p.bestWorstMargin() + p.margin(Us[s]) + p.slack(Us[s]) + p.rowValues(Us[s]).sum();
+      if (p.vertexCentroid(centroid)) sink += centroid.sum();
+      sink += p.forEachVertex([&](const Vec3& U) { sink += U(0); });
+    }
+    allocations = counter.count();
+  }
+  CHECK(std::isfinite(sink));
+  CHECK(allocations == 0);
 }

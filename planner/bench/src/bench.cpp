@@ -1,6 +1,7 @@
 // The benchmark as a whole: maps → runs → `omniplan plan` subprocesses → records → logs, plots.
 #include <unistd.h>
 
+#include <fmt/core.h>
 #include <cctype>
 #include <chrono>
 #include <cmath>
@@ -64,12 +65,6 @@ std::string benchPlannerName(const std::string& name) {
   }
 }
 
-std::string seconds(double value) {
-  std::ostringstream s;
-  s << value;
-  return s.str();
-}
-
 std::string joined(const std::vector<std::string>& items, const std::string& separator) {
   std::string s;
   for (std::size_t i = 0; i < items.size(); ++i) s += (i ? separator : "") + items[i];
@@ -112,12 +107,13 @@ std::string svgFileFor(const std::string& out, const std::string& name) {
 std::vector<std::string> planCommand(const std::string& executable, const std::string& map_file,
                                      const RunSpec& spec, const BenchmarkOptions& options,
                                      const std::string& trajectory_file) {
-  std::vector<std::string> argv = {
-      executable, "plan", map_file, "--planner", spec.planner, "--seed", std::to_string(spec.seed),
-      "--time-limit", seconds(options.time_limit), "--json", "--quiet", "--out", trajectory_file,
-      // No SVG per run: it costs time and would land in the
-      // working directory (plan's default out/report.svg).
-      "--report", ""};
+  const std::string time_limit = fmt::format("{:.6g}", options.time_limit);
+  std::vector<std::string> argv = {executable, "plan", map_file, "--planner", spec.planner,
+                                   "--seed", std::to_string(spec.seed), "--time-limit", time_limit,
+                                   "--json", "--quiet", "--out", trajectory_file,
+                                   // No SVG per run: it costs time and would land in the
+                                   // working directory (plan's default out/report.svg).
+                                   "--report", ""};
   argv.insert(argv.end(), options.plan_arguments.begin(), options.plan_arguments.end());
   return argv;
 }

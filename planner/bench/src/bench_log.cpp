@@ -3,6 +3,7 @@
 #include <ompl/base/PlannerStatus.h>
 #include <ompl/config.h>
 
+#include <fmt/core.h>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -24,9 +25,7 @@ namespace {
 std::string number(double value) {
   if (std::isnan(value)) return "nan";
   if (std::isinf(value)) return "inf";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.10g", value);
-  return buffer;
+  return fmt::format("{:.10g}", value);
 }
 
 std::string boolean(bool value) {

@@ -1,4 +1,5 @@
 // What a person reads from a benchmark: the progress line, the Markdown table, the boxplots.
+#include <fmt/core.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,17 +12,11 @@
 namespace omniplan::bench {
 namespace {
 
-std::string format(const char* pattern, double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, pattern, value);
-  return buffer;
-}
-
 // Three significant digits; "–" for no value, "> limit" for a censored percentile.
 std::string cell(double value, double limit = kNaN) {
   if (std::isnan(value)) return "–";
-  if (std::isinf(value)) return std::isnan(limit) ? "∞" : "> " + format("%g", limit);
-  return format("%.3g", value);
+  if (std::isinf(value)) return std::isnan(limit) ? "∞" : "> " + fmt::format("{:.6g}", limit);
+  return fmt::format("{:.3g}", value);
 }
 
 struct Panel {
@@ -102,14 +97,9 @@ std::string machineInfo() {
 std::string formatDuration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "?";
   const long s = std::lround(seconds);
-  char buffer[32];
-  if (s < 60)
-    std::snprintf(buffer, sizeof buffer, "%lds", s);
-  else if (s < 3600)
-    std::snprintf(buffer, sizeof buffer, "%ldm%02lds", s / 60, s % 60);
-  else
-    std::snprintf(buffer, sizeof buffer, "%ldh%02ldm", s / 3600, (s % 3600) / 60);
-  return buffer;
+  if (s < 60) return fmt::format("{}s", s);
+  if (s < 3600) return fmt::format("{}m{:02}s", s / 60, s % 60);
+  return fmt::format("{}h{:02}m", s / 3600, (s % 3600) / 60);
 }
 
 std::string progressText(std::size_t done, std::size_t total, double elapsed_seconds,
@@ -164,7 +154,7 @@ std::string boxplotSvg(const Experiment& experiment, double time_limit) {
              {},
              {},
              time_limit,
-             "time limit " + format("%g", time_limit) + " s"};
+             fmt::format("time limit {:.6g} s", time_limit)};
   Panel refined{"Refined duration (verified runs)", "refined duration [s]", {}, {}, kNaN, ""};
   for (const auto& planner : planners) {
     const PlannerSummary s = summarizePlanner(planner, experiment.runs);

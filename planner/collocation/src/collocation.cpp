@@ -2,6 +2,7 @@
 // written knots by dense replay, bisect the mesh where the replay disagrees, repeat.
 #include "omniplan/collocation/collocation.hpp"
 
+#include <fmt/core.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,6 +12,7 @@
 
 #include "collocation_problem.hpp"
 #include "omniplan/constraints/clearance.hpp"
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
 
@@ -18,7 +20,6 @@ namespace omniplan {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 using State6 = Eigen::Matrix<double, 6, 1>;
 
 // θ made continuous along the trajectory (no 2π jumps between samples).
@@ -379,11 +380,9 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
       if (left <= 0) {
         result.ipopt_status = "Maximum_CpuTime_Exceeded";
-        char text[96];
-        std::snprintf(text, sizeof text,
-                      "the refinement time limit (%g s) ran out before mesh round %d",
-                      options.time_limit, round);
-        result.message = text;
+        result.message =
+            fmt::format("the refinement time limit ({:.6g} s) ran out before mesh round {}",
+                        options.time_limit, round);
         break;
       }
       round_ipopt.max_cpu_time = std::min(round_ipopt.max_cpu_time, left);

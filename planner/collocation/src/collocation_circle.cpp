@@ -4,14 +4,11 @@
 #include <cmath>
 #include <memory>
 
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
 
 namespace omniplan {
-
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}  // namespace
 
 Map circleLapMap(const Vehicle& vehicle, const CircleLapOptions& options) {
   if (!(options.radius > 0)) throw InputError("circle.radius", "must be > 0");

@@ -1,6 +1,6 @@
 #include "omniplan/core/map_io.hpp"
 
-#include <Eigen/LU>
+#include <fmt/core.h>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +10,9 @@
 
 #include "omniplan/constraints/no_slip_condition.hpp"
 #include "omniplan/constraints/reaction_condition.hpp"
+#include "omniplan/constraints/voltage_box.hpp"
+#include "omniplan/constraints/voltage_polytope.hpp"
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/json_fields.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "omniplan/dynamics/vehicle_io.hpp"
@@ -22,15 +25,6 @@ namespace jf = json_fields;
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-std::string format(double x) {
-  std::ostringstream out;
-  out.precision(6);
-  out << x;
-  return out.str();
-}
 
 // Unknown keys are refused so that a typo ("frction") is not silently ignored.
 void requireKnownKeys(const json& object, const std::string& path,
@@ -127,8 +121,9 @@ void checkPose(const std::string& path, const Vector2d& p, const Map& map,
   const ClearanceCondition walls(radius, {}, {}, {}, map.bounds_min, map.bounds_max);
   const double wall_clearance = walls.boundsValue(p).value;
   if (wall_clearance < 0)
-    throw InputError(path, "footprint (radius " + format(radius) + " m) crosses the bounds by " +
-                               format(-wall_clearance) + " m");
+    throw InputError(path, "footprint (radius " + fmt::format("{:.6g}", radius) +
+                               " m) crosses the bounds by " +
+                               fmt::format("{:.6g}", -wall_clearance) + " m");
   for (std::size_t k = 0; k < order.size(); ++k) {
     const auto [kind, i] = order[k];
     const ClearanceValue d = kind == 0   ? signedDistance(map.circles[i], p)
@@ -138,8 +133,9 @@ void checkPose(const std::string& path, const Vector2d& p, const Map& map,
         "obstacle " + std::to_string(k) + " (map.obstacles[" + std::to_string(k) + "])";
     if (d.value <= 0) throw InputError(path, "inside " + which);
     if (d.value < radius)
-      throw InputError(path, "footprint (radius " + format(radius) + " m) overlaps " + which +
-                                 " by " + format(radius - d.value) + " m");
+      throw InputError(path, "footprint (radius " + fmt::format("{:.6g}", radius) +
+                                 " m) overlaps " + which + " by " +
+                                 fmt::format("{:.6g}", radius - d.value) + " m");
   }
 }
 
@@ -148,73 +144,26 @@ void checkPose(const std::string& path, const Vector2d& p, const Map& map,
 void checkStartDynamics(const Map& map) {
   const Vehicle& vehicle = *map.vehicle;
   const Vec3& v = map.start.v;
-  const double eps = map.limits.reaction_margin;
-  Eigen::Matrix<double, Eigen::Dynamic, 3> normals = vehicle.CN();
-  Eigen::VectorXd offsets = ReactionCondition(vehicle, eps).halfSpaceOffsets(v);
-  const double best = bestWorstMarginInVoltageBox(normals, offsets, map.limits.voltage);
+  const ReactionCondition reaction(vehicle, map.limits.reaction_margin);
+  const VoltageBox box(map.limits.voltage);
+  const double best = voltagePolytope(reaction, nullptr, box, v).bestWorstMargin();
   if (best < 0)
     throw InputError("map.start",
                      "reactions violate N_i >= epsilon for every voltage within the limit (best "
                      "min N_i - epsilon = " +
-                         format(best) + " N)");
+                         fmt::format("{:.6g}", best) + " N)");
   if (!map.limits.friction) return;
-  // μN_i ∓ F_i is affine in U: value at U = 0 plus (μ c_i ∓ ∂F_i/∂U) U.
   const double mu = *map.limits.friction;
-  Mat3 dF_dv, dF_dU;
-  const Vec3 F0 = tractionWithJacobian(vehicle, v, Vec3::Zero(), dF_dv, dF_dU);
-  const Vec3 N0 = reactionOffset(vehicle, v);
-  Eigen::Matrix<double, Eigen::Dynamic, 3> rows(9, 3);
-  Eigen::VectorXd off(9);
-  rows << normals, mu * vehicle.CN() - dF_dU, mu * vehicle.CN() + dF_dU;
-  off << offsets, mu * N0 - F0, mu * N0 + F0;
-  const double joint = bestWorstMarginInVoltageBox(rows, off, map.limits.voltage);
+  const NoSlipCondition no_slip(vehicle, mu);
+  const double joint = voltagePolytope(reaction, &no_slip, box, v).bestWorstMargin();
   if (joint < 0)
     throw InputError("map.start",
                      "no voltage within the limit gives both N_i >= epsilon and no slip "
                      "(|F_i| <= mu N_i, mu = " +
-                         format(mu) + ")");
+                         fmt::format("{:.6g}", mu) + ")");
 }
 
 }  // namespace
-
-double bestWorstMarginInVoltageBox(const Eigen::Matrix<double, Eigen::Dynamic, 3>& normals,
-                                   const Eigen::VectorXd& offsets, double limit) {
-  // Variables z = (U, s). Constraints a_kᵀ z ≤ b_k: s − c_iᵀU ≤ offset_i, ±U_j ≤ limit.
-  // The feasible set contains no line (U is bounded, s only unbounded below), so the bounded
-  // LP max s attains its optimum at a vertex: four linearly independent active constraints.
-  const int m = static_cast<int>(normals.rows());
-  const int total = m + 6;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(total, 4);
-  Eigen::VectorXd b(total);
-  for (int i = 0; i < m; ++i) {
-    A.row(i) << -normals.row(i), 1.0;
-    b(i) = offsets(i);
-  }
-  for (int j = 0; j < 3; ++j) {
-    A(m + 2 * j, j) = 1;
-    A(m + 2 * j + 1, j) = -1;
-    b(m + 2 * j) = b(m + 2 * j + 1) = limit;
-  }
-  const double scale = 1 + b.cwiseAbs().maxCoeff() + normals.cwiseAbs().maxCoeff() * limit;
-  double best = -std::numeric_limits<double>::infinity();
-  int idx[4];
-  for (idx[0] = 0; idx[0] < total; ++idx[0])
-    for (idx[1] = idx[0] + 1; idx[1] < total; ++idx[1])
-      for (idx[2] = idx[1] + 1; idx[2] < total; ++idx[2])
-        for (idx[3] = idx[2] + 1; idx[3] < total; ++idx[3]) {
-          Eigen::Matrix4d S;
-          Eigen::Vector4d r;
-          for (int k = 0; k < 4; ++k) {
-            S.row(k) = A.row(idx[k]);
-            r(k) = b(idx[k]);
-          }
-          const Eigen::FullPivLU<Eigen::Matrix4d> lu(S);
-          if (lu.rank() < 4) continue;
-          const Eigen::Vector4d z = lu.solve(r);
-          if (((A * z - b).array() <= 1e-9 * scale).all()) best = std::max(best, z(3));
-        }
-  return best;
-}
 
 Map mapFromJson(const json& j, const std::string& base_dir) {
   const std::string root = "map";

@@ -1,14 +1,15 @@
 #include "omniplan/core/verify.hpp"
 
+#include <fmt/core.h>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 #include "omniplan/constraints/no_slip_condition.hpp"
 #include "omniplan/constraints/reaction_condition.hpp"
 #include "omniplan/constraints/voltage_box.hpp"
 #include "omniplan/core/map_io.hpp"
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/simulate.hpp"
 #include "omniplan/dynamics/vehicle_io.hpp"
@@ -19,13 +20,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-double wrapAngle(double a) {  // to (−π, π]
-  a = std::remainder(a, 2 * kPi);
-  return a <= -kPi ? a + 2 * kPi : a;
-}
 
 // ∞-norm of a − b with the angle component wrapped.
 double stateDistance(const PlanarState& a, const PlanarState& b) {
@@ -34,51 +29,99 @@ double stateDistance(const PlanarState& a, const PlanarState& b) {
   return d.cwiseAbs().maxCoeff();
 }
 
-// Groups consecutive failing samples of one check into episodes, each with its worst point.
-class EpisodeTracker {
- public:
-  EpisodeTracker(std::string what, std::vector<Violation>& out)
-      : what_(std::move(what)), out_(&out) {}
-  // `deficit` > tolerance fails (deficit = how far the constraint is violated, ≤ 0 when held).
-  void sample(double t, double deficit, double tolerance) {
-    if (deficit > tolerance) {
-      if (!open_) {
-        open_ = true;
-        current_ = Violation{t, what_, deficit, t, t};
-      }
-      current_.t_end = t;
-      if (deficit > current_.amount) {
-        current_.amount = deficit;
-        current_.t = t;
-      }
-    } else {
-      close();
-    }
-  }
-  void close() {
-    if (open_) out_->push_back(current_);
-    open_ = false;
-  }
-
- private:
-  std::string what_;
-  std::vector<Violation>* out_;
-  bool open_ = false;
-  Violation current_{0, "", 0};
-};
-
 json orNull(const std::optional<double>& x) {
   return x ? json(*x) : json(nullptr);
 }
 
-std::string fmt(double x, int precision = 4) {
-  std::ostringstream out;
-  out.precision(precision);
-  out << x;
-  return out.str();
+}  // namespace
+
+void ViolationEpisodes::sample(double t, double deficit, double tolerance) {
+  if (deficit > tolerance) {
+    if (!open_) {
+      open_ = true;
+      current_ = Violation{t, what_, deficit, t, t};
+    }
+    current_.t_end = t;
+    if (deficit > current_.amount) {
+      current_.amount = deficit;
+      current_.t = t;
+    }
+  } else {
+    close();
+  }
 }
 
-}  // namespace
+void ViolationEpisodes::close() {
+  if (open_ && out_) out_->push_back(current_);
+  open_ = false;
+}
+
+ReplayChecks::ReplayChecks(const Vehicle& vehicle, double reaction_margin, double voltage_limit,
+                           std::optional<double> friction, const ClearanceCondition* clearance,
+                           const VerificationOptions& options, std::vector<Violation>* episodes)
+    : reaction_(vehicle, reaction_margin),
+      voltage_(voltage_limit),
+      clearance_(clearance),
+      options_(options),
+      reaction_track_("reaction", episodes),
+      voltage_track_("voltage", episodes),
+      clearance_track_("clearance", episodes),
+      bounds_track_("bounds", episodes),
+      friction_track_("friction", episodes) {
+  if (friction) friction_.emplace(vehicle, *friction);
+}
+
+void ReplayChecks::sample(double t, const Eigen::Vector2d& position, const Vec3& v, const Vec3& U) {
+  ReplayExtremes& e = extremes_;
+  const double n_margin = reaction_.minValue(v, U);  // min_i N_i − ε
+  if (n_margin < e.min_reaction_margin) {
+    e.min_reaction_margin = n_margin;
+    e.min_reaction_margin_time = t;
+  }
+  reaction_track_.sample(t, -n_margin, options_.reaction_tolerance);
+
+  const double u_max = U.cwiseAbs().maxCoeff();
+  if (u_max > e.max_voltage) {
+    e.max_voltage = u_max;
+    e.max_voltage_time = t;
+  }
+  voltage_track_.sample(t, -voltage_.minValue(U), options_.voltage_tolerance);
+
+  if (clearance_) {
+    const double obstacles = clearance_->obstacleValue(position).value;
+    const double walls = clearance_->boundsValue(position).value;
+    if (std::min(obstacles, walls) < e.min_clearance) {
+      e.min_clearance = std::min(obstacles, walls);
+      e.min_clearance_time = t;
+    }
+    clearance_track_.sample(t, -obstacles, options_.clearance_tolerance);
+    bounds_track_.sample(t, -walls, options_.clearance_tolerance);
+  }
+
+  if (friction_) {
+    const double f_margin = friction_->minValue(v, U);  // min_i μN_i − |F_i|
+    if (f_margin < e.min_friction_margin) {
+      e.min_friction_margin = f_margin;
+      e.min_friction_margin_time = t;
+    }
+    friction_track_.sample(t, -f_margin, options_.friction_tolerance);
+  }
+  ++e.checks;
+}
+
+void ReplayChecks::close() {
+  for (ViolationEpisodes* track :
+       {&reaction_track_, &voltage_track_, &clearance_track_, &bounds_track_, &friction_track_})
+    track->close();
+}
+
+bool ReplayChecks::dynamicsWithinTolerance() const {
+  const ReplayExtremes& e = extremes_;
+  return e.min_reaction_margin >= -options_.reaction_tolerance &&
+         (!std::isfinite(voltage_.limit()) ||
+          e.max_voltage <= voltage_.limit() + options_.voltage_tolerance) &&
+         (!friction_ || e.min_friction_margin >= -options_.friction_tolerance);
+}
 
 Replay replayTrajectory(const Vehicle& vehicle, const Trajectory& tr, double resolution) {
   const std::size_t n = tr.t.size();
@@ -131,66 +174,30 @@ VerificationReport verifyTrajectory(const Map& map, const Trajectory& tr,
   report.friction = map.limits.friction.value_or(0);
   report.duration = tr.duration();
 
-  const ReactionCondition reaction(vehicle, map.limits.reaction_margin);
-  const VoltageBox voltage(map.limits.voltage);
   const ClearanceCondition clearance = clearanceCondition(map);
-  const NoSlipCondition no_slip(vehicle, report.friction);
-
   std::vector<Violation> episodes;
-  EpisodeTracker reaction_track("reaction", episodes), voltage_track("voltage", episodes),
-      clearance_track("clearance", episodes), bounds_track("bounds", episodes),
-      friction_track("friction", episodes);
-
-  report.min_reaction_margin = report.min_friction_margin = report.min_clearance = kInf;
-  report.max_voltage = 0;
+  ReplayChecks checks(vehicle, map.limits.reaction_margin, map.limits.voltage, map.limits.friction,
+                      &clearance, options, &episodes);
   for (std::size_t j = 0; j < replay.t.size(); ++j) {
     const double t = replay.t[j];
     const PlanarState& s = replay.states[j];
-    const Vec3 v = s.tail<3>();
-    const Vec3& U = replay.controls[j];
     if (j > 0) report.resolution = std::max(report.resolution, t - replay.t[j - 1]);
-
-    const double n_margin = reaction.minValue(v, U);  // min_i N_i − ε
-    if (n_margin < report.min_reaction_margin) {
-      report.min_reaction_margin = n_margin;
-      report.min_reaction_margin_time = t;
-    }
-    reaction_track.sample(t, -n_margin, options.reaction_tolerance);
-
-    const double u_max = U.cwiseAbs().maxCoeff();
-    if (u_max > report.max_voltage) {
-      report.max_voltage = u_max;
-      report.max_voltage_time = t;
-    }
-    voltage_track.sample(t, -voltage.minValue(U), options.voltage_tolerance);
-
-    const Eigen::Vector2d p = s.head<2>();
-    const double obstacles = clearance.obstacleValue(p).value;
-    const double walls = clearance.boundsValue(p).value;
-    if (std::min(obstacles, walls) < report.min_clearance) {
-      report.min_clearance = std::min(obstacles, walls);
-      report.min_clearance_time = t;
-    }
-    clearance_track.sample(t, -obstacles, options.clearance_tolerance);
-    bounds_track.sample(t, -walls, options.clearance_tolerance);
-
-    if (report.friction_checked) {
-      const double f_margin = no_slip.minValue(v, U);  // min_i μN_i − |F_i|
-      if (f_margin < report.min_friction_margin) {
-        report.min_friction_margin = f_margin;
-        report.min_friction_margin_time = t;
-      }
-      friction_track.sample(t, -f_margin, options.friction_tolerance);
-    }
-    ++report.checks;
+    checks.sample(t, s.head<2>(), s.tail<3>(), replay.controls[j]);
   }
-  for (EpisodeTracker* track :
-       {&reaction_track, &voltage_track, &clearance_track, &bounds_track, &friction_track})
-    track->close();
-  if (!report.friction_checked) report.min_friction_margin = 0;
+  checks.close();
+  const ReplayExtremes& extremes = checks.extremes();
+  report.min_reaction_margin = extremes.min_reaction_margin;
+  report.min_reaction_margin_time = extremes.min_reaction_margin_time;
+  report.max_voltage = extremes.max_voltage;
+  report.max_voltage_time = extremes.max_voltage_time;
+  report.min_clearance = extremes.min_clearance;
+  report.min_clearance_time = extremes.min_clearance_time;
+  report.min_friction_margin = report.friction_checked ? extremes.min_friction_margin : 0;
+  report.min_friction_margin_time = extremes.min_friction_margin_time;
+  report.checks = extremes.checks;
 
   // Replay vs the stored states at the knots.
-  EpisodeTracker deviation_track("deviation", episodes);
+  ViolationEpisodes deviation_track("deviation", &episodes);
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
     const double d = stateDistance(replay.knot_states[k], tr.states[k]);
     if (d > report.max_state_deviation) {
@@ -293,30 +300,30 @@ json VerificationReport::toJson() const {
 }
 
 std::string VerificationReport::summaryText() const {
-  std::ostringstream out;
-  out << "verification: " << (passed ? "passed" : "FAILED") << " (" << checks << " checks, every "
-      << fmt(resolution * 1e3, 3) << " ms at most, over " << fmt(duration) << " s)\n";
-  out << "  min N_i - eps     " << fmt(min_reaction_margin)
-      << " N at t = " << fmt(min_reaction_margin_time) << " s (eps = " << fmt(reaction_margin)
-      << " N)\n";
+  std::string out =
+      fmt::format("verification: {} ({} checks, every {:.3g} ms at most, over {:.4g} s)\n",
+                  passed ? "passed" : "FAILED", checks, resolution * 1e3, duration);
+  out += fmt::format("  min N_i - eps     {:.4g} N at t = {:.4g} s (eps = {:.4g} N)\n",
+                     min_reaction_margin, min_reaction_margin_time, reaction_margin);
   if (friction_checked)
-    out << "  min mu N_i - |F_i| " << fmt(min_friction_margin)
-        << " N at t = " << fmt(min_friction_margin_time) << " s (mu = " << fmt(friction) << ")\n";
-  out << "  max |U_i|         " << fmt(max_voltage) << " V at t = " << fmt(max_voltage_time)
-      << " s (limit " << fmt(voltage_limit) << " V)\n";
-  out << "  min clearance     " << fmt(min_clearance) << " m at t = " << fmt(min_clearance_time)
-      << " s\n";
-  out << "  goal              " << (goal_reached ? "reached" : "NOT reached") << ": position error "
-      << fmt(goal_position_error) << " m, heading error " << fmt(goal_theta_error)
-      << " rad, final speed " << fmt(final_speed) << " m/s, yaw rate " << fmt(final_yaw_rate)
-      << " rad/s\n";
-  out << "  replay vs stored  " << fmt(max_state_deviation) << " max at the knots\n";
+    out += fmt::format("  min mu N_i - |F_i| {:.4g} N at t = {:.4g} s (mu = {:.4g})\n",
+                       min_friction_margin, min_friction_margin_time, friction);
+  out += fmt::format("  max |U_i|         {:.4g} V at t = {:.4g} s (limit {:.4g} V)\n", max_voltage,
+                     max_voltage_time, voltage_limit);
+  out += fmt::format("  min clearance     {:.4g} m at t = {:.4g} s\n", min_clearance,
+                     min_clearance_time);
+  out += fmt::format(
+      "  goal              {}: position error {:.4g} m, heading error {:.4g} rad, final speed "
+      "{:.4g} m/s, yaw rate {:.4g} rad/s\n",
+      goal_reached ? "reached" : "NOT reached", goal_position_error, goal_theta_error, final_speed,
+      final_yaw_rate);
+  out += fmt::format("  replay vs stored  {:.4g} max at the knots\n", max_state_deviation);
   for (const Violation& v : violations)
-    out << "  violation: " << v.what << " by " << fmt(v.amount) << " at t = " << fmt(v.t)
-        << " s (from " << fmt(v.t_start) << " to " << fmt(v.t_end) << " s)\n";
+    out += fmt::format("  violation: {} by {:.4g} at t = {:.4g} s (from {:.4g} to {:.4g} s)\n",
+                       v.what, v.amount, v.t, v.t_start, v.t_end);
   if (violation_episodes > violations.size())
-    out << "  ... " << violation_episodes - violations.size() << " more violations\n";
-  return out.str();
+    out += fmt::format("  ... {} more violations\n", violation_episodes - violations.size());
+  return out;
 }
 
 }  // namespace omniplan

@@ -1,9 +1,9 @@
 #include "omniplan/kinodynamic/kinodynamic_model.hpp"
 
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/model.hpp"
 
 namespace omniplan {
@@ -12,12 +12,6 @@ void MotionMargins::include(const MotionMargins& other) {
   reaction = std::min(reaction, other.reaction);
   friction = std::min(friction, other.friction);
   clearance = std::min(clearance, other.clearance);
-}
-
-double ControlPolytope::slack(const Vec3& U) const {
-  double s = voltage_limit - U.cwiseAbs().maxCoeff();
-  for (int r = 0; r < rows; ++r) s = std::min(s, normals.row(r).dot(U) - offsets(r));
-  return s;
 }
 
 KinodynamicModel::KinodynamicModel(const Map& map, double substep, const KinodynamicSlack& slack)
@@ -77,7 +71,7 @@ Vec3 KinodynamicModel::steeringControl(const PlanarState& from, const PlanarStat
   const Vec3 rate = poseRate(vehicle(), from(2), from.tail<3>());  // (ẋ, ẏ, θ̇) now
   const Vec3 target_rate = poseRate(vehicle(), to(2), to.tail<3>());
   Vec3 position_error(from(0) + rate(0) * horizon - to(0), from(1) + rate(1) * horizon - to(1),
-                      std::remainder(from(2) + rate(2) * horizon - to(2), 2 * M_PI));
+                      wrapAngle(from(2) + rate(2) * horizon - to(2)));
   // argmin_a |e_p + ½T²a|² + |T(e_v + T a)|² = −(½ e_p + T e_v) / (1.25 T²), per coordinate.
   const Vec3 accel =
       -(0.5 * position_error + horizon * (rate - target_rate)) / (1.25 * horizon * horizon);
@@ -89,22 +83,8 @@ Vec3 KinodynamicModel::steeringControl(const PlanarState& from, const PlanarStat
 }
 
 ControlPolytope KinodynamicModel::admissibleControls(const Vec3& v) const {
-  ControlPolytope p;
-  p.voltage_limit = box_.limit();
-  // Theorem 1: C^N U + f^ε(v) ≥ slack.
-  p.normals.topRows<3>() = reaction_.halfSpaceNormals();
-  p.offsets.head<3>() = Vec3::Constant(slack_.reaction) - reaction_.halfSpaceOffsets(v);
-  p.rows = 3;
-  if (has_friction_) {
-    // μN ∓ F is affine in U: value(U) = value(0) + (∂/∂U) U.
-    Eigen::Matrix<double, 6, 3> d_dv, d_dU;
-    const Eigen::Matrix<double, 6, 1> at_zero =
-        no_slip_.smoothValueWithGradient(v, Vec3::Zero(), d_dv, d_dU);
-    p.normals.bottomRows<6>() = d_dU;
-    p.offsets.tail<6>() = Eigen::Matrix<double, 6, 1>::Constant(slack_.friction) - at_zero;
-    p.rows = 9;
-  }
-  return p;
+  return voltagePolytope(reaction_, has_friction_ ? &no_slip_ : nullptr, box_, v, slack_.reaction,
+                         slack_.friction);
 }
 
 namespace {
@@ -132,40 +112,7 @@ void chord(const ControlPolytope& p, const Vec3& U, const Vec3& d, double& t_lo,
 }  // namespace
 
 bool findAdmissibleControl(const ControlPolytope& polytope, Vec3& U) {
-  // Every vertex of the polytope is where three of its planes (half-space rows and box faces)
-  // meet: enumerate the triples, keep the admissible intersection points, return their centroid
-  // (inside by convexity; interior unless the polytope is flat). At most 15 planes: 455 triples.
-  constexpr int kMaxPlanes = ControlPolytope::kMaxRows + 6;
-  Eigen::Matrix<double, kMaxPlanes, 3> normals;
-  Eigen::Matrix<double, kMaxPlanes, 1> offsets;
-  int planes = 0;
-  for (int r = 0; r < polytope.rows; ++r) {
-    normals.row(planes) = polytope.normals.row(r);
-    offsets(planes++) = polytope.offsets(r);
-  }
-  for (int i = 0; i < 3; ++i)
-    for (double side : {1.0, -1.0}) {  // ±U_i ≥ −U_max
-      normals.row(planes) = side * Vec3::Unit(i).transpose();
-      offsets(planes++) = -polytope.voltage_limit;
-    }
-  const double tolerance = 1e-9 * std::max(1.0, polytope.voltage_limit);
-  Vec3 sum = Vec3::Zero();
-  int vertices = 0;
-  for (int a = 0; a < planes; ++a)
-    for (int b = a + 1; b < planes; ++b)
-      for (int c = b + 1; c < planes; ++c) {
-        Mat3 m;
-        m << normals.row(a), normals.row(b), normals.row(c);
-        const double det = m.determinant();
-        if (std::abs(det) < 1e-12 * m.rowwise().norm().prod()) continue;
-        const Vec3 point = m.inverse() * Vec3(offsets(a), offsets(b), offsets(c));
-        if (polytope.slack(point) < -tolerance) continue;
-        sum += point;
-        ++vertices;
-      }
-  if (vertices == 0) return false;
-  U = sum / vertices;
-  return polytope.slack(U) >= -tolerance;
+  return polytope.vertexCentroid(U);
 }
 
 bool sampleAdmissibleControl(const ControlPolytope& polytope, UniformSource& rng, Vec3& U,
@@ -213,8 +160,7 @@ bool clampToPolytope(const ControlPolytope& polytope, const Vec3& U, Vec3& clamp
 }
 
 double angleDistance(double a, double b) {
-  const double d = std::remainder(a - b, 2 * M_PI);
-  return std::abs(d);
+  return angularDistance(a, b);
 }
 
 GoalError goalError(const Vehicle& vehicle, const MapGoal& goal, const PlanarState& s) {

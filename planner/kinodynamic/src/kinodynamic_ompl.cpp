@@ -1,5 +1,6 @@
 #include "kinodynamic_ompl.hpp"
 
+#include <fmt/core.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,6 +14,7 @@
 #include <ompl/control/planners/sst/SST.h>
 #include <ompl/control/spaces/RealVectorControlSpace.h>
 
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "ompl_kd_nearest_neighbors.hpp"
@@ -179,7 +181,7 @@ void velocityBounds(const Map& map, double& planar, double& yaw) {
   }
   const double diagonal = (map.bounds_max - map.bounds_min).norm();
   planar = std::max(0.5, std::sqrt(2 * accel * diagonal));
-  yaw = vehicle.lambda() * std::max(1.0, std::sqrt(2 * yaw_accel * 2 * M_PI));
+  yaw = vehicle.lambda() * std::max(1.0, std::sqrt(2 * yaw_accel * 2 * kPi));
 }
 
 void requirePositive(double x, const char* field) {
@@ -213,12 +215,6 @@ ob::PlannerPtr withGoalBias(const Problem& problem, double goal_bias) {
   return planner;
 }
 
-std::string describe(double value) {
-  std::ostringstream s;
-  s << value;
-  return s.str();
-}
-
 }  // namespace
 
 PlanarState readPlanar(const ob::State* state) {
@@ -232,9 +228,7 @@ PlanarState readPlanar(const ob::State* state) {
 void writePlanar(ob::State* state, const PlanarState& s) {
   auto* p = pose(state);
   p->setXY(s(0), s(1));
-  double theta = std::remainder(s(2), 2 * M_PI);
-  if (theta <= -M_PI) theta += 2 * M_PI;
-  p->setYaw(theta);
+  p->setYaw(wrapAngle(s(2)));
   double* v = velocity(state);
   for (int i = 0; i < 3; ++i) v[i] = s(3 + i);
 }
@@ -447,7 +441,7 @@ void Goal::sampleGoal(ob::State* state) const {
   const MapGoal& goal = model_->map().goal;
   // Inside half the tolerances, at rest for a stop goal.
   const double r = 0.5 * tolerance_.position * std::sqrt(rng_.uniform01());
-  const double a = rng_.uniformReal(-M_PI, M_PI);
+  const double a = rng_.uniformReal(-kPi, kPi);
   PlanarState s;
   s << goal.x + r * std::cos(a), goal.y + r * std::sin(a),
       goal.theta + rng_.uniformReal(-0.5, 0.5) * tolerance_.theta, 0, 0, 0;
@@ -557,7 +551,7 @@ Problem makeProblem(const Map& map, const KinodynamicOptions& options) {
   const double start_clearance = model->clearanceMargin(start) + options.slack.clearance;
   if (model->clearanceMargin(start) < 0)
     throw InputError("start", "footprint is not clear of the obstacles and bounds (clearance " +
-                                  describe(start_clearance) + " m)");
+                                  fmt::format("{:.6g}", start_clearance) + " m)");
   Vec3 U0;
   if (!findAdmissibleControl(model->admissibleControls(map.start.v), U0))
     throw InputError("start.v",

@@ -26,6 +26,7 @@
 #include <ompl/control/SpaceInformation.h>
 #include <ompl/control/StatePropagator.h>
 
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/kinodynamic/kinodynamic.hpp"
 #include "omniplan/kinodynamic/kinodynamic_model.hpp"
 
@@ -49,9 +50,7 @@ enum BookkeepingIndex : int {
 struct StateMetric {
   double velocity_weight = 0.5;  // w [m per m/s]
   double operator()(const PlanarState& a, const PlanarState& b) const {
-    double dtheta = std::abs(a(2) - b(2));
-    if (dtheta > 2 * M_PI) dtheta = std::abs(std::remainder(dtheta, 2 * M_PI));
-    if (dtheta > M_PI) dtheta = 2 * M_PI - dtheta;
+    const double dtheta = angularDistance(a(2), b(2));
     const double dx = a(0) - b(0), dy = a(1) - b(1);
     const double dv0 = a(3) - b(3), dv1 = a(4) - b(4), dv2 = a(5) - b(5);
     return std::sqrt(dx * dx + dy * dy) + 0.5 * dtheta +
@@ -68,8 +67,8 @@ struct StateGeometry {
     PlanarState gap = (lo - q).cwiseMax(q - hi).cwiseMax(0.0);
     // θ lives on the circle (keys hold θ in (−π, π]): the gap may also wrap around.
     if (gap(2) > 0) {
-      const double below = q(2) < lo(2) ? q(2) + 2 * M_PI - hi(2) : q(2) - hi(2);
-      const double above = q(2) > hi(2) ? lo(2) + 2 * M_PI - q(2) : lo(2) - q(2);
+      const double below = q(2) < lo(2) ? q(2) + 2 * kPi - hi(2) : q(2) - hi(2);
+      const double above = q(2) > hi(2) ? lo(2) + 2 * kPi - q(2) : lo(2) - q(2);
       gap(2) = std::max(0.0, std::min(below, above));
     }
     return std::sqrt(gap(0) * gap(0) + gap(1) * gap(1)) + 0.5 * gap(2) +

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 
 namespace omniplan {
@@ -108,7 +109,7 @@ double goldenMinimum(const F& f, double lo, double hi) {
 // the best grid point. Returns the phase.
 template <class F>
 double periodicMinimum(const F& f, int n) {
-  const double step = 2 * M_PI / n;
+  const double step = 2 * kPi / n;
   int best = 0;
   double best_value = kInfinity;
   for (int j = 0; j < n; ++j) {
@@ -137,7 +138,7 @@ PathPoint circlePoint(const CircleSpec& spec, double s) {
   p.d1 = Vec3(-sign * R * si, sign * R * c, 0.0);
   p.d2 = Vec3(-R * c, -R * si, 0.0);
   if (spec.heading == CircleHeading::Tangent) {
-    p.pose(2) = phase + (spec.clockwise ? M_PI : 0.0);
+    p.pose(2) = phase + (spec.clockwise ? kPi : 0.0);
     p.d1(2) = sign;
   } else {
     p.pose(2) = spec.course_angle;
@@ -149,7 +150,7 @@ Path circlePath(const CircleSpec& spec, double laps, int samples_per_lap) {
   if (!(laps > 0) || !std::isfinite(laps)) throw InputError("laps", "must be a positive number");
   if (samples_per_lap < 2) throw InputError("samples_per_lap", "must be at least 2");
   const int n = std::max(2, static_cast<int>(std::ceil(laps * samples_per_lap)));
-  const double total = 2 * M_PI * laps;
+  const double total = 2 * kPi * laps;
   std::vector<PathPoint> points(n + 1);
   for (int k = 0; k <= n; ++k) points[k] = circlePoint(spec, total * k / n);
   return Path(std::move(points));
@@ -212,7 +213,7 @@ struct TangentSwitch {
 };
 
 TangentSwitch tangentSwitch(const PhaseConstraints& rows, double laps) {
-  const double total = 2 * M_PI * laps;
+  const double total = 2 * kPi * laps;
   int binding = -1;
   const double steady = maxSteadyRate(rows, &binding);
   if (!(steady > 0)) throw NoProfileError("no feasible profile: the vehicle cannot move at all");
@@ -250,7 +251,7 @@ TangentSwitch tangentSwitch(const PhaseConstraints& rows, double laps) {
 LapProfile tangentLaps(const Vehicle& vehicle, const ProfileConstraintSet& set,
                        const CircleSpec& spec, double laps, const LapProfileOptions& options) {
   const PhaseConstraints rows = circleConstraints(set, spec, 0.0);
-  const double total = 2 * M_PI * laps;
+  const double total = 2 * kPi * laps;
   const TangentSwitch sw = tangentSwitch(rows, laps);
   const RateIntegral& up = sw.up;
   const RateIntegral& down = sw.down;
@@ -421,7 +422,7 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
     // Lap-wide limits from a phase grid, refined at the worst phase.
     const int m = std::max(8, options.steady_phase_samples);
     for (int j = 0; j < m; ++j) {
-      const double phase = 2 * M_PI * j / m;
+      const double phase = 2 * kPi * j / m;
       const PhaseConstraints rows = rowsAt(phase);
       out.steady_phases.push_back(phase);
       out.steady_by_phase.push_back(maxSteadyRate(rows));
@@ -447,7 +448,7 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
     out.speedup_method = "RK4 in time of (s, w)' = (w, max accel(s, w)), step " +
                          std::to_string(options.speedup_step * 1e3) + " ms";
     for (int j = 0; j < options.phase_samples; ++j)
-      out.phases.push_back(2 * M_PI * j / std::max(1, options.phase_samples));
+      out.phases.push_back(2 * kPi * j / std::max(1, options.phase_samples));
 
     // The uniform run in time.
     const double h = options.speedup_step;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "omniplan/dynamics/simulate.hpp"
@@ -14,10 +15,6 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // A change of the voltages at a knot above this [V] is a switch and gets its own table row.
 constexpr double kSwitchVoltageJump = 1e-2;
-
-double wrapAngle(double a) {
-  return std::remainder(a, 2 * M_PI);
-}
 
 // Solves the tridiagonal system lower[i] x[i-1] + diag[i] x[i] + upper[i] x[i+1] = rhs[i]
 // (Thomas algorithm; the spline systems are diagonally dominant). Overwrites rhs with x.
@@ -537,24 +534,14 @@ ProfileVerification verifyProfile(const Vehicle& vehicle, const ProfileLimits& l
   sim.breakpoints = profile.t;  // the interpolated controls have a kink at every knot
   const SimulationResult replay = simulate(
       vehicle, start, profile.t.front(), tableControl(profile.t, profile.controls, false), {}, sim);
-  const ReactionCondition reaction(vehicle, limits.reaction_margin);
-  std::optional<NoSlipCondition> slip;
-  if (limits.friction) slip.emplace(vehicle, *limits.friction);
-  out.min_reaction_margin = kInfinity;
-  if (slip) out.min_friction_margin = kInfinity;
+  ReplayChecks checks(vehicle, limits.reaction_margin, limits.voltage_limit, limits.friction,
+                      nullptr, options, nullptr);
   std::size_t knot = 0;
   for (std::size_t i = 0; i < replay.t.size(); ++i) {
     const double t = replay.t[i];
     const SimState& state = replay.states[i];
     const Vec3 v = state.segment<3>(3);
-    const Vec3& U = replay.controls[i];
-    const double margin = reaction.minValue(v, U);
-    if (margin < out.min_reaction_margin) {
-      out.min_reaction_margin = margin;
-      out.min_reaction_margin_time = t;
-    }
-    out.max_voltage = std::max(out.max_voltage, U.cwiseAbs().maxCoeff());
-    if (slip) out.min_friction_margin = std::min(*out.min_friction_margin, slip->minValue(v, U));
+    checks.sample(t, state.head<2>(), v, replay.controls[i]);
     // The profile between knots (s̈ constant on each knot interval; e and the pose linear in s),
     // for the deviation figures.
     while (knot + 2 < n && profile.t[knot + 1] <= t) ++knot;
@@ -571,13 +558,16 @@ ProfileVerification verifyProfile(const Vehicle& vehicle, const ProfileLimits& l
     out.max_rate_error = std::max(out.max_rate_error, (v - v_ref).norm());
     out.max_position_error =
         std::max(out.max_position_error, (state.head<2>() - pose_ref.head<2>()).norm());
-    ++out.checks;
   }
+  checks.close();
+  const ReplayExtremes& extremes = checks.extremes();
+  out.min_reaction_margin = extremes.min_reaction_margin;
+  out.min_reaction_margin_time = extremes.min_reaction_margin_time;
+  out.max_voltage = extremes.max_voltage;
+  if (checks.frictionChecked()) out.min_friction_margin = extremes.min_friction_margin;
+  out.checks = extremes.checks;
   out.final_speed = replay.states.back().segment<3>(3).norm();
-  out.passed = out.min_reaction_margin >= -options.reaction_tolerance &&
-               (!std::isfinite(limits.voltage_limit) ||
-                out.max_voltage <= limits.voltage_limit + options.voltage_tolerance) &&
-               (!slip || *out.min_friction_margin >= -options.friction_tolerance);
+  out.passed = checks.dynamicsWithinTolerance();
   return out;
 }
 

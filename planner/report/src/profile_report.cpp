@@ -1,7 +1,9 @@
 #include "omniplan/report/profile_report.hpp"
 
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/report/svg.hpp"
 
+#include <fmt/core.h>
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -52,9 +54,7 @@ struct Chart {
 
 std::string number(double value, int digits = 4) {
   if (!std::isfinite(value)) return value > 0 ? "inf" : (value < 0 ? "-inf" : "n/a");
-  std::ostringstream s;
-  s << std::setprecision(digits) << value;
-  return s.str();
+  return fmt::format("{:.{}g}", value, digits);
 }
 
 // One panel with the shared plot helpers (svg.hpp); a non-finite value breaks a line.
@@ -236,7 +236,7 @@ json circleToJson(const CircleAnalysis& a, const ProfileVerification& speedup_ch
   j["speedup_verification"] = verificationToJson(speedup_check);
   const UniformComparison& u = a.uniform;
   j["uniform"] = {{"accel", u.accel},
-                  {"accel_rev_per_s2", u.accel / (2 * M_PI)},
+                  {"accel_rev_per_s2", u.accel / (2 * kPi)},
                   {"unsafe_time", finiteOrNull(u.unsafe_time)},
                   {"unsafe_rate", finiteOrNull(u.unsafe_rate)},
                   {"unsafe_phase", finiteOrNull(u.unsafe_phase)},
@@ -305,7 +305,7 @@ std::string circleReportSvg(const CircleAnalysis& a, const std::string& vehicle_
   notes.push_back("time-optimal speed-up from rest: 95% of w* at " + number(a.time_to_95, 5) +
                   " s, 99% at " + number(a.time_to_99, 5) + " s");
   const UniformComparison& u = a.uniform;
-  notes.push_back("uniform " + number(u.accel / (2 * M_PI)) + " rev/s^2 (paper): unsafe at t = " +
+  notes.push_back("uniform " + number(u.accel / (2 * kPi)) + " rev/s^2 (paper): unsafe at t = " +
                   number(u.unsafe_time, 5) + " s (w = " + number(u.unsafe_rate, 5) + " rad/s, " +
                   rowName(a, u.binding) + "); the optimum reaches that rate at " +
                   (u.optimum_time ? number(*u.optimum_time, 5) + " s" : std::string("n/a")));
@@ -355,7 +355,7 @@ std::string circleReportSvg(const CircleAnalysis& a, const std::string& vehicle_
   if (!tangent) {
     Chart c{"Steady limits over the lap", "phase [deg]", "orbit rate [rad/s]", {}, {}, {}, {}};
     std::vector<double> degrees;
-    for (double p : a.steady_phases) degrees.push_back(p * 180 / M_PI);
+    for (double p : a.steady_phases) degrees.push_back(p * 180 / kPi);
     c.series.push_back({"max steady rate", degrees, a.steady_by_phase, "#1f77b4", false});
     c.series.push_back({"maximum velocity curve", degrees, a.max_rate_by_phase, "#ff7f0e", true});
     c.horizontal = {{a.max_steady_rate, "lap-wide w*"}};

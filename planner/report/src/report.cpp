@@ -1,5 +1,6 @@
 #include "omniplan/report/report.hpp"
 
+#include <fmt/core.h>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -21,17 +22,9 @@ const char* const kLimitColour = "#c62828";
 const char* const kObstacleFill = "#a7a9ac";
 const char* const kObstacleStroke = "#6d6e71";
 
-std::string fixed(double x, int decimals) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(decimals);
-  out << x;
-  return out.str();
-}
-
 // A figure with its unit, "−" for negative numbers.
 std::string figure(double x, int decimals, const std::string& unit) {
-  std::string s = fixed(x, decimals);
+  std::string s = fmt::format("{:.{}f}", x, decimals);
   if (s[0] == '-') s = "\u2212" + s.substr(1);
   return s + (unit.empty() ? "" : " " + unit);
 }
@@ -213,9 +206,9 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
         n - 1, static_cast<std::size_t>(std::lower_bound(replay.t.begin(), replay.t.end(), t) -
                                         replay.t.begin()));
     const PlanarState& s = replay.states[j];
-    const std::string tip = "t = " + fixed(replay.t[j], 2) +
-                            " s, min N_i \u2212 \u03b5 = " + fixed(margin[j], 2) + " N, speed " +
-                            fixed(speed[j], 2) + " m/s";
+    const std::string tip =
+        fmt::format("t = {:.2f} s, min N_i \u2212 \u03b5 = {:.2f} N, speed {:.2f} m/s", replay.t[j],
+                    margin[j], speed[j]);
     mp.circle(s(0), s(1), radius,
               Style::filled(colourOf(margin[j]), "#37474f", 0.8).withOpacity(0.8), tip);
     doc.line(mp.px(s(0)), mp.py(s(1)), mp.px(s(0) + radius * std::cos(s(2))),
@@ -226,8 +219,8 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
   const std::size_t worst =
       static_cast<std::size_t>(std::min_element(margin.begin(), margin.end()) - margin.begin());
   mp.marker(xs[worst], ys[worst], 5, Style::filled("white", kLimitColour, 2),
-            "min N_i \u2212 \u03b5 = " + fixed(margin[worst], 3) +
-                " N at t = " + fixed(replay.t[worst], 3) + " s");
+            fmt::format("min N_i \u2212 \u03b5 = {:.3f} N at t = {:.3f} s", margin[worst],
+                        replay.t[worst]));
   for (const Violation& v : verification.violations) {
     const std::size_t j = std::min<std::size_t>(
         n - 1, static_cast<std::size_t>(std::lower_bound(replay.t.begin(), replay.t.end(), v.t) -
@@ -310,8 +303,7 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
     std::string worst_list = "worst: ";
     for (std::size_t k = 0; k < std::min<std::size_t>(3, verification.violations.size()); ++k) {
       const Violation& v = verification.violations[k];
-      worst_list +=
-          (k ? "; " : "") + v.what + " by " + fixed(v.amount, 3) + " at " + fixed(v.t, 2) + " s";
+      worst_list += (k ? "; " : "") + v.what + fmt::format(" by {:.3f} at {:.2f} s", v.amount, v.t);
     }
     TextStyle bad = key;
     bad.fill = kLimitColour;

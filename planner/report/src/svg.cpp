@@ -1,5 +1,6 @@
 #include "omniplan/report/svg.hpp"
 
+#include <fmt/core.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -58,9 +59,7 @@ std::string escape(const std::string& text) {
 
 std::string num(double value, int decimals) {
   if (!std::isfinite(value)) return "0";
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, value);
-  std::string s = buffer;
+  std::string s = fmt::format("{:.{}f}", value, decimals);
   if (s.find('.') != std::string::npos) {
     while (!s.empty() && s.back() == '0') s.pop_back();
     if (!s.empty() && s.back() == '.') s.pop_back();
@@ -481,12 +480,10 @@ std::string scaleColour(double t) {
   t = std::clamp(t, 0.0, 1.0) * 6;
   const int k = std::min(5, static_cast<int>(t));
   const double f = t - k;
-  char buffer[8];
   int c[3];
   for (int i = 0; i < 3; ++i)
     c[i] = static_cast<int>(std::lround(stops[k][i] + f * (stops[k + 1][i] - stops[k][i])));
-  std::snprintf(buffer, sizeof buffer, "#%02x%02x%02x", c[0], c[1], c[2]);
-  return buffer;
+  return fmt::format("#{:02x}{:02x}{:02x}", c[0], c[1], c[2]);
 }
 
 void colourBar(Document& doc, const Rect& r, Range values, const std::string& label) {

@@ -6,6 +6,8 @@
 #include <string>
 
 #include "omniplan/constraints/clearance.hpp"
+// The start-state check's LP (bestWorstMarginInVoltageBox) is VoltagePolytope's.
+#include "omniplan/constraints/voltage_polytope.hpp"
 #include "omniplan/core/map.hpp"
 
 namespace omniplan {
@@ -27,12 +29,5 @@ std::string resolveMapFile(const std::string& file_or_name);
 // Folder of the shipped maps: OMNIPLAN_MAP_DIR when set, else share/omniplan/maps beside the
 // running program's bin folder (installed, or the build tree's copy).
 std::string defaultMapDir();
-
-// max over U in the box |U_j| ≤ limit of min_i (c_iᵀU + offset_i): the best worst-row margin of
-// the affine functions c_iᵀU + offset_i (rows of `normals`). Solved exactly as the linear
-// program max s, s ≤ c_iᵀU + offset_i, |U_j| ≤ limit, by enumerating the LP's vertices. Used to
-// decide whether any admissible voltage keeps a state feasible.
-double bestWorstMarginInVoltageBox(const Eigen::Matrix<double, Eigen::Dynamic, 3>& normals,
-                                   const Eigen::VectorXd& offsets, double limit);
 
 }  // namespace omniplan

@@ -1,16 +1,25 @@
 #pragma once
 // Dense verification of a trajectory: replay its controls with the adaptive integrator from its
-// start state and check every constraint at ≥ 1 ms resolution.
+// start state and check every constraint at ≥ 1 ms resolution. ReplayChecks, the per-sample
+// checks, is shared with the profile stage's verifyProfile.
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "omniplan/constraints/clearance.hpp"
+#include "omniplan/constraints/no_slip_condition.hpp"
+#include "omniplan/constraints/reaction_condition.hpp"
+#include "omniplan/constraints/voltage_box.hpp"
 #include "omniplan/core/map.hpp"
 #include "omniplan/core/trajectory.hpp"
 
 namespace omniplan {
 
+// Tolerances of both replay verifiers (verifyProfile reads resolution and the reaction, voltage
+// and friction tolerances; it has no map, hence no clearance, goal, start or deviation checks).
 struct VerificationOptions {
   double resolution = 1e-3;                 // s between checks
   double reaction_tolerance = 0.01;         // N: N_i − ε ≥ −tol
@@ -31,6 +40,66 @@ struct Violation {
                      // "goal_theta", "goal_speed", "goal_yaw_rate", "deviation", "start", "vehicle"
   double amount;     // by how much (positive), at t, in the check's unit (N, m, V, rad, ...)
   double t_start = 0, t_end = 0;  // first and last failing sample of the episode
+};
+
+// Groups consecutive failing samples of one check into episodes, each with its worst point.
+class ViolationEpisodes {
+ public:
+  ViolationEpisodes(std::string what, std::vector<Violation>* out)
+      : what_(std::move(what)), out_(out) {}
+  // `deficit` > tolerance fails (deficit = how far the constraint is violated, ≤ 0 when held).
+  void sample(double t, double deficit, double tolerance);
+  // Appends the open episode, if any, to `out` (when given).
+  void close();
+
+ private:
+  std::string what_;
+  std::vector<Violation>* out_;
+  bool open_ = false;
+  Violation current_{0, "", 0};
+};
+
+// Extremes over the samples of a replay, each with the time where it is reached (the first one).
+struct ReplayExtremes {
+  double min_reaction_margin = std::numeric_limits<double>::infinity();  // min_i N_i − ε [N]
+  double min_reaction_margin_time = 0;
+  double max_voltage = 0;  // max_i |U_i| [V]
+  double max_voltage_time = 0;
+  double min_friction_margin = std::numeric_limits<double>::infinity();  // min μN_i − |F_i| [N]
+  double min_friction_margin_time = 0;
+  double min_clearance = std::numeric_limits<double>::infinity();  // obstacles and bounds [m]
+  double min_clearance_time = 0;
+  std::size_t checks = 0;  // samples checked
+};
+
+// The checks of one replayed sample, in this order: N_i − ε ≥ −tol, |U_i| ≤ U_max + tol, the
+// footprint clearance to obstacles and to the bounds ≥ −tol (when a ClearanceCondition is given),
+// μN_i − |F_i| ≥ −tol (when μ is given). Consecutive failing samples of one check make an episode,
+// appended to `episodes` (when given) as it closes.
+class ReplayChecks {
+ public:
+  ReplayChecks(const Vehicle& vehicle, double reaction_margin, double voltage_limit,
+               std::optional<double> friction, const ClearanceCondition* clearance,
+               const VerificationOptions& options, std::vector<Violation>* episodes);
+  void sample(double t, const Eigen::Vector2d& position, const Vec3& v, const Vec3& U);
+  // Closes the open episodes (reaction, voltage, clearance, bounds, friction).
+  void close();
+
+  const ReplayExtremes& extremes() const { return extremes_; }
+  bool frictionChecked() const { return friction_.has_value(); }
+  // The dynamic limits hold at every sample within tolerance: reaction, voltage (an infinite
+  // U_max is not checked) and friction.
+  bool dynamicsWithinTolerance() const;
+
+ private:
+  ReactionCondition reaction_;
+  VoltageBox voltage_;
+  std::optional<NoSlipCondition> friction_;
+  const ClearanceCondition* clearance_;
+  VerificationOptions options_;
+  ReplayExtremes extremes_;
+  ViolationEpisodes reaction_track_, voltage_track_, clearance_track_, bounds_track_,
+      friction_track_;
 };
 
 struct VerificationReport {

@@ -9,6 +9,7 @@
 #include "omniplan/constraints/no_slip_condition.hpp"
 #include "omniplan/constraints/reaction_condition.hpp"
 #include "omniplan/constraints/voltage_box.hpp"
+#include "omniplan/constraints/voltage_polytope.hpp"
 #include "omniplan/core/map.hpp"
 #include "omniplan/core/trajectory.hpp"
 
@@ -34,17 +35,7 @@ struct MotionMargins {
 };
 
 // At most 3 reaction + 6 friction half-spaces: the admissible polytope is {U : G U ≥ h} ∩ box.
-struct ControlPolytope {
-  static constexpr int kMaxRows = 9;
-  Eigen::Matrix<double, kMaxRows, 3> normals;  // G
-  Eigen::Matrix<double, kMaxRows, 1> offsets;  // h
-  int rows = 0;
-  double voltage_limit = 0;  // U_max
-
-  // min over the half-spaces and the box of the signed slack (≥ 0 inside).
-  double slack(const Vec3& U) const;
-  bool contains(const Vec3& U) const { return slack(U) >= 0; }
-};
+using ControlPolytope = VoltagePolytope;
 
 // Uniform numbers in [0, 1) for the samplers below (an interface, so nothing is allocated).
 class UniformSource {
@@ -53,8 +44,8 @@ class UniformSource {
   virtual double uniform01() = 0;
 };
 
-// A point of the polytope (the centroid of its vertices, found by enumerating where three of its
-// planes meet); false when the polytope is empty. Exact up to rounding; ~20 µs.
+// A point of the polytope (VoltagePolytope::vertexCentroid); false when the polytope is empty.
+// Exact up to rounding; ~20 µs.
 bool findAdmissibleControl(const ControlPolytope& polytope, Vec3& U);
 
 // A sample of the polytope: uniform by rejection from the box when that succeeds within

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/profile/path_profile.hpp"
 
 namespace omniplan {
@@ -43,11 +44,11 @@ struct UniformComparison {
 };
 
 struct CircleAnalysisOptions {
-  double uniform_accel = 2 * M_PI * 0.04;  // the paper's ε_traj = 0.04 rev/s², in rad/s²
-  int rate_samples = 41;                   // rows of the interval table
-  int phase_samples = 36;                  // phases of the interval table (fixed heading)
-  int steady_phase_samples = 720;          // phases searched for the lap-wide steady limit
-  double speedup_step = 1e-3;              // s, RK4 step of the speed-up (fixed heading)
+  double uniform_accel = 2 * kPi * 0.04;  // the paper's ε_traj = 0.04 rev/s², in rad/s²
+  int rate_samples = 41;                  // rows of the interval table
+  int phase_samples = 36;                 // phases of the interval table (fixed heading)
+  int steady_phase_samples = 720;         // phases searched for the lap-wide steady limit
+  double speedup_step = 1e-3;             // s, RK4 step of the speed-up (fixed heading)
 };
 
 struct CircleAnalysis {

@@ -2,8 +2,8 @@
 // Time-optimal speed profiles along a fixed path p(s) = (x(s), y(s), θ(s)) (docs/profiles.md §2).
 //
 // Along the path the pseudovelocities are v = e(s) ṡ and v̇ = e(s) s̈ + e′(s) ṡ². Inverse
-// dynamics (docs/model.md §3) makes U affine in s̈, ṡ² and ṡ (the ṡ term is the motors' back-EMF c2), and
-// N, F (docs/model.md §4) are affine in U and v̇ and quadratic in v, so every constraint is
+// dynamics (docs/model.md §3) makes U affine in s̈, ṡ² and ṡ (the ṡ term is the motors' back-EMF
+// c2), and N, F (docs/model.md §4) are affine in U and v̇ and quadratic in v, so every constraint is
 //
 //     a(s) s̈ + b(s) ṡ² + c(s) ṡ + d(s) ≥ 0.
 //
@@ -20,6 +20,7 @@
 #include "omniplan/constraints/no_slip_condition.hpp"
 #include "omniplan/constraints/reaction_condition.hpp"
 #include "omniplan/constraints/voltage_box.hpp"
+#include "omniplan/core/verify.hpp"
 #include "omniplan/dynamics/vehicle.hpp"
 
 namespace omniplan {
@@ -218,12 +219,9 @@ struct ProfileVerification {
   std::string control = "table, linear interpolation";
 };
 
-struct ProfileVerificationOptions {
-  double resolution = 1e-3;          // s between checks
-  double reaction_tolerance = 0.01;  // N
-  double voltage_tolerance = 1e-6;   // V
-  double friction_tolerance = 0.01;  // N
-};
+// The replay verifiers' one tolerance struct (core/verify.hpp); the profile check reads its
+// resolution and its reaction, voltage and friction tolerances.
+using ProfileVerificationOptions = VerificationOptions;
 
 // Replays the profile's voltages (linear interpolation between knots) with the adaptive
 // integrator from the profile's start state and checks N_i − ε, |U_i| and μN_i − |F_i|.
