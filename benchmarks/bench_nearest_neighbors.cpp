@@ -11,10 +11,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <nanoflann.hpp>
 #include <random>
 #include <string>
 #include <vector>
+
+// nanoflann 1.4.3's dynamic index copies a bounding box that GCC 12 thinks may be uninitialised
+// (in the library's init(), not here).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <nanoflann.hpp>
+#pragma GCC diagnostic pop
 
 #include "kinodynamic_ompl.hpp"  // StateMetric, StateGeometry (private header of the stage)
 #include "ompl_kd_nearest_neighbors.hpp"
