@@ -3,6 +3,7 @@
 // and the LP optimum against the symmetric vehicle's closed form (docs/model.md §6).
 #include <catch2/catch.hpp>
 
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -90,7 +91,8 @@ TEST_CASE("best worst-row margin: exact LP against a dense grid of the box",
   for (int k = 0; k < 24; ++k) {
     const Case c = randomCase(rng, k);
     VoltagePolytope p = c.polytope();
-    if (k % 3 == 2) p.offsets(k % p.rows) += 2 * p.normals.row(k % p.rows).norm() * c.limit;
+    // Every third case made empty: G_r U ≤ ‖G_r‖₁ U_max < h_r on the whole box.
+    if (k % 3 == 2) p.offsets(k % p.rows) = 1.5 * p.normals.row(k % p.rows).lpNorm<1>() * c.limit;
     const double lp = p.bestWorstMargin();
     const int n = 40;
     double grid = -INFINITY;
