@@ -16,6 +16,7 @@
 // It ends with one Markdown table per figure group; benchmarks/README.md quotes them.
 #include <algorithm>
 #include <cmath>
+#include <fmt/core.h>
 #include <cstdio>
 #include <map>
 #include <sstream>

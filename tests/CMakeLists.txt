@@ -35,6 +35,7 @@ function(omniplan_folder_tests folder)
   add_dependencies(${name} omniplan omniplan_data)
   catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
                        PROPERTIES TIMEOUT 600)
+  set_property(GLOBAL APPEND PROPERTY omniplan_test_programs $<TARGET_FILE:${name}>)
 endfunction()
 
 omniplan_folder_tests(dynamics LIBS omniplan::dynamics)
@@ -53,5 +54,10 @@ omniplan_folder_tests(planner/bench DATA ${planner_data} LIBS omniplan::bench om
 omniplan_folder_tests(planner/cli DATA ${planner_data} LIBS omniplan::core)
 # Cross-references in the sources and docs/ (reads the source tree; links no library).
 omniplan_folder_tests(docs)
+
+# Every test name must be one that CTest can run (check_test_names.sh says why).
+get_property(test_programs GLOBAL PROPERTY omniplan_test_programs)
+add_test(NAME test_names_are_ctest_safe
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_test_names.sh ${test_programs})
 
 add_subdirectory(install)

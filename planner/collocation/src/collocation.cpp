@@ -3,6 +3,7 @@
 // solves, until verification passes or the rounds or the time run out.
 #include "omniplan/collocation/collocation.hpp"
 
+#include <fmt/core.h>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -110,11 +111,9 @@ bool roundIpopt(const RefinementOptions& options, Clock::time_point wall_start, 
     const double left = options.time_limit - secondsSince(wall_start);
     if (left <= 0) {
       result.ipopt_status = "Maximum_CpuTime_Exceeded";
-      char text[96];
-      std::snprintf(text, sizeof text,
-                    "the refinement time limit (%g s) ran out before mesh round %d",
-                    options.time_limit, round);
-      result.message = text;
+      result.message =
+          fmt::format("the refinement time limit ({:.6g} s) ran out before mesh round {}",
+                      options.time_limit, round);
       return false;
     }
     ipopt.max_cpu_time = std::min(ipopt.max_cpu_time, left);

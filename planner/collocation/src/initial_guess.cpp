@@ -5,13 +5,11 @@
 #include <cmath>
 
 #include "mesh.hpp"
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/model.hpp"
 
 namespace omniplan {
-
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // θ made continuous along the trajectory (no 2π jumps between samples).
 std::vector<PlanarState> unwrapCourse(const std::vector<PlanarState>& states) {

@@ -55,7 +55,9 @@ inline std::vector<Vec3> densePoses(const Vehicle& vehicle, const Trajectory& tr
 // Minimum rest-to-rest time along poses (Path::fromPoses, yaw scale Λ) under the map's limits.
 inline double profileDuration(const Map& map, const std::vector<Vec3>& poses) {
   const Path path = Path::fromPoses(poses, false, map.vehicle->lambda());
-  return PathProfiler(*map.vehicle, path, profileLimitsOf(map)).solve().duration();
+  const ProfileResult result = PathProfiler(*map.vehicle, path, profileLimitsOf(map)).solve();
+  REQUIRE(result.status == ProfileStatus::kSolved);
+  return result.profile.duration();
 }
 
 // The route of a trajectory as stored (knot poses, no densification).

@@ -61,7 +61,7 @@ TEST_CASE("every planner's trajectories keep N_i >= eps, on a map where full vol
   }
 }
 
-TEST_CASE("same seed, same trajectory; another seed, another", "[kinodynamic]") {
+TEST_CASE("same seed, same trajectory, another seed, another", "[kinodynamic]") {
   const Map map = testMap("tiny.json");
   KinodynamicOptions options;
   options.seed = 5;

@@ -66,7 +66,7 @@ fs::path scratch(const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("planTrajectory: search, verify, refine; the refined trajectory keeps its origin",
+TEST_CASE("planTrajectory: search, verify, refine, and the refined trajectory keeps its origin",
           "[pipeline]") {
   const PlanResult& r = refinedRun();
   REQUIRE(r.status == PlanStatus::kVerified);
@@ -136,7 +136,7 @@ TEST_CASE("planTrajectory: a failed verification and no solution are statuses", 
   CHECK_THROWS_AS(planTrajectory(walled, bad), InputError);
 }
 
-TEST_CASE("writePlanOutputs writes a verified result only; checkPlanOutputs refuses early",
+TEST_CASE("writePlanOutputs writes a verified result only, checkPlanOutputs refuses early",
           "[pipeline]") {
   const fs::path dir = scratch("outputs");
   fs::create_directories(dir);
