@@ -10,6 +10,10 @@
 //
 //   bench_collocation [--maps slalom,pillar,...] [--seeds N] [--intervals 50,100,200]
 //                     [--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value']
+//                     [--resampled | --route] [--compare-guesses]
+//
+// --compare-guesses: only K = 100, from the retimed route and from its shortcut (the default),
+// seeds outermost; after each seed the table so far (first-solve iterations, refined durations).
 //
 // It ends with one Markdown table per figure group; benchmarks/README.md quotes them.
 #include <algorithm>
@@ -72,6 +76,69 @@ void printRefinement(const std::string& label, const RefinementResult& r) {
   std::fflush(stdout);
 }
 
+struct GuessFigures {
+  std::vector<double> iterations, duration;
+  int failures = 0;
+};
+
+// Route against shortcut start, K = 100, per map over the seeds (table reprinted after each seed).
+int compareGuesses(const std::vector<std::string>& maps, int seeds, double time_limit) {
+  const std::vector<std::pair<std::string, InitialGuessKind>> kinds = {
+      {"route", InitialGuessKind::Retimed}, {"shortcut", InitialGuessKind::Shortcut}};
+  std::map<std::string, std::map<std::string, GuessFigures>> figures;
+  std::vector<Map> loaded;
+  for (const std::string& name : maps) loaded.push_back(loadMap(resolveMapFile(name)));
+  for (int seed = 1; seed <= seeds; ++seed) {
+    for (const Map& map : loaded) {
+      KinodynamicOptions kino;
+      kino.seed = seed;
+      kino.time_limit = time_limit;
+      const KinodynamicResult planned = planKinodynamic(map, kino);
+      if (!planned.solved || !verifyTrajectory(map, planned.trajectory).passed) {
+        std::printf("map %s seed %d: no verified OMPL trajectory\n", map.name.c_str(), seed);
+        continue;
+      }
+      std::printf("map %s seed %d: OMPL %.3f s\n", map.name.c_str(), seed,
+                  planned.trajectory.duration());
+      for (const auto& [label, kind] : kinds) {
+        RefinementOptions options;
+        options.initial_guess = kind;
+        const RefinementResult r = refineTrajectory(map, planned.trajectory, options);
+        printRefinement(label, r);
+        GuessFigures& f = figures[map.name][label];
+        if (!r.rounds.empty()) f.iterations.push_back(r.rounds.front().iterations);
+        // Verified again here, independently of the refinement's own report.
+        if (r.success && verifyTrajectory(map, r.trajectory).passed)
+          f.duration.push_back(r.trajectory.duration());
+        else
+          ++f.failures;
+      }
+    }
+    std::printf(
+        "\nafter seed %d: | map | start | first-solve iterations (median) | refined duration "
+        "[s] (median) | spread over seeds | min–max [s] | verified |\n|---|---|---:|---:|---:|"
+        "---|---:|\n",
+        seed);
+    for (const Map& map : loaded)
+      for (const auto& kind : kinds) {
+        const GuessFigures& f = figures[map.name][kind.first];
+        double spread = std::nan(""), lo = std::nan(""), hi = std::nan("");
+        if (!f.duration.empty()) {
+          lo = *std::min_element(f.duration.begin(), f.duration.end());
+          hi = *std::max_element(f.duration.begin(), f.duration.end());
+          spread = (hi - lo) / lo;
+        }
+        std::printf(
+            "| %s | %s | %s | %s | %s %% | %s–%s | %d/%d |\n", map.name.c_str(), kind.first.c_str(),
+            format(medianOr(f.iterations), 0).c_str(), format(medianOr(f.duration), 3).c_str(),
+            format(100 * spread, 1).c_str(), format(lo, 3).c_str(), format(hi, 3).c_str(),
+            static_cast<int>(f.duration.size()), static_cast<int>(f.duration.size()) + f.failures);
+      }
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -80,7 +147,7 @@ int main(int argc, char** argv) {
   int seeds = 5;
   std::vector<int> intervals = {50, 100, 200};
   bool finite_differences = true, ball = true, verbose = false, user_scaling = false,
-       resampled = false, warm_start = true;
+       resampled = false, route = false, warm_start = true, compare_guesses = false;
   std::string ipopt_options;  // "name value" lines passed to every solve
   double rate_weight = RefinementOptions{}.control_rate_weight;
   double time_limit = 30;
@@ -91,6 +158,10 @@ int main(int argc, char** argv) {
       user_scaling = true;
     } else if (flag == "--resampled") {
       resampled = true;
+    } else if (flag == "--route") {
+      route = true;
+    } else if (flag == "--compare-guesses") {
+      compare_guesses = true;
     } else if (flag == "--rate-weight" && has_value) {
       rate_weight = std::atof(argv[++i]);
     } else if (flag == "--no-warm-start") {
@@ -116,13 +187,15 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: bench_collocation [--maps a,b] [--seeds N] [--intervals 50,100,200] "
-                   "[--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value']\n");
+                   "[--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value'] "
+                   "[--resampled | --route] [--compare-guesses]\n");
       return 2;
     }
   }
 
   std::map<std::string, MapFigures> figures;
   try {
+    if (compare_guesses) return compareGuesses(maps, seeds, time_limit);
     for (const std::string& name : maps) {
       const Map map = loadMap(resolveMapFile(name));
       MapFigures& f = figures[name];
@@ -147,6 +220,7 @@ int main(int argc, char** argv) {
           options.control_rate_weight = rate_weight;
           if (!warm_start) options.warm_start_ipopt_options.clear();
           if (resampled) options.initial_guess = InitialGuessKind::Resampled;
+          if (route) options.initial_guess = InitialGuessKind::Retimed;
           options.ipopt_options = ipopt_options;
           const RefinementResult r = refineTrajectory(map, planned.trajectory, options);
           printRefinement("exact K " + std::to_string(K), r);

@@ -30,6 +30,7 @@ struct PlanOptions {
   int nodes = 100;
   double refine_time_limit = 120;
   std::string condition = "exact";
+  InitialGuessKind initial_guess = InitialGuessKind::Shortcut;
   bool json = false;
   bool quiet = false;
 };
@@ -146,6 +147,7 @@ int runPlan(const PlanOptions& o) {
     ropts.intervals = o.nodes;
     ropts.condition = parseCondition(o.condition);
     ropts.time_limit = o.refine_time_limit;
+    ropts.initial_guess = o.initial_guess;
     if (!o.quiet)
       std::cerr << "plan: refining by collocation (K = " << o.nodes << ", " << o.condition
                 << " reaction condition)\n";
@@ -235,6 +237,13 @@ void addPlanCommand(CLI::App& app, Runner& run) {
                   "wall-clock limit of the refinement, every mesh round [s] (120)");
   sub->add_option("--condition", opts->condition,
                   "reaction constraint in the refinement: exact (Theorem 1) or ball (Theorem 2)");
+  sub->add_option("--initial-guess", opts->initial_guess,
+                  "refinement's first guess: shortcut (the route shortcut and smoothed, default), "
+                  "route (as it is) or resampled (OMPL's timing)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, InitialGuessKind>{{"shortcut", InitialGuessKind::Shortcut},
+                                                  {"route", InitialGuessKind::Retimed},
+                                                  {"resampled", InitialGuessKind::Resampled}}));
   sub->add_flag("--json", opts->json, "print one JSON summary object");
   sub->add_flag("--quiet", opts->quiet, "no progress lines on stderr");
   sub->callback([opts, &run] { run = [opts] { return runPlan(*opts); }; });

@@ -13,6 +13,7 @@
 #include "omniplan/constraints/clearance.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
+#include "route_shortcut.hpp"
 
 namespace omniplan {
 
@@ -328,12 +329,14 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
     goal_course = nearestCourse(guess.points.back()(2));
   } else {
     goal_course = nearestCourse(map.start.theta);
+    const Trajectory route =
+        options.initial_guess == InitialGuessKind::Shortcut ? shortcutRoute(map, initial) : initial;
     double length = 0;
-    for (std::size_t j = 1; j < initial.states.size(); ++j)
-      length += (initial.states[j].head<2>() - initial.states[j - 1].head<2>()).norm();
+    for (std::size_t j = 1; j < route.states.size(); ++j)
+      length += (route.states[j].head<2>() - route.states[j - 1].head<2>()).norm();
     // A deliberately slow start: the bang-bang time of the route at 1 m/s², at least 1 s.
     const double duration = std::max(1.0, 2 * std::sqrt(length / 1.0));
-    guess = retime(map, initial, options.intervals, duration, goal_course);
+    guess = retime(map, route, options.intervals, duration, goal_course);
   }
 
   CollocationSetup setup;

@@ -14,8 +14,10 @@ enum class ReactionConstraintKind { Exact, Ball };  // Theorem 1, or the Theorem
 
 // How the initial trajectory becomes the first guess.
 enum class InitialGuessKind {
+  Shortcut,   // its route shortcut and smoothed with ≥ 1 cm clearance, then retimed as Retimed
+              // (default; docs/planning.md §4)
   Retimed,    // its route (positions along arc length), retimed rest-to-rest, the course turned
-              // the short way to the goal's, voltages by inverse dynamics (default)
+              // the short way to the goal's, voltages by inverse dynamics
   Resampled,  // its states and voltages as they are, sampled at the collocation points; the goal
               // course is the representative nearest its final (unwrapped) course
 };
@@ -32,7 +34,7 @@ struct RefinementProgress {
 
 struct RefinementOptions {
   int intervals = 100;  // K
-  InitialGuessKind initial_guess = InitialGuessKind::Retimed;
+  InitialGuessKind initial_guess = InitialGuessKind::Shortcut;
   ReactionConstraintKind condition = ReactionConstraintKind::Exact;
   bool exact_hessian = true;          // false: L-BFGS
   int max_mesh_rounds = 4;            // verification-driven mesh refinement rounds
