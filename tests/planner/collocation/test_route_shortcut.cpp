@@ -132,6 +132,12 @@ TEST_CASE("route shortcut: clear, shorter, same ends", "[planner][collocation]")
   CHECK(least >= 0.01 - 1e-12);
   // It bends round the blocking circle close to it: the smoothing pulled it tight.
   CHECK(least <= 0.03);
+  // The sampled check above tells 1 cm from less: asked for 2 mm, the route comes closer.
+  RouteShortcutOptions loose;
+  loose.clearance = 0.002;
+  const double least_loose = leastClearance(map, shortcutRoute(map, route, loose).states);
+  CHECK(least_loose >= 0.002 - 1e-12);
+  CHECK(least_loose < 0.01);
   // Never longer; here much shorter. The shortest way round the circle, with the footprint and
   // the clearance (radius 0.51), is the two tangents and the arc between them.
   const double length = pathLength(shortcut.states), original = pathLength(route.states);
