@@ -1,8 +1,11 @@
 #pragma once
 // One file per subcommand. Each add*Command registers its options on `app` and, when its
 // subcommand is selected, `run` is what main calls. The CLI only parses and prints.
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 
 namespace omniplan::cli {
 
@@ -16,6 +19,11 @@ enum ExitCode : int {
   kNoSolution = 3,
   kVerificationFailed = 4,
 };
+
+// Fixed-point text of a number, as the subcommands print seconds, metres and newtons.
+inline std::string fixed(double value, int digits = 2) {
+  return fmt::format("{:.{}f}", value, digits);
+}
 
 void addVehicleCommand(CLI::App& app, Runner& run);
 void addReactionsCommand(CLI::App& app, Runner& run);

@@ -1,6 +1,5 @@
 // omniplan plan [MAP.json]: the whole planning job (planTrajectory, docs/planning.md §1); here
 // only its options and what it prints. Without a map it plans on the slalom map.
-#include <fmt/format.h>
 #include <iostream>
 #include <memory>
 
@@ -12,15 +11,11 @@ namespace omniplan::cli {
 namespace {
 
 struct PlanArguments {
-  std::string map = "slalom", condition = "exact", linear_solver = "ldlt";
+  std::string map = "slalom", condition = "exact", linear_solver = "ldlt", guess = "shortcut";
   PlanOptions plan;
   PlanOutputs outputs{"out/trajectory.json", "out/report.svg"};
   bool no_refine = false, json = false, quiet = false;
 };
-
-std::string fixed(double t, int digits = 2) {
-  return fmt::format("{:.{}f}", t, digits);
-}
 
 void printVerification(const char* what, const std::string& text) {
   std::cout << what << ": " << text << (text.empty() || text.back() != '\n' ? "\n" : "");
@@ -56,6 +51,7 @@ int runPlan(PlanArguments& a) {
   o.refine = !a.no_refine;
   o.condition = reactionConstraintFromName(a.condition);
   o.linear_solver = parseLinearSolver(a.linear_solver, "--linear-solver");
+  o.initial_guess = parseInitialGuess(a.guess, "--initial-guess");
   validate(o);
   checkPlanOutputs(a.outputs);  // before the search: a refused path costs no planning
   const Map map = loadMap(resolveMapFile(a.map));
@@ -109,6 +105,9 @@ void addPlanCommand(CLI::App& app, Runner& run) {
                   "reaction constraint in the refinement: exact (Theorem 1) or ball (Theorem 2)");
   sub->add_option("--linear-solver", a->linear_solver,
                   "factorisation of the refinement's KKT systems: ldlt (ours, default) or mumps");
+  sub->add_option(
+      "--initial-guess", a->guess,
+      "refinement's first guess: shortcut (the route shortcut, default), route, resampled");
   sub->add_option("--deviation-tolerance", o.verification.state_deviation_tolerance,
                   "verification: largest replay-vs-stored state difference at the knots (0.05)");
   sub->add_flag("--json", a->json, "print one JSON summary object");

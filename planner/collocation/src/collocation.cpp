@@ -245,6 +245,13 @@ LinearSolverKind parseLinearSolver(const std::string& name, const std::string& f
   throw InputError(field, "must be ldlt or mumps, not \"" + name + "\"");
 }
 
+InitialGuessKind parseInitialGuess(const std::string& name, const std::string& field) {
+  if (name == "shortcut") return InitialGuessKind::Shortcut;
+  if (name == "route") return InitialGuessKind::Retimed;
+  if (name == "resampled") return InitialGuessKind::Resampled;
+  throw InputError(field, "must be shortcut, route or resampled, not \"" + name + "\"");
+}
+
 RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
                                   const RefinementOptions& options) {
   checkRefinementInput(map, initial, options);

@@ -7,6 +7,7 @@
 #include "mesh.hpp"
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/model.hpp"
+#include "route_shortcut.hpp"
 
 namespace omniplan {
 namespace {
@@ -116,12 +117,14 @@ FirstGuess firstGuess(const Map& map, const Trajectory& initial, const Refinemen
     return first;
   }
   first.goal_course = nearestCourse(map.start.theta);
+  const Trajectory route =
+      options.initial_guess == InitialGuessKind::Shortcut ? shortcutRoute(map, initial) : initial;
   double length = 0;
-  for (std::size_t j = 1; j < initial.states.size(); ++j)
-    length += (initial.states[j].head<2>() - initial.states[j - 1].head<2>()).norm();
+  for (std::size_t j = 1; j < route.states.size(); ++j)
+    length += (route.states[j].head<2>() - route.states[j - 1].head<2>()).norm();
   // A deliberately slow start: the bang-bang time of the route at 1 m/s², at least 1 s.
   const double duration = std::max(1.0, 2 * std::sqrt(length / 1.0));
-  first.guess = retime(map, initial, options.intervals, duration, first.goal_course);
+  first.guess = retime(map, route, options.intervals, duration, first.goal_course);
   return first;
 }
 

@@ -111,6 +111,7 @@ PlanResult planTrajectory(const Map& map, const PlanOptions& o) {
     refine.intervals = o.intervals;
     refine.condition = o.condition;
     refine.linear_solver = o.linear_solver;
+    refine.initial_guess = o.initial_guess;
     refine.time_limit = o.refine_time_limit;
     refine.verification = o.verification;
     refine.progress = o.refinement_progress;

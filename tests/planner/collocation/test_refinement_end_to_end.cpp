@@ -109,6 +109,8 @@ TEST_CASE("refinement: a clearance violation by a left-out obstacle restarts wit
   const Trajectory initial = test::polylineTrajectory(map, kDetour, 8.0);
   RefinementOptions options;
   options.intervals = 30;
+  // From the detour as it is: the shortcut start would pass within the window of the circle.
+  options.initial_guess = InitialGuessKind::Retimed;
   options.clearance_window = 0.2;  // the circle (0.39 m from the detour) is left out
   const RefinementResult result = refineTrajectory(map, initial, options);
   requireVerified(map, result, options);

@@ -14,8 +14,10 @@ enum class ReactionConstraintKind { Exact, Ball };  // Theorem 1, or the Theorem
 
 // How the initial trajectory becomes the first guess.
 enum class InitialGuessKind {
+  Shortcut,   // its route shortcut and smoothed with ≥ 1 cm clearance, then retimed as Retimed
+              // (default; docs/planning.md §4)
   Retimed,    // its route (positions along arc length), retimed rest-to-rest, the course turned
-              // the short way to the goal's, voltages by inverse dynamics (default)
+              // the short way to the goal's, voltages by inverse dynamics
   Resampled,  // its states and voltages as they are, sampled at the collocation points; the goal
               // course is the representative nearest its final (unwrapped) course
 };
@@ -29,6 +31,8 @@ enum class LinearSolverKind {
 const char* linearSolverName(LinearSolverKind kind);  // "ldlt", "mumps"
 // "ldlt" or "mumps"; throws InputError(`field`, ...) otherwise.
 LinearSolverKind parseLinearSolver(const std::string& name, const std::string& field);
+// "shortcut" / "route" / "resampled" (InputError(field, ...) for anything else).
+InitialGuessKind parseInitialGuess(const std::string& name, const std::string& field);
 
 // Where a running refinement is (RefinementOptions::progress).
 struct RefinementProgress {
@@ -42,7 +46,7 @@ struct RefinementProgress {
 
 struct RefinementOptions {
   int intervals = 100;  // K
-  InitialGuessKind initial_guess = InitialGuessKind::Retimed;
+  InitialGuessKind initial_guess = InitialGuessKind::Shortcut;
   ReactionConstraintKind condition = ReactionConstraintKind::Exact;
   bool exact_hessian = true;          // false: L-BFGS
   int max_mesh_rounds = 4;            // verification-driven mesh refinement rounds

@@ -25,6 +25,7 @@ struct PlanOptions {
   double refine_time_limit = 120;    // s, wall clock of the whole refinement
   ReactionConstraintKind condition = ReactionConstraintKind::Exact;  // in the refinement
   LinearSolverKind linear_solver = LinearSolverKind::Ldlt;  // of the refinement's KKT systems
+  InitialGuessKind initial_guess = InitialGuessKind::Shortcut;  // the refinement's first guess
   // Of both trajectories' checks (the refinement's rounds too); the defaults are docs/planning.md
   // §5.1's.
   VerificationOptions verification;
