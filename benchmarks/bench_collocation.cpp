@@ -17,9 +17,9 @@
 // seeds outermost; after each seed the table so far (first-solve iterations, refined durations).
 //
 // It ends with one Markdown table per figure group; benchmarks/README.md quotes them.
+#include <fmt/core.h>
 #include <algorithm>
 #include <cmath>
-#include <fmt/core.h>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -84,21 +84,14 @@ int compareGuesses(const std::vector<std::string>& maps, int seeds, double time_
   for (const std::string& name : maps) loaded.push_back(loadMap(resolveMapFile(name)));
   for (int seed = 1; seed <= seeds; ++seed) {
     for (const Map& map : loaded) {
-      KinodynamicOptions kino;
-      kino.seed = seed;
-      kino.time_limit = time_limit;
-      const KinodynamicResult planned = planKinodynamic(map, kino);
-      if (planned.status != KinodynamicStatus::kSolved ||
-          !verifyTrajectory(map, planned.trajectory).passed) {
-        std::printf("map %s seed %d: no verified OMPL trajectory\n", map.name.c_str(), seed);
-        continue;
-      }
-      std::printf("map %s seed %d: OMPL %.3f s\n", map.name.c_str(), seed,
-                  planned.trajectory.duration());
+      std::printf("map %s", map.name.c_str());
+      const std::optional<Trajectory> planned =
+          refinement_bench::verifiedOmplTrajectory(map, seed, time_limit);
+      if (!planned) continue;
       for (const auto& [label, kind] : kinds) {
         RefinementOptions options;
         options.initial_guess = kind;
-        const RefinementResult r = refineTrajectory(map, planned.trajectory, options);
+        const RefinementResult r = refineTrajectory(map, *planned, options);
         printRefinement(label, r);
         GuessFigures& f = figures[map.name][label];
         if (!r.rounds.empty()) f.iterations.push_back(r.rounds.front().iterations);
