@@ -15,13 +15,7 @@ namespace {
 void measureScenario(const std::string& file, const std::string& label) {
   const Scenario scenario = loadScenario(file);
   const ControlLaw control = scenarioControlLaw(scenario);
-  SimulationOptions options;
-  options.t_end = scenario.duration;
-  options.abs_tol = scenario.abs_tol;
-  options.rel_tol = scenario.rel_tol;
-  options.max_step = scenario.max_step;
-  options.sample_interval = scenario.sample_interval;
-  options.breakpoints = scenarioBreakpoints(scenario);
+  const SimulationOptions options = scenarioSimulationOptions(scenario);
 
   std::size_t steps = 0;
   const Summary plain = measureEach(

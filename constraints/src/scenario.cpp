@@ -312,11 +312,7 @@ std::vector<EventFunction> noOverturnEvents(const NoOverturnMonitor& monitor) {
   return events;
 }
 
-ScenarioResult runScenario(const Scenario& scenario,
-                           const std::vector<EventFunction>& extra_events) {
-  const NoOverturnMonitor monitor(scenario.vehicle, scenario.margin);
-  std::vector<EventFunction> events = noOverturnEvents(monitor);
-  events.insert(events.end(), extra_events.begin(), extra_events.end());
+SimulationOptions scenarioSimulationOptions(const Scenario& scenario) {
   SimulationOptions options;
   options.t_end = scenario.duration;
   options.abs_tol = scenario.abs_tol;
@@ -325,6 +321,15 @@ ScenarioResult runScenario(const Scenario& scenario,
   options.sample_interval = scenario.sample_interval;
   options.event_tolerance = scenario.event_tolerance;
   options.breakpoints = scenarioBreakpoints(scenario);
+  return options;
+}
+
+ScenarioResult runScenario(const Scenario& scenario,
+                           const std::vector<EventFunction>& extra_events) {
+  const NoOverturnMonitor monitor(scenario.vehicle, scenario.margin);
+  std::vector<EventFunction> events = noOverturnEvents(monitor);
+  events.insert(events.end(), extra_events.begin(), extra_events.end());
+  const SimulationOptions options = scenarioSimulationOptions(scenario);
   ScenarioResult result;
   result.simulation = simulate(*scenario.vehicle, scenario.initial, 0.0,
                                scenarioControlLaw(scenario), events, options);

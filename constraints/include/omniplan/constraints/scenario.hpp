@@ -61,6 +61,8 @@ Scenario loadScenario(const std::string& filename);
 // The control law of a scenario and the times where it is not smooth (restart points).
 ControlLaw scenarioControlLaw(const Scenario& scenario);
 std::vector<double> scenarioBreakpoints(const Scenario& scenario);
+// The integrator settings of a scenario's run: its duration, tolerances, sample grid, breakpoints.
+SimulationOptions scenarioSimulationOptions(const Scenario& scenario);
 
 // The nine event names, in the order of ScenarioResult::events.
 constexpr std::size_t kNoOverturnEventCount = 9;
