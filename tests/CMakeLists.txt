@@ -54,6 +54,8 @@ omniplan_folder_tests(planner/bench DATA ${planner_data} LIBS omniplan::bench om
 omniplan_folder_tests(planner/cli DATA ${planner_data} LIBS omniplan::core)
 # Cross-references in the sources and docs/ (reads the source tree; links no library).
 omniplan_folder_tests(docs)
+# GCC 12 warns inside std::regex under the sanitizers (a false maybe-uninitialized in libstdc++).
+target_compile_options(test_docs PRIVATE -Wno-maybe-uninitialized)
 
 # Every test name must be one that CTest can run (check_test_names.sh says why).
 get_property(test_programs GLOBAL PROPERTY omniplan_test_programs)

@@ -1,6 +1,7 @@
 // The trajectory file: write → read gives the same trajectory bit for bit; the writer refuses an
 // unverified trajectory; the reader names the bad field.
 #include <catch2/catch.hpp>
+#include <cctype>
 
 #include <unistd.h>
 
@@ -9,7 +10,6 @@
 #include <functional>
 #include <iterator>
 #include <random>
-#include <regex>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -120,10 +120,17 @@ std::vector<std::string> documentedKeys() {
   REQUIRE(end != std::string::npos);
   const std::string example = doc.substr(begin, end - begin);
   std::vector<std::string> keys;
-  const std::regex key("\"([a-z_]+)\":");
-  for (auto it = std::sregex_iterator(example.begin(), example.end(), key);
-       it != std::sregex_iterator(); ++it)
-    keys.push_back((*it)[1]);
+  // Every "name": with name of [a-z_]+ (no std::regex: GCC 12 warns inside it under sanitizers).
+  for (std::size_t q = example.find('"'); q != std::string::npos; q = example.find('"', q + 1)) {
+    std::size_t e = q + 1;
+    while (e < example.size() &&
+           (std::islower(static_cast<unsigned char>(example[e])) || example[e] == '_'))
+      ++e;
+    if (e > q + 1 && e + 1 < example.size() && example[e] == '"' && example[e + 1] == ':') {
+      keys.push_back(example.substr(q + 1, e - q - 1));
+      q = e;
+    }
+  }
   return keys;
 }
 
