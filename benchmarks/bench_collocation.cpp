@@ -12,9 +12,14 @@
 //   bench_collocation [--maps slalom,pillar,...] [--seeds N] [--intervals 50,100,200]
 //                     [--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value']
 //                     [--linear-solver ldlt|mumps] [--resampled | --route] [--compare-guesses]
+//                     [--done-when [--fd-seeds N] [--plan-seeds N] [--plan-routes 4,1]]
 //
 // --compare-guesses: only K = 100, from the retimed route and from its shortcut (the default),
 // seeds outermost; after each seed the table so far (first-solve iterations, refined durations).
+//
+// --done-when [--seeds 10] [--fd-seeds 3] [--plan-seeds 5] [--plan-routes 4,1]: issue 13's
+// figures in one run (bench_collocation_done_when.hpp): ldlt against MUMPS, the skip, the start
+// guesses, K = 50/100/200, the FD Jacobian ratio, and `plan` with default options end to end.
 //
 // It ends with one Markdown table per figure group; benchmarks/README.md quotes them.
 #include <fmt/core.h>
@@ -27,6 +32,7 @@
 #include <vector>
 
 #include "arguments.hpp"
+#include "bench_collocation_done_when.hpp"
 #include "omniplan/collocation/collocation.hpp"
 #include "omniplan/core/map_io.hpp"
 #include "omniplan/core/verify.hpp"
@@ -134,7 +140,10 @@ int main(int argc, char** argv) {
   int seeds = 5;
   std::vector<int> intervals = {50, 100, 200};
   bool finite_differences = true, ball = true, verbose = false, user_scaling = false,
-       resampled = false, route = false, warm_start = true, compare_guesses = false;
+       resampled = false, route = false, warm_start = true, compare_guesses = false,
+       issue_figures = false;
+  int fd_seeds = 3, plan_seeds = 5;
+  std::vector<int> plan_routes = {PlanOptions{}.routes};
   std::string ipopt_options;  // "name value" lines passed to every solve
   double rate_weight = RefinementOptions{}.control_rate_weight;
   double time_limit = 30;
@@ -150,6 +159,16 @@ int main(int argc, char** argv) {
       route = true;
     } else if (flag == "--compare-guesses") {
       compare_guesses = true;
+    } else if (flag == "--done-when") {
+      issue_figures = true;
+    } else if (flag == "--fd-seeds" && has_value) {
+      fd_seeds = std::atoi(argv[++i]);
+    } else if (flag == "--plan-seeds" && has_value) {
+      plan_seeds = std::atoi(argv[++i]);
+    } else if (flag == "--plan-routes" && has_value) {
+      plan_routes.clear();
+      for (const std::string& n : bench_args::splitList(argv[++i]))
+        plan_routes.push_back(std::atoi(n.c_str()));
     } else if (flag == "--rate-weight" && has_value) {
       rate_weight = std::atof(argv[++i]);
     } else if (flag == "--no-warm-start") {
@@ -183,7 +202,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: bench_collocation [--maps a,b] [--seeds N] [--intervals 50,100,200] "
                    "[--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value'] "
-                   "[--linear-solver ldlt|mumps] [--resampled | --route] [--compare-guesses]\n");
+                   "[--linear-solver ldlt|mumps] [--resampled | --route] [--compare-guesses] "
+                   "[--done-when [--fd-seeds N] [--plan-seeds N] [--plan-routes 4,1]]\n");
       return 2;
     }
   }
@@ -191,6 +211,8 @@ int main(int argc, char** argv) {
   std::map<std::string, MapFigures> figures;
   try {
     if (compare_guesses) return compareGuesses(maps, seeds, time_limit);
+    if (issue_figures)
+      return done_when::run(maps, seeds, fd_seeds, plan_seeds, plan_routes, time_limit);
     for (const std::string& name : maps) {
       const Map map = loadMap(resolveMapFile(name));
       MapFigures& f = figures[name];

@@ -21,7 +21,29 @@ void printVerification(const char* what, const std::string& text) {
   std::cout << what << ": " << text << (text.empty() || text.back() != '\n' ? "\n" : "");
 }
 
+// One line per route candidate (only when there were several).
+void printCandidates(const PlanResult& r) {
+  if (r.candidates.size() < 2) return;
+  std::cout << "routes: " << r.candidates.size() << " candidates (seed, homotopy signature, "
+            << "search time, kinodynamic and refined duration)\n";
+  for (const RouteCandidate& c : r.candidates) {
+    const bool solved = c.search.status == KinodynamicStatus::kSolved;
+    std::cout << (c.chosen ? "  * " : "    ") << c.index << ": seed " << c.seed << ", ["
+              << c.signature << "], " << fixed(c.search.planning_time, 2) << " s";
+    if (solved) std::cout << ", " << fixed(c.search.trajectory.duration(), 3) << " s";
+    if (c.refined())
+      std::cout << " -> refined " << fixed(c.refinement->trajectory.duration(), 3) << " s in "
+                << fixed(c.refinement->solve_time, 2) << " s, verified";
+    else if (c.refinement)
+      std::cout << " -> refinement failed (" << c.refinement->ipopt_status << ")";
+    else if (!c.skipped.empty())
+      std::cout << " (" << c.skipped << ")";
+    std::cout << (c.chosen ? "  <- chosen" : "") << "\n";
+  }
+}
+
 void printResult(const PlanResult& r, const PlanOutputs& outputs, bool written) {
+  printCandidates(r);
   const KinodynamicResult& s = r.search;
   std::cout << "map " << r.map_name << " (" << r.map_file << ")\nplanner " << s.planner << ", seed "
             << s.trajectory.seed << ": first solution after " << fixed(s.first_solution_time)
@@ -91,16 +113,22 @@ void addPlanCommand(CLI::App& app, Runner& run) {
       "plan", "Plan a time-optimal, no-overturn trajectory on a map (default: the slalom map)");
   sub->add_option("MAP", a->map, "map file, or the name of a shipped map (default slalom)");
   sub->add_option("--planner", o.planner, "SST (default), RRT, KPIECE1, EST or PDST");
-  sub->add_option("--time-limit", o.time_limit, "wall-clock limit of the search [s] (30)");
+  sub->add_option("--time-limit", o.time_limit,
+                  "wall-clock limit of the searches, all routes together [s] (30)");
   sub->add_option("--seed", o.seed, "random seed; same seed, same result (1)");
   sub->add_option("--max-iterations", o.max_iterations,
-                  "deterministic cap on planner iterations (0: none)");
+                  "deterministic cap on planner iterations, per search (0: none)");
+  sub->add_option("--routes", o.routes,
+                  "candidate routes: searches with seeds seed, seed+1, ...; the fastest verified "
+                  "refinement is kept (4; 1: one search)");
+  sub->add_option("--jobs", o.jobs,
+                  "threads of the searches and refinements (0: one per core, default; 1: serial)");
   sub->add_option("--out", a->outputs.trajectory_file, "trajectory file (out/trajectory.json)");
   sub->add_option("--report", a->outputs.report_file, "SVG report (out/report.svg; '': none)");
   sub->add_flag("--no-refine", a->no_refine, "skip the collocation refinement");
   sub->add_option("--nodes", o.intervals, "collocation intervals K (100)");
   sub->add_option("--refine-time-limit", o.refine_time_limit,
-                  "wall-clock limit of the refinement, every mesh round [s] (120)");
+                  "wall-clock limit of the refinements, every route and mesh round [s] (120)");
   sub->add_option("--condition", a->condition,
                   "reaction constraint in the refinement: exact (Theorem 1) or ball (Theorem 2)");
   sub->add_option("--linear-solver", a->linear_solver,

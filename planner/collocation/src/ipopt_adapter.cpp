@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <sstream>
 
 namespace omniplan {
@@ -161,6 +162,13 @@ CollocationSolution solveCollocation(const Map& map, const CollocationSetup& set
   const CollocationTranscription problem(map, setup);
   Ipopt::SmartPtr<CollocationNlp> nlp =
       new CollocationNlp(problem, problem.pack(guess), ipopt.on_iteration);
+  // Debian's sequential MUMPS (with its MPI stub) keeps global state, so `plan`'s parallel
+  // refinements take turns with it; held until `app`, and MUMPS with it, is gone.
+  std::unique_lock<std::mutex> mumps_turn;
+  if (ipopt.linear_solver == LinearSolverKind::Mumps) {
+    static std::mutex mumps;
+    mumps_turn = std::unique_lock<std::mutex>(mumps);
+  }
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   Ipopt::OptionsList& options = *app->Options();
   options.SetIntegerValue("print_level", ipopt.verbose ? 5 : 0);

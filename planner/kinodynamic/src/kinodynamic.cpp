@@ -4,6 +4,8 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <mutex>
+#include <optional>
 
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/control/PathControl.h>
@@ -33,6 +35,42 @@ class OmplLogLevel {
  private:
   ompl::msg::LogLevel saved_;
 };
+
+// Warnings only while any search runs, on any thread; the level from before the first one
+// comes back after the last one (a plain OmplLogLevel per thread would restore out of turn).
+class OmplWarningsWhileSearching {
+ public:
+  OmplWarningsWhileSearching() {
+    std::lock_guard<std::mutex> lock(state().mutex);
+    if (state().searches++ == 0) state().saved.emplace(ompl::msg::LOG_WARN);
+  }
+  ~OmplWarningsWhileSearching() {
+    std::lock_guard<std::mutex> lock(state().mutex);
+    if (--state().searches == 0) state().saved.reset();
+  }
+  OmplWarningsWhileSearching(const OmplWarningsWhileSearching&) = delete;
+  OmplWarningsWhileSearching& operator=(const OmplWarningsWhileSearching&) = delete;
+
+ private:
+  struct State {
+    std::mutex mutex;
+    int searches = 0;
+    std::optional<OmplLogLevel> saved;
+  };
+  static State& state() {
+    static State s;
+    return s;
+  }
+};
+
+// OMPL seeds every generator it builds from one process-wide generator. A search holds this
+// turn from seeding it until the planner's first termination check, by which time the planner
+// has built all of its generators (OMPL 1.5's control planners build their samplers before
+// their loop), so searches on several threads each stay a function of their own seed.
+std::mutex& omplConstructionTurn() {
+  static std::mutex turn;
+  return turn;
+}
 
 // OMPL draws the seed of every RNG it constructs from one global generator. Re-seeding it before
 // any OMPL object of this run is built makes the run a function of `seed` alone, even in a
@@ -109,7 +147,8 @@ Trajectory rolloutTrajectory(const KinodynamicModel& model, const std::vector<Ve
 KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& options) {
   KinodynamicResult result;
   result.planner = canonicalPlannerName(options.planner);
-  OmplLogLevel quiet(ompl::msg::LOG_WARN);
+  OmplWarningsWhileSearching quiet;
+  std::unique_lock<std::mutex> construction(omplConstructionTurn());
   seedOmpl(options.seed);  // before any OMPL object of this run exists
   ko::Problem problem = ko::makeProblem(map, options);
   ompl::base::PlannerPtr planner = ko::makePlanner(problem, result.planner, options);
@@ -124,6 +163,7 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
   bool stopped_by_time = false;
   // Deterministic stops first (iteration budgets), then the wall clock.
   ompl::base::PlannerTerminationCondition ptc([&]() -> bool {
+    if (construction.owns_lock()) construction.unlock();  // every generator is built
     const unsigned long iteration = ++counters.iterations;
     if (options.max_iterations > 0 && iteration >= options.max_iterations) return true;
     if (counters.first_solution_iteration > 0) {

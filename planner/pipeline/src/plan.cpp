@@ -4,13 +4,22 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
+#include <exception>
 #include <filesystem>
+#include <limits>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "omniplan/core/trajectory_io.hpp"
 #include "omniplan/dynamics/error.hpp"
+#include "omniplan/planner/homotopy.hpp"
 #include "omniplan/report/report.hpp"
 
 namespace omniplan {
@@ -56,7 +65,205 @@ std::string noSolutionMessage(const KinodynamicResult& search, const PlanOptions
   return m.str();
 }
 
+using Clock = std::chrono::steady_clock;
+
+const char* const kNoSearchTime = "the search time limit was used up";
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+int hardwareThreads() {
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+// The route's positions, ending at the goal itself: every route's loop then closes by the same
+// straight line goal → start, so an obstacle on that line gets the same treatment in all.
+std::vector<Eigen::Vector2d> routeToGoal(const Trajectory& trajectory, const Map& map) {
+  std::vector<Eigen::Vector2d> route;
+  route.reserve(trajectory.states.size() + 1);
+  for (const PlanarState& s : trajectory.states) route.push_back(s.head<2>());
+  route.emplace_back(map.goal.x, map.goal.y);
+  return route;
+}
+
+KinodynamicOptions searchOptions(const PlanOptions& o, unsigned long seed, double time_limit) {
+  KinodynamicOptions search;
+  search.planner = o.planner;
+  search.time_limit = time_limit;
+  search.seed = seed;
+  search.max_iterations = o.max_iterations;
+  search.progress = o.search_progress;
+  return search;
+}
+
+RefinementOptions refinementOptions(const PlanOptions& o, double time_limit) {
+  RefinementOptions refine;
+  refine.intervals = o.intervals;
+  refine.condition = o.condition;
+  refine.linear_solver = o.linear_solver;
+  refine.initial_guess = o.initial_guess;
+  refine.time_limit = time_limit;
+  refine.verification = o.verification;
+  refine.progress = o.refinement_progress;
+  return refine;
+}
+
+// Runs the tasks pushed on `threads` worker threads (those pushed to the front first); with 0
+// threads, each at once on the calling thread. finish() waits for all of them.
+class TaskQueue {
+ public:
+  explicit TaskQueue(int threads) {
+    for (int k = 0; k < threads; ++k) workers_.emplace_back([this] { serve(); });
+  }
+  ~TaskQueue() { finish(); }
+  TaskQueue(const TaskQueue&) = delete;
+  TaskQueue& operator=(const TaskQueue&) = delete;
+
+  void push(std::function<void()> task, bool front = false) {
+    if (workers_.empty()) return task();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (front)
+        pending_.push_front(std::move(task));
+      else
+        pending_.push_back(std::move(task));
+    }
+    wake_.notify_one();
+  }
+
+  void finish() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      closed_ = true;
+    }
+    wake_.notify_all();
+    for (std::thread& worker : workers_)
+      if (worker.joinable()) worker.join();
+  }
+
+ private:
+  void serve() {
+    for (;;) {
+      std::function<void()> task;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [this] { return closed_ || !pending_.empty(); });
+        if (pending_.empty()) return;
+        task = std::move(pending_.front());
+        pending_.pop_front();
+      }
+      task();
+    }
+  }
+
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::function<void()>> pending_;
+  bool closed_ = false;
+};
+
+// bestCandidate, else the first solved search (its verification failed).
+void choose(PlanResult& result, const PlanOptions& o) {
+  std::vector<RouteCandidate>& candidates = result.candidates;
+  int chosen = bestCandidate(candidates);
+  const bool refined = chosen >= 0 && candidates[static_cast<std::size_t>(chosen)].refined();
+  if (chosen < 0)
+    for (const RouteCandidate& c : candidates)
+      if (c.search.status == KinodynamicStatus::kSolved) {
+        chosen = c.index;
+        break;
+      }
+
+  if (chosen < 0) {  // no search solved
+    result.search = candidates.front().search;
+    result.status = PlanStatus::kNoSolution;
+    result.message = noSolutionMessage(result.search, o);
+    std::size_t searched = 0;  // the searches that ran, in seed order
+    while (searched < candidates.size() && candidates[searched].skipped != kNoSearchTime)
+      ++searched;
+    if (searched > 1)
+      result.message += "; none with seeds " + std::to_string(o.seed + 1) + "–" +
+                        std::to_string(o.seed + searched - 1) + " either";
+    return;
+  }
+  RouteCandidate& c = candidates[static_cast<std::size_t>(chosen)];
+  c.chosen = true;
+  result.chosen = chosen;
+  result.search = c.search;
+  result.search_verification = c.search_verification;
+  result.refinement = c.refinement;
+  const Trajectory& kinodynamic = c.search.trajectory;
+  if (refined) {
+    result.trajectory = c.refinement->trajectory;
+    result.verification = c.refinement->verification;
+    // verification: the figures and, under "refinement", the rounds (set by refineTrajectory)
+    result.trajectory.planner = kinodynamic.planner;
+    result.trajectory.seed = kinodynamic.seed;
+    result.trajectory.planning_time = kinodynamic.planning_time;
+  } else {
+    result.trajectory = kinodynamic;
+    result.verification = *c.search_verification;
+    // The first refinement that ran and failed says why none is kept.
+    for (const RouteCandidate& other : candidates)
+      if (other.refinement && !other.refinement->success) {
+        const RefinementResult& failed = *other.refinement;
+        result.warning = "refinement failed (" + failed.ipopt_status +
+                         (failed.message.empty() ? "" : ": " + failed.message) +
+                         "); keeping the kinodynamic trajectory";
+        break;
+      }
+  }
+  result.status =
+      result.verification.passed ? PlanStatus::kVerified : PlanStatus::kVerificationFailed;
+  if (!result.verification.passed)
+    result.message = "the trajectory failed verification; nothing was written";
+}
+
+ReportCandidate reportRow(const RouteCandidate& c) {
+  ReportCandidate row;
+  row.index = c.index;
+  row.seed = c.seed;
+  row.signature = c.signature;
+  row.search_time = c.search.planning_time;
+  if (c.search.status == KinodynamicStatus::kSolved)
+    row.kinodynamic_duration = c.search.trajectory.duration();
+  if (c.refined()) row.refined_duration = c.refinement->trajectory.duration();
+  row.outcome = c.refined()    ? "verified"
+                : c.refinement ? "refinement failed (" + c.refinement->ipopt_status + ")"
+                               : c.skipped;
+  row.chosen = c.chosen;
+  return row;
+}
 }  // namespace
+
+int bestCandidate(const std::vector<RouteCandidate>& candidates) {
+  auto fastest = [&](auto duration_of) {
+    int best = -1;
+    double best_duration = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      const double d = duration_of(candidates[k]);
+      if (d < best_duration) {  // strict: the lower index wins a tie
+        best = static_cast<int>(k);
+        best_duration = d;
+      }
+    }
+    return best;
+  };
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  const int refined = fastest([](const RouteCandidate& c) {
+    return c.refined() && c.refinement->verification.passed ? c.refinement->trajectory.duration()
+                                                            : kNone;
+  });
+  if (refined >= 0) return refined;
+  return fastest([](const RouteCandidate& c) {
+    return c.search.status == KinodynamicStatus::kSolved && c.search_verification &&
+                   c.search_verification->passed
+               ? c.search.trajectory.duration()
+               : kNone;
+  });
+}
 
 ReactionConstraintKind reactionConstraintFromName(const std::string& name) {
   if (name == "exact") return ReactionConstraintKind::Exact;
@@ -75,6 +282,8 @@ void validate(const PlanOptions& o) {
   if (o.intervals < 2) throw InputError("--nodes", "must be at least 2");
   if (!(std::isfinite(o.refine_time_limit) && o.refine_time_limit > 0))
     throw InputError("--refine-time-limit", "must be a positive number of seconds");
+  if (o.routes < 1) throw InputError("--routes", "must be at least 1");
+  if (o.jobs < 0) throw InputError("--jobs", "must be 0 (one per core) or more");
   if (!(o.verification.state_deviation_tolerance >= 0))  // NaN too
     throw InputError("--deviation-tolerance", "must be a number >= 0");
   canonicalPlannerName(o.planner);
@@ -85,57 +294,132 @@ PlanResult planTrajectory(const Map& map, const PlanOptions& o) {
   PlanResult result;
   result.map_name = map.name;
   result.map_file = map.source;
+  const std::vector<Eigen::Vector2d> centres = obstacleCentres(map);
+  // Routes are there for the refinement: without it, one search (today's --no-refine).
+  const int routes = o.refine ? o.routes : 1;
+  std::vector<RouteCandidate>& candidates = result.candidates;
+  candidates.resize(static_cast<std::size_t>(routes));  // no reallocation under the threads
 
-  KinodynamicOptions search;
-  search.planner = o.planner;
-  search.time_limit = o.time_limit;
-  search.seed = o.seed;
-  search.max_iterations = o.max_iterations;
-  search.progress = o.search_progress;
-  result.search = planKinodynamic(map, search);
-  if (result.search.status != KinodynamicStatus::kSolved) {
-    result.status = PlanStatus::kNoSolution;
-    result.message = noSolutionMessage(result.search, o);
-    return result;
-  }
+  // Searches and refinements run as tasks on `threads` workers (on the calling thread when
+  // one). Every candidate's slot is its own; `turn` guards the rest, and the progress calls.
+  const int threads = std::min(routes, o.jobs > 0 ? o.jobs : hardwareThreads());
+  std::mutex turn;
+  std::condition_variable searched;
+  std::vector<char> search_done(candidates.size(), 0);
+  std::optional<Clock::time_point> refinement_start;  // of the first refinement
+  const Clock::time_point search_start = Clock::now();
+  auto inTurn = [&](auto callback) {
+    using Callback = decltype(callback);
+    return callback && threads > 1 ? Callback([&turn, callback](const auto&... arguments) {
+      std::lock_guard<std::mutex> lock(turn);
+      callback(arguments...);
+    })
+                                   : callback;
+  };
 
-  // Built-in verification of the search's own trajectory: dense adaptive replay.
-  Trajectory& kinodynamic = result.search.trajectory;
-  result.search_verification = verifyTrajectory(map, kinodynamic, o.verification);
-  kinodynamic.verification = result.search_verification->toJson();
-  result.trajectory = kinodynamic;
-  result.verification = *result.search_verification;
-
-  if (result.verification.passed && o.refine) {
-    RefinementOptions refine;
-    refine.intervals = o.intervals;
-    refine.condition = o.condition;
-    refine.linear_solver = o.linear_solver;
-    refine.initial_guess = o.initial_guess;
-    refine.time_limit = o.refine_time_limit;
-    refine.verification = o.verification;
-    refine.progress = o.refinement_progress;
-    if (o.refinement_started) o.refinement_started();
-    result.refinement = refineTrajectory(map, kinodynamic, refine);
-    const RefinementResult& refined = *result.refinement;
-    if (refined.success) {
-      result.trajectory = refined.trajectory;
-      result.verification = refined.verification;
-      // verification: the figures and, under "refinement", the rounds (set by refineTrajectory)
-      result.trajectory.planner = kinodynamic.planner;
-      result.trajectory.seed = kinodynamic.seed;
-      result.trajectory.planning_time = kinodynamic.planning_time;
-    } else {
-      result.warning = "refinement failed (" + refined.ipopt_status +
-                       (refined.message.empty() ? "" : ": " + refined.message) +
-                       "); keeping the kinodynamic trajectory";
+  auto search = [&](RouteCandidate& candidate) {
+    const double left = o.time_limit - secondsSince(search_start);  // the searches' budget
+    if (!(left > 0)) {
+      candidate.search.planner = canonicalPlannerName(o.planner);
+      candidate.search.stopped_by_time_limit = true;
+      candidate.skipped = kNoSearchTime;
+      return;
     }
+    KinodynamicOptions options = searchOptions(o, candidate.seed, left);
+    options.progress = inTurn(options.progress);
+    candidate.search = planKinodynamic(map, options);
+    if (candidate.search.status != KinodynamicStatus::kSolved) {
+      candidate.skipped = "no solution";
+      return;
+    }
+    Trajectory& route = candidate.search.trajectory;
+    candidate.search_verification = verifyTrajectory(map, route, o.verification);
+    route.verification = candidate.search_verification->toJson();
+    candidate.signature = homotopySignature(routeToGoal(route, map), centres);
+    if (!candidate.search_verification->passed)
+      candidate.skipped = "the search's trajectory failed verification";
+    else if (!o.refine)
+      candidate.skipped = "--no-refine";
+  };
+
+  auto refine = [&](RouteCandidate& candidate) {
+    double left;  // s of the refinements' budget, which starts with the first refinement
+    {
+      std::lock_guard<std::mutex> lock(turn);
+      if (!refinement_start) refinement_start = Clock::now();
+      left = o.refine_time_limit - secondsSince(*refinement_start);
+      if (left > 0 && o.refinement_started) o.refinement_started();
+    }
+    if (!(left > 0)) {
+      candidate.skipped = "the refinement time limit was used up";
+      return;
+    }
+    RefinementOptions options = refinementOptions(o, left);
+    options.progress = inTurn(options.progress);
+    candidate.refinement = refineTrajectory(map, candidate.search.trajectory, options);
+  };
+
+  TaskQueue tasks(threads > 1 ? threads : 0);
+  std::exception_ptr failure;  // of a task on a worker (a bug, or bad input): rethrown here
+  auto guarded = [&](auto task) {
+    return [&failure, &turn, &searched, task] {
+      try {
+        task();
+      } catch (...) {
+        {
+          std::lock_guard<std::mutex> lock(turn);
+          if (!failure) failure = std::current_exception();
+        }
+        searched.notify_all();
+      }
+    };
+  };
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    RouteCandidate& candidate = candidates[k];
+    candidate.index = static_cast<int>(k);
+    candidate.seed = o.seed + k;
+    tasks.push(guarded([&, k] {
+      search(candidates[k]);
+      {
+        std::lock_guard<std::mutex> lock(turn);
+        search_done[k] = 1;
+      }
+      searched.notify_all();
+    }));
   }
-  result.status =
-      result.verification.passed ? PlanStatus::kVerified : PlanStatus::kVerificationFailed;
-  if (!result.verification.passed)
-    result.message = "the trajectory failed verification; nothing was written";
+  // In seed order, as each search is done: the first verified candidate of each homotopy class
+  // is refined (ahead of the searches still queued).
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    {
+      std::unique_lock<std::mutex> lock(turn);
+      searched.wait(lock, [&] { return search_done[k] != 0 || failure; });
+      if (failure) break;
+    }
+    RouteCandidate& candidate = candidates[k];
+    if (!candidate.skipped.empty()) continue;
+    for (std::size_t earlier = 0; earlier < k && candidate.same_class_as < 0; ++earlier) {
+      const RouteCandidate& other = candidates[earlier];
+      if (other.search_verification && other.search_verification->passed &&
+          other.signature == candidate.signature)
+        candidate.same_class_as = static_cast<int>(earlier);
+    }
+    if (candidate.same_class_as >= 0)
+      candidate.skipped =
+          "same homotopy class as candidate " + std::to_string(candidate.same_class_as);
+    else
+      tasks.push(guarded([&refine, &candidate] { refine(candidate); }), /*front=*/true);
+  }
+  tasks.finish();
+  if (failure) std::rethrow_exception(failure);
+  choose(result, o);
   return result;
+}
+
+ReportOptions planReportOptions(const PlanResult& result) {
+  ReportOptions report;
+  if (result.candidates.size() > 1)
+    for (const RouteCandidate& c : result.candidates) report.candidates.push_back(reportRow(c));
+  return report;
 }
 
 void checkPlanOutputs(const PlanOutputs& outputs) {
@@ -148,7 +432,8 @@ bool writePlanOutputs(const Map& map, const PlanResult& result, const PlanOutput
   if (!outputs.trajectory_file.empty())
     writeTrajectoryFile(outputs.trajectory_file, result.trajectory);
   if (!outputs.report_file.empty())
-    writeReport(outputs.report_file, map, result.trajectory, result.verification);
+    writeReport(outputs.report_file, map, result.trajectory, result.verification,
+                planReportOptions(result));
   return true;
 }
 

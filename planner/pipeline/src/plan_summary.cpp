@@ -39,6 +39,42 @@ std::string stringOr(const json& object, const char* key, const std::string& fal
   return v.get<std::string>();
 }
 
+json numberOrNull(bool present, double value) {
+  return present ? json(value) : json();
+}
+
+// The best of several routes: every candidate, in seed order (docs/formats.md §7.4).
+json routesJson(const PlanResult& result, const PlanOptions& options) {
+  json candidates = json::array();
+  for (const RouteCandidate& c : result.candidates) {
+    const bool solved = c.search.status == KinodynamicStatus::kSolved;
+    const RefinementResult* refined = c.refinement ? &*c.refinement : nullptr;
+    std::string failure = c.skipped;
+    if (refined && !refined->success)
+      failure = "refinement failed (" + refined->ipopt_status +
+                (refined->message.empty() ? "" : ": " + refined->message) + ")";
+    candidates.push_back(
+        {{"index", c.index},
+         {"seed", c.seed},
+         {"solved", solved},
+         {"search_time", c.search.planning_time},
+         {"kinodynamic_duration", numberOrNull(solved, c.search.trajectory.duration())},
+         {"signature", c.signature},
+         {"search_verified", c.search_verification && c.search_verification->passed},
+         {"same_class_as", c.same_class_as >= 0 ? json(c.same_class_as) : json()},
+         {"refined", refined != nullptr},
+         {"refine_time", numberOrNull(refined, refined ? refined->solve_time : 0)},
+         {"refined_duration",
+          numberOrNull(c.refined(), c.refined() ? refined->trajectory.duration() : 0)},
+         {"verified", c.refined()},
+         {"failure", failure},
+         {"chosen", c.chosen}});
+  }
+  return {{"count", result.candidates.size()},
+          {"jobs", options.jobs},
+          {"chosen", result.chosen >= 0 ? json(result.chosen) : json()},
+          {"candidates", candidates}};
+}
 }  // namespace
 
 json toJson(const PlanResult& result, const PlanOptions& options, const PlanOutputs& outputs) {
@@ -79,9 +115,13 @@ json toJson(const PlanResult& result, const PlanOptions& options, const PlanOutp
       refinement["active_fraction"] = refined->active_fraction;
     }
   }
-  json j = {{"map", result.map_name}, {"map_file", result.map_file},
-            {"seed", options.seed},   {"time_limit", options.time_limit},
-            {"planner", planner},     {"refinement", refinement}};
+  json j = {{"map", result.map_name},
+            {"map_file", result.map_file},
+            {"seed", options.seed},
+            {"time_limit", options.time_limit},
+            {"planner", planner},
+            {"refinement", refinement},
+            {"routes", routesJson(result, options)}};
   if (!solved) return j;
   const bool written = result.status == PlanStatus::kVerified;
   j["stage"] = result.trajectory.stage;
@@ -122,6 +162,29 @@ PlanSummary readPlanSummary(const json& summary) {
     s.refined_duration = numberOr(refinement, "duration", PlanSummary::kNaN);
     s.min_margin_refined = numberOr(refinement, "min_reaction_margin", PlanSummary::kNaN);
     s.refined_verified = boolOr(refinement, "verification_passed", false);
+  }
+  const json& routes = memberOrNull(summary, "routes");
+  if (routes.is_object()) {  // absent in summaries from before the best of several routes
+    s.chosen = static_cast<int>(numberOr(routes, "chosen", -1));
+    const json& candidates = memberOrNull(routes, "candidates");
+    if (!candidates.is_array()) throw std::runtime_error("summary.routes.candidates: not an array");
+    for (const json& c : candidates) {
+      CandidateSummary cs;
+      cs.index = static_cast<int>(numberOr(c, "index", -1));
+      cs.seed = static_cast<unsigned long>(numberOr(c, "seed", 0));
+      cs.signature = stringOr(c, "signature", "");
+      cs.search_time = numberOr(c, "search_time", PlanSummary::kNaN);
+      cs.kinodynamic_duration = numberOr(c, "kinodynamic_duration", PlanSummary::kNaN);
+      cs.refine_time = numberOr(c, "refine_time", PlanSummary::kNaN);
+      cs.refined_duration = numberOr(c, "refined_duration", PlanSummary::kNaN);
+      cs.verified = boolOr(c, "verified", false);
+      cs.failure = stringOr(c, "failure", "");
+      cs.chosen = boolOr(c, "chosen", false);
+      if (cs.verified && !std::isfinite(cs.refined_duration))
+        throw std::runtime_error("summary.routes.candidates[" + std::to_string(cs.index) +
+                                 "].refined_duration: missing for a verified candidate");
+      s.candidates.push_back(cs);
+    }
   }
   // A success claim needs the numbers that back it.
   if (s.solved && !std::isfinite(s.kinodynamic_duration))

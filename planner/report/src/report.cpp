@@ -109,6 +109,35 @@ void drawMapLabels(svg::Plot& plot, const Map& map) {
                   label);
 }
 
+namespace {
+
+// The route candidates, one row each, the chosen one in bold (docs/planning.md §1.2).
+void drawCandidateTable(svg::Document& doc, double x, double y,
+                        const std::vector<ReportCandidate>& candidates, const TextStyle& style) {
+  if (candidates.empty()) return;
+  TextStyle head = style;
+  head.bold = true;
+  const double columns[] = {0, 30, 90, 250, 330, 420, 510};
+  const char* titles[] = {"#",       "seed",   "homotopy signature", "search", "kinodyn.",
+                          "refined", "outcome"};
+  for (int k = 0; k < 7; ++k) doc.text(x + columns[k], y, titles[k], head);
+  for (const ReportCandidate& c : candidates) {
+    y += 17;
+    TextStyle row = c.chosen ? head : style;
+    const std::string cells[] = {
+        std::to_string(c.index) + (c.chosen ? "*" : ""),
+        std::to_string(c.seed),
+        c.signature.empty() ? "-" : c.signature,
+        figure(c.search_time, 2, "s"),
+        std::isfinite(c.kinodynamic_duration) ? figure(c.kinodynamic_duration, 3, "s") : "-",
+        std::isfinite(c.refined_duration) ? figure(c.refined_duration, 3, "s") : "-",
+        c.chosen ? c.outcome + " (chosen)" : c.outcome};
+    for (int k = 0; k < 7; ++k) doc.text(x + columns[k], y, cells[k], row);
+  }
+}
+
+}  // namespace
+
 std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
                                 const VerificationReport& verification,
                                 const ReportOptions& options) {
@@ -156,7 +185,9 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
   const int plots = friction ? 4 : 3;
   const double plot_height = 150, plot_gap = 90;
   const double right_height = top + 20 + plots * (plot_height + plot_gap);
-  const double left_height = top + map_height + 250;
+  const double table_height =
+      options.candidates.empty() ? 0 : 40 + 17 * static_cast<double>(options.candidates.size());
+  const double left_height = top + map_height + 250 + table_height;
   svg::Document doc(width, std::max(right_height, left_height));
 
   // ---- Title ----
@@ -310,6 +341,7 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
     bad.fill = kLimitColour;
     doc.text(mp.frame().x, y + 4, worst_list, bad);
   }
+  drawCandidateTable(doc, mp.frame().x, y + 30, options.candidates, key);
 
   // ---- Time plots ----
   const svg::Range time{t0, t1};

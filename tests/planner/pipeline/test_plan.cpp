@@ -157,8 +157,15 @@ TEST_CASE("writePlanOutputs writes a verified result only, checkPlanOutputs refu
   REQUIRE(writePlanOutputs(tinyMap(), refinedRun(), outputs));
   CHECK(trajectoryToJson(readTrajectoryFile(outputs.trajectory_file)) ==
         trajectoryToJson(refinedRun().trajectory));
-  CHECK(readText(outputs.report_file) ==
-        trajectoryReportSvg(tinyMap(), refinedRun().trajectory, refinedRun().verification));
+  CHECK(readText(outputs.report_file) == trajectoryReportSvg(tinyMap(), refinedRun().trajectory,
+                                                             refinedRun().verification,
+                                                             planReportOptions(refinedRun())));
+  // With the route table: one row per candidate, the chosen one marked.
+  REQUIRE(refinedRun().candidates.size() == 4);
+  CHECK(readText(outputs.report_file).find("homotopy signature") != std::string::npos);
+  CHECK(readText(outputs.report_file).find("verified (chosen)") != std::string::npos);
+  CHECK(readText(outputs.report_file).find("same homotopy class as candidate 0") !=
+        std::string::npos);
   CHECK(std::distance(fs::directory_iterator(dir / "sub"), fs::directory_iterator()) == 2);
 
   // A regular file used as a folder, and a folder used as a file.

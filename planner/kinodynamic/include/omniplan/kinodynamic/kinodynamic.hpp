@@ -87,7 +87,8 @@ std::string canonicalPlannerName(const std::string& name);
 
 // Plans from the map's start to its goal. Throws InputError for an unknown planner, an invalid
 // start (footprint not clear, or no admissible control) or invalid options.
-// Determinism: the result depends only on (map, options, seed) unless stopped_by_time_limit.
+// Determinism: the result depends only on (map, options, seed) unless stopped_by_time_limit,
+// also with searches on several threads at once (each builds its OMPL objects in its turn).
 KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& options = {});
 
 // The trajectory of a control sequence (controls[k] held for durations[k]) from the map's start,

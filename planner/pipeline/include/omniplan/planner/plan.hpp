@@ -6,30 +6,38 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "omniplan/collocation/collocation.hpp"
 #include "omniplan/core/map.hpp"
 #include "omniplan/core/trajectory.hpp"
 #include "omniplan/core/verify.hpp"
 #include "omniplan/kinodynamic/kinodynamic.hpp"
+#include "omniplan/report/report.hpp"
 
 namespace omniplan {
 
 struct PlanOptions {
   std::string planner = "SST";       // SST, RRT, KPIECE1, EST, PDST (any case)
-  double time_limit = 30;            // s, wall clock of the search
+  double time_limit = 30;            // s, wall clock of the searches
   unsigned long seed = 1;            // same seed, same result (docs/planning.md §3.1)
   unsigned long max_iterations = 0;  // deterministic cap on planner iterations (0: none)
   bool refine = true;                // run the collocation refinement
   int intervals = 100;               // collocation intervals K
   double refine_time_limit = 120;    // s, wall clock of the whole refinement
   ReactionConstraintKind condition = ReactionConstraintKind::Exact;  // in the refinement
-  LinearSolverKind linear_solver = LinearSolverKind::Ldlt;  // of the refinement's KKT systems
+  LinearSolverKind linear_solver = LinearSolverKind::Ldlt;      // of the refinement's KKT systems
   InitialGuessKind initial_guess = InitialGuessKind::Shortcut;  // the refinement's first guess
+  // Best of several routes (docs/planning.md §1.2): searches with seeds seed, seed + 1, ...,
+  // seed + routes − 1, the first of each homotopy class refined, the fastest verified
+  // refinement kept. 1: one search, one refinement. Without `refine`, one search.
+  int routes = 4;
+  int jobs = 0;  // threads of the searches and refinements; 0: one per core, 1: the caller's
   // Of both trajectories' checks (the refinement's rounds too); the defaults are docs/planning.md
   // §5.1's.
   VerificationOptions verification;
-  // Progress, on the calling thread: of the search, when the refinement starts, of the refinement.
+  // Progress: of the searches, when a refinement starts, of the refinements (from the worker
+  // threads when jobs > 1, one call at a time).
   std::function<void(const KinodynamicProgress&)> search_progress;
   std::function<void()> refinement_started;
   std::function<void(const RefinementProgress&)> refinement_progress;
@@ -43,13 +51,31 @@ enum class PlanStatus {
   kVerificationFailed,  // the search's trajectory failed its verification (nothing to output)
 };
 
+// One candidate route of the best of several routes.
+struct RouteCandidate {
+  int index = 0;             // 0, 1, ...: its search ran with seed options.seed + index
+  unsigned long seed = 0;    // the search's seed
+  KinodynamicResult search;  // its trajectory carries its verification when solved
+  std::optional<VerificationReport> search_verification;  // when the search solved
+  std::string signature;   // homotopySignature of its route (when solved)
+  int same_class_as = -1;  // an earlier candidate of the same homotopy class: not refined
+  std::optional<RefinementResult> refinement;  // when it ran
+  std::string skipped;                         // why it was not refined ("" when it was)
+  bool chosen = false;                         // its trajectory is the result's
+  // The refinement ran and its trajectory passed verification.
+  bool refined() const { return refinement && refinement->success; }
+};
+
 struct PlanResult {
   PlanStatus status = PlanStatus::kNoSolution;
   std::string map_name, map_file;  // of the map planned on
-  // The search. When solved, search.trajectory carries its verification figures.
+  // The chosen candidate's search (the first's when none solved). When solved,
+  // search.trajectory carries its verification figures.
   KinodynamicResult search;
   std::optional<VerificationReport> search_verification;  // when the search solved
-  std::optional<RefinementResult> refinement;             // when it ran
+  std::optional<RefinementResult> refinement;             // the chosen one's, when it ran
+  std::vector<RouteCandidate> candidates;                 // every search, in seed order
+  int chosen = -1;                                        // index of the chosen candidate
   // The trajectory kept (refined, or the search's) and its verification; when the search solved.
   Trajectory trajectory;
   VerificationReport verification;
@@ -66,8 +92,14 @@ void validate(const PlanOptions& options);
 ReactionConstraintKind reactionConstraintFromName(const std::string& name);
 std::string reactionConstraintName(ReactionConstraintKind kind);
 
+// The candidate `plan` keeps (its position in `candidates`): the fastest verified refinement by
+// (duration, position); without one, the fastest search trajectory that passed verification;
+// -1 when none did. It decides on the results alone, never on which thread finished first.
+int bestCandidate(const std::vector<RouteCandidate>& candidates);
+
 // Plans on `map`. Throws InputError for bad options or an invalid start; every other outcome is
-// the result's status. Deterministic for a fixed seed unless search.stopped_by_time_limit.
+// the result's status. Deterministic for a fixed seed (whatever `jobs`) unless a search was
+// stopped by its time limit or a refinement by its.
 PlanResult planTrajectory(const Map& map, const PlanOptions& options = {});
 
 // Where the outputs go ("" for none).
@@ -80,6 +112,9 @@ struct PlanOutputs {
 // a folder, or a folder on its way is not one (a regular file used as a folder) or not writable.
 // Creates nothing.
 void checkPlanOutputs(const PlanOutputs& outputs);
+
+// The report's options for a result: the route table when there were several candidates.
+ReportOptions planReportOptions(const PlanResult& result);
 
 // Writes the trajectory file and the report, each atomically (temporary file + rename), for a
 // kVerified result only; returns false, writing nothing and leaving existing files untouched,

@@ -3,6 +3,7 @@
 // that `omniplan bench`, which reads what `omniplan plan` printed, cannot drift from it.
 #include <limits>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -14,6 +15,21 @@ namespace omniplan {
 // writePlanOutputs wrote (null when it wrote none).
 nlohmann::json toJson(const PlanResult& result, const PlanOptions& options,
                       const PlanOutputs& outputs);
+
+// One candidate route of the summary's "routes" (docs/formats.md §7.4).
+struct CandidateSummary {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  int index = -1;
+  unsigned long seed = 0;
+  std::string signature;               // homotopy signature ("" when unsolved)
+  double search_time = kNaN;           // s, wall
+  double kinodynamic_duration = kNaN;  // s, when solved
+  double refine_time = kNaN;           // s, wall, when refined
+  double refined_duration = kNaN;      // s, when verified
+  bool verified = false;               // refined, and the refined trajectory passed
+  std::string failure;                 // why it has no verified refinement ("" when it has)
+  bool chosen = false;
+};
 
 // What the benchmark takes from a summary.
 struct PlanSummary {
@@ -33,7 +49,9 @@ struct PlanSummary {
   double refinement_time = kNaN;   // s, wall
   double refined_duration = kNaN;  // s, when it succeeded
   double min_margin_refined = kNaN;
-  bool refined_verified = false;  // the refined trajectory passed its verification
+  bool refined_verified = false;             // the refined trajectory passed its verification
+  std::vector<CandidateSummary> candidates;  // every route candidate (none in older summaries)
+  int chosen = -1;                           // index of the chosen one
 };
 
 // Throws std::runtime_error naming the member when the summary is malformed, or claims a

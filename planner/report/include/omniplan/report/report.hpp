@@ -3,7 +3,9 @@
 // the footprint drawn at intervals and coloured by reaction margin, and beside it N_i(t) with
 // the ε line, U_i(t) with the limits, the friction needed against μ (when the map sets μ) and
 // the speed, all from the dense replay of the controls.
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "omniplan/core/map.hpp"
 #include "omniplan/core/trajectory.hpp"
@@ -12,9 +14,22 @@
 
 namespace omniplan {
 
+// One row of the report's route table (plan's best of several routes, docs/planning.md §1.2).
+struct ReportCandidate {
+  int index = 0;
+  unsigned long seed = 0;
+  std::string signature;                                                   // homotopy signature
+  double search_time = 0;                                                  // s, wall
+  double kinodynamic_duration = std::numeric_limits<double>::quiet_NaN();  // s, when solved
+  double refined_duration = std::numeric_limits<double>::quiet_NaN();      // s, when verified
+  std::string outcome;                                                     // "verified", or why not
+  bool chosen = false;
+};
+
 struct ReportOptions {
-  int footprints = 32;              // footprint disks drawn along the path
-  double replay_resolution = 2e-3;  // s between replay samples drawn
+  int footprints = 32;                      // footprint disks drawn along the path
+  double replay_resolution = 2e-3;          // s between replay samples drawn
+  std::vector<ReportCandidate> candidates;  // the route table; none drawn when empty
 };
 
 std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,

@@ -1,0 +1,212 @@
+#pragma once
+// bench_collocation --done-when: issue 13's "Done when" figures in one run (benchmarks/README.md).
+// Per map, over SST seeds 1..N (the verified OMPL trajectory of each), K = 100 unless noted:
+//   - first Ipopt solve and whole refinement (mesh rounds) with ldlt, and with MUMPS, and the
+//     MUMPS / ldlt ratio of the medians;
+//   - ldlt without the skip of the doomed δ_w = 0 trial (first solve);
+//   - the start guesses: shortcut (default), route, resampled (first-solve iterations, time and
+//     refined duration);
+//   - K = 50 and K = 200 (first solve, whole refinement);
+//   - Ipopt's finite-difference Jacobian against ours, one solve each (seeds 1..fd_seeds), the
+//     median of the per-solve ratios;
+// then `plan MAP` with default options (planTrajectory, writing both outputs) over seeds
+// 1..plan_seeds for each --plan-routes value: refined durations, their spread, wall time.
+#include <fmt/core.h>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "omniplan/collocation/collocation.hpp"
+#include "omniplan/core/map_io.hpp"
+#include "omniplan/planner/plan.hpp"
+#include "refinement_bench.hpp"
+#include "timing.hpp"
+
+namespace omniplan::done_when {
+
+using refinement_bench::format;
+using refinement_bench::medianOr;
+
+inline std::string loadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string one, five, fifteen;
+  in >> one >> five >> fifteen;
+  return one + " " + five + " " + fifteen;
+}
+
+struct Variant {
+  std::vector<double> first_solve, whole, iterations, duration;
+  int failures = 0;
+};
+
+struct PlanFigures {
+  std::vector<double> duration, wall;
+  std::vector<int> chosen_seed;
+  int failures = 0;
+};
+
+inline double spreadOf(const std::vector<double>& values) {
+  if (values.empty()) return std::nan("");
+  const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+  return (*hi - *lo) / *lo;
+}
+
+inline int run(const std::vector<std::string>& maps, int seeds, int fd_seeds, int plan_seeds,
+               const std::vector<int>& plan_routes, double time_limit) {
+  std::printf("load average at start: %s\n", loadAverage().c_str());
+  const std::vector<std::string> variants = {
+      "ldlt", "mumps", "ldlt no skip", "route start", "resampled start", "K 50", "K 200"};
+  std::map<std::string, std::map<std::string, Variant>> figures;
+  std::map<std::string, std::vector<double>> fd_ratio;
+  std::map<std::string, std::map<int, PlanFigures>> plans;
+  const std::string scratch =
+      (std::filesystem::temp_directory_path() / "omniplan_done_when").string();
+  for (const std::string& name : maps) {
+    const Map map = loadMap(resolveMapFile(name));
+    std::printf("map %s\n", name.c_str());
+    for (int seed = 1; seed <= seeds; ++seed) {
+      const std::optional<Trajectory> planned =
+          refinement_bench::verifiedOmplTrajectory(map, seed, time_limit);
+      if (!planned) continue;
+      double ldlt_first = std::nan("");
+      for (const std::string& variant : variants) {
+        RefinementOptions options;
+        if (variant == "mumps") options.linear_solver = LinearSolverKind::Mumps;
+        if (variant == "ldlt no skip") options.ldlt_skip_doomed_trial = false;
+        if (variant == "route start") options.initial_guess = InitialGuessKind::Retimed;
+        if (variant == "resampled start") options.initial_guess = InitialGuessKind::Resampled;
+        if (variant == "K 50") options.intervals = 50;
+        if (variant == "K 200") options.intervals = 200;
+        const RefinementResult r = refineTrajectory(map, *planned, options);
+        Variant& v = figures[name][variant];
+        if (!r.rounds.empty()) {
+          v.first_solve.push_back(r.rounds.front().ipopt_time);
+          v.iterations.push_back(r.rounds.front().iterations);
+        }
+        v.whole.push_back(r.solve_time);
+        if (r.success && verifyTrajectory(map, r.trajectory).passed)
+          v.duration.push_back(r.trajectory.duration());
+        else
+          ++v.failures;
+        if (variant == "ldlt" && !r.rounds.empty()) ldlt_first = r.rounds.front().ipopt_time;
+        std::printf(
+            "  %-16s %s, first solve %s s (%d it), whole %s s, T %s s%s\n", variant.c_str(),
+            r.success ? "verified" : "FAILED",
+            format(r.rounds.empty() ? std::nan("") : r.rounds.front().ipopt_time, 3).c_str(),
+            r.rounds.empty() ? 0 : r.rounds.front().iterations, format(r.solve_time, 3).c_str(),
+            format(r.success ? r.trajectory.duration() : std::nan(""), 3).c_str(),
+            r.mumps_fallback ? " (MUMPS fallback)" : "");
+      }
+      if (seed <= fd_seeds) {
+        RefinementOptions fd;
+        fd.finite_difference_jacobian = true;
+        fd.max_mesh_rounds = 0;
+        const RefinementResult slow = refineTrajectory(map, *planned, fd);
+        if (!slow.rounds.empty()) {
+          const double t = slow.rounds.front().ipopt_time;
+          fd_ratio[name].push_back(t / ldlt_first);
+          std::printf("  FD Jacobian      %s, one solve %.3f s (%d it): %.1fx ours\n",
+                      slow.rounds.front().ipopt_status.c_str(), t, slow.rounds.front().iterations,
+                      t / ldlt_first);
+        }
+      }
+      std::fflush(stdout);
+    }
+    for (int routes : plan_routes)
+      for (int seed = 1; seed <= plan_seeds; ++seed) {
+        PlanOptions options;  // the defaults of `omniplan plan`
+        options.seed = static_cast<unsigned long>(seed);
+        options.routes = routes;
+        const PlanOutputs outputs{scratch + "_trajectory.json", scratch + "_report.svg"};
+        const auto start = timing::Clock::now();
+        const PlanResult r = planTrajectory(map, options);
+        writePlanOutputs(map, r, outputs);
+        const double wall = timing::secondsSince(start);
+        PlanFigures& p = plans[name][routes];
+        p.wall.push_back(wall);
+        const bool refined = r.status == PlanStatus::kVerified && r.trajectory.stage == "refined";
+        if (refined) {
+          p.duration.push_back(r.trajectory.duration());
+          p.chosen_seed.push_back(static_cast<int>(r.trajectory.seed));
+        } else {
+          ++p.failures;
+        }
+        std::printf("  plan --routes %d --seed %d: %s, T %s s (candidate seed %lu), %.2f s wall\n",
+                    routes, seed, refined ? "refined, verified" : "NOT refined",
+                    format(refined ? r.trajectory.duration() : std::nan(""), 3).c_str(),
+                    r.trajectory.seed, wall);
+        std::fflush(stdout);
+      }
+  }
+  std::printf("load average at the end: %s\n", loadAverage().c_str());
+
+  std::printf(
+      "\nK = 100, medians over seeds [s]: first solve ldlt / MUMPS (ratio), whole refinement "
+      "ldlt / MUMPS, first solve without the skip, FD Jacobian / ours per solve (median ratio):"
+      "\n\n| map | first solve ldlt | first solve MUMPS | MUMPS / ldlt | whole ldlt | whole "
+      "MUMPS | ldlt no skip | FD / ours | verified ldlt |\n"
+      "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const std::string& name : maps) {
+    auto& f = figures[name];
+    const double ldlt = medianOr(f["ldlt"].first_solve), mumps = medianOr(f["mumps"].first_solve);
+    std::printf(
+        "| %s | %s | %s | %s | %s | %s | %s | %s | %d/%d |\n", name.c_str(),
+        format(ldlt, 3).c_str(), format(mumps, 3).c_str(), format(mumps / ldlt, 1).c_str(),
+        format(medianOr(f["ldlt"].whole), 3).c_str(), format(medianOr(f["mumps"].whole), 3).c_str(),
+        format(medianOr(f["ldlt no skip"].first_solve), 3).c_str(),
+        format(medianOr(fd_ratio[name]), 1).c_str(), static_cast<int>(f["ldlt"].duration.size()),
+        static_cast<int>(f["ldlt"].duration.size()) + f["ldlt"].failures);
+  }
+  std::printf(
+      "\nStart guesses and K (medians over seeds): first-solve iterations, first solve [s], "
+      "refined duration [s]; K = 50 / 200: first solve / whole [s]:\n\n| map | shortcut | route "
+      "| resampled | K = 50 | K = 200 |\n|---|---|---|---|---|---|\n");
+  auto guess = [&](const Variant& v) {
+    return format(medianOr(v.iterations), 0) + " it, " + format(medianOr(v.first_solve), 3) +
+           " s, T " + format(medianOr(v.duration), 3);
+  };
+  for (const std::string& name : maps) {
+    auto& f = figures[name];
+    std::printf("| %s | %s | %s | %s | %s / %s | %s / %s |\n", name.c_str(),
+                guess(f["ldlt"]).c_str(), guess(f["route start"]).c_str(),
+                guess(f["resampled start"]).c_str(),
+                format(medianOr(f["K 50"].first_solve), 3).c_str(),
+                format(medianOr(f["K 50"].whole), 3).c_str(),
+                format(medianOr(f["K 200"].first_solve), 3).c_str(),
+                format(medianOr(f["K 200"].whole), 3).c_str());
+  }
+  std::printf(
+      "\n`plan MAP` (defaults), over seeds 1–%d: refined durations, spread (max − min) / min, "
+      "wall time of planTrajectory + outputs:\n\n| map | routes | refined [s] min–max | spread "
+      "| chosen seeds | wall median [s] | wall max [s] | not refined |\n"
+      "|---|---:|---|---:|---|---:|---:|---:|\n",
+      plan_seeds);
+  for (const std::string& name : maps)
+    for (int routes : plan_routes) {
+      const PlanFigures& p = plans[name][routes];
+      std::string chosen;
+      for (int s : p.chosen_seed) chosen += (chosen.empty() ? "" : ",") + std::to_string(s);
+      const double lo = p.duration.empty()
+                            ? std::nan("")
+                            : *std::min_element(p.duration.begin(), p.duration.end());
+      const double hi = p.duration.empty()
+                            ? std::nan("")
+                            : *std::max_element(p.duration.begin(), p.duration.end());
+      std::printf(
+          "| %s | %d | %s–%s | %s %% | %s | %s | %s | %d |\n", name.c_str(), routes,
+          format(lo, 3).c_str(), format(hi, 3).c_str(),
+          format(100 * spreadOf(p.duration), 1).c_str(), chosen.c_str(),
+          format(medianOr(p.wall), 2).c_str(),
+          format(p.wall.empty() ? std::nan("") : *std::max_element(p.wall.begin(), p.wall.end()), 2)
+              .c_str(),
+          p.failures);
+    }
+  return 0;
+}
+
+}  // namespace omniplan::done_when
