@@ -257,12 +257,18 @@ int bestCandidate(const std::vector<RouteCandidate>& candidates) {
                                                             : kNone;
   });
   if (refined >= 0) return refined;
-  return fastest([](const RouteCandidate& c) {
-    return c.search.status == KinodynamicStatus::kSolved && c.search_verification &&
-                   c.search_verification->passed
-               ? c.search.trajectory.duration()
-               : kNone;
-  });
+  // The kinodynamic trajectory of a candidate whose refinement ran (and failed) first, so that
+  // the result reports that refinement; then of any.
+  auto verified_search = [](bool tried) {
+    return [tried](const RouteCandidate& c) {
+      return c.search.status == KinodynamicStatus::kSolved && c.search_verification &&
+                     c.search_verification->passed && (!tried || c.refinement)
+                 ? c.search.trajectory.duration()
+                 : kNone;
+    };
+  };
+  const int tried = fastest(verified_search(true));
+  return tried >= 0 ? tried : fastest(verified_search(false));
 }
 
 ReactionConstraintKind reactionConstraintFromName(const std::string& name) {

@@ -93,8 +93,9 @@ ReactionConstraintKind reactionConstraintFromName(const std::string& name);
 std::string reactionConstraintName(ReactionConstraintKind kind);
 
 // The candidate `plan` keeps (its position in `candidates`): the fastest verified refinement by
-// (duration, position); without one, the fastest search trajectory that passed verification;
-// -1 when none did. It decides on the results alone, never on which thread finished first.
+// (duration, position); without one, the fastest search trajectory that passed verification,
+// among the candidates whose refinement ran if any did; -1 when none passed. It decides on the
+// results alone, never on which thread finished first.
 int bestCandidate(const std::vector<RouteCandidate>& candidates);
 
 // Plans on `map`. Throws InputError for bad options or an invalid start; every other outcome is
