@@ -52,6 +52,8 @@ omniplan_folder_tests(planner/collocation DATA ${planner_data}
 omniplan_folder_tests(planner/pipeline DATA ${planner_data} LIBS omniplan::planner)
 omniplan_folder_tests(planner/bench DATA ${planner_data} LIBS omniplan::bench omniplan::planner)
 omniplan_folder_tests(planner/cli DATA ${planner_data} LIBS omniplan::core)
+# The issue-12 findings and the property test through the real program (tests/cli/).
+omniplan_folder_tests(cli DATA ${planner_data} LIBS omniplan::core)
 # Cross-references in the sources and docs/ (reads the source tree; links no library).
 omniplan_folder_tests(docs)
 # GCC 12 warns inside std::regex under the sanitizers (a false maybe-uninitialized in libstdc++).

@@ -1,4 +1,5 @@
 #include "omniplan/constraints/scenario.hpp"
+#include "omniplan/constraints/input_ranges.hpp"
 
 #include <fmt/core.h>
 #include <algorithm>
@@ -18,16 +19,11 @@ namespace omniplan {
 using nlohmann::json;
 namespace jf = json_fields;
 namespace fs = std::filesystem;
+namespace ranges = input_ranges;
 
 namespace {
 
 using jf::requireKnownKeys;
-
-double optionalNumber(const json& object, const std::string& path, const char* key, double fallback,
-                      double (*check)(const json&, const std::string&)) {
-  if (!jf::has(object, key)) return fallback;
-  return check(object[key], jf::join(path, key));
-}
 
 std::vector<double> increasingTimes(const json& value, const std::string& path) {
   jf::requireArray(value, path, 0);
@@ -41,15 +37,32 @@ std::vector<double> increasingTimes(const json& value, const std::string& path) 
   return t;
 }
 
-std::vector<Vec3> vectorRows(const json& value, const std::string& path, std::size_t rows) {
+// A 3-vector whose components are at most `limit` in size (voltages, velocities).
+Vec3 boundedVec3(const json& value, const std::string& path, double limit, const char* unit) {
+  const Vec3 x = jf::vec3(value, path);
+  for (int k = 0; k < 3; ++k) ranges::inRange(x(k), -limit, limit, jf::index(path, k), unit);
+  return x;
+}
+
+std::vector<Vec3> vectorRows(const json& value, const std::string& path, std::size_t rows,
+                             double limit, const char* unit) {
   jf::requireArray(value, path, 0);
   if (value.size() != rows)
     throw InputError(path, "must have one row per time (" + std::to_string(rows) + "), has " +
                                std::to_string(value.size()));
   std::vector<Vec3> out;
   for (std::size_t k = 0; k < value.size(); ++k)
-    out.push_back(jf::vec3(value[k], jf::index(path, k)));
+    out.push_back(boundedVec3(value[k], jf::index(path, k), limit, unit));
   return out;
+}
+
+// A number of the integrator's options in [lo, hi] (tolerances below 1e-14 cannot be met in
+// double precision: the step would shrink until the step budget ends the run).
+double optionalInRange(const json& object, const std::string& path, const char* key,
+                       double fallback, double lo, double hi, const char* unit) {
+  if (!jf::has(object, key)) return fallback;
+  const std::string field = jf::join(path, key);
+  return ranges::inRange(jf::number(object[key], field), lo, hi, field, unit);
 }
 
 ScenarioControl controlFromJson(const json& j, const std::string& path) {
@@ -59,7 +72,7 @@ ScenarioControl controlFromJson(const json& j, const std::string& path) {
   if (type == "constant") {
     requireKnownKeys(j, path, {"type", "U"});
     c.type = ScenarioControlType::kConstant;
-    c.U = jf::vec3(jf::member(j, path, "U"), jf::join(path, "U"));
+    c.U = boundedVec3(jf::member(j, path, "U"), jf::join(path, "U"), ranges::kMaxVoltage, "V");
   } else if (type == "table") {
     requireKnownKeys(j, path, {"type", "interpolation", "t", "U"});
     c.type = ScenarioControlType::kTable;
@@ -71,13 +84,17 @@ ScenarioControl controlFromJson(const json& j, const std::string& path) {
       throw InputError(jf::join(path, "interpolation"),
                        "must be \"linear\" or \"zero_order_hold\", is \"" + interpolation + "\"");
     c.t = increasingTimes(jf::member(j, path, "t"), jf::join(path, "t"));
-    c.rows = vectorRows(jf::member(j, path, "U"), jf::join(path, "U"), c.t.size());
+    c.rows = vectorRows(jf::member(j, path, "U"), jf::join(path, "U"), c.t.size(),
+                        ranges::kMaxVoltage, "V");
   } else if (type == "circle_tracking") {
     requireKnownKeys(j, path, {"type", "radius", "angular_acceleration_rev", "turn", "gain"});
     c.type = ScenarioControlType::kCircleTracking;
     c.circle_radius = jf::positive(jf::member(j, path, "radius"), jf::join(path, "radius"));
-    c.angular_acceleration_rev = jf::number(jf::member(j, path, "angular_acceleration_rev"),
-                                            jf::join(path, "angular_acceleration_rev"));
+    ranges::inRange(c.circle_radius, 0, ranges::kMaxCoordinate, jf::join(path, "radius"), "m");
+    const std::string accel = jf::join(path, "angular_acceleration_rev");
+    c.angular_acceleration_rev =
+        ranges::inRange(jf::number(jf::member(j, path, "angular_acceleration_rev"), accel), -1e3,
+                        1e3, accel, "rev/s^2");
     if (jf::has(j, "turn")) {
       const std::string turn = jf::string(j["turn"], jf::join(path, "turn"));
       if (turn == "right")
@@ -86,13 +103,14 @@ ScenarioControl controlFromJson(const json& j, const std::string& path) {
         throw InputError(jf::join(path, "turn"),
                          "must be \"left\" or \"right\", is \"" + turn + "\"");
     }
-    c.gain = optionalNumber(j, path, "gain", 0.0, jf::nonNegative);
+    c.gain = optionalInRange(j, path, "gain", 0.0, 0, 1e6, "1/s");
   } else if (type == "velocity_tracking") {
     requireKnownKeys(j, path, {"type", "t", "v", "gain"});
     c.type = ScenarioControlType::kVelocityTracking;
     c.t = increasingTimes(jf::member(j, path, "t"), jf::join(path, "t"));
-    c.rows = vectorRows(jf::member(j, path, "v"), jf::join(path, "v"), c.t.size());
-    c.gain = optionalNumber(j, path, "gain", 0.0, jf::nonNegative);
+    c.rows = vectorRows(jf::member(j, path, "v"), jf::join(path, "v"), c.t.size(),
+                        ranges::kMaxSpeed, "m/s");
+    c.gain = optionalInRange(j, path, "gain", 0.0, 0, 1e6, "1/s");
   } else {
     throw InputError(jf::join(path, "type"),
                      "must be one of \"constant\", \"table\", \"circle_tracking\", "
@@ -119,11 +137,14 @@ SimState initialFromJson(const json& j, const std::string& path) {
   jf::requireObject(j, path);
   requireKnownKeys(j, path, {"x", "y", "theta", "v", "chi"});
   SimState s = SimState::Zero();
-  s(0) = optionalNumber(j, path, "x", 0.0, jf::number);
-  s(1) = optionalNumber(j, path, "y", 0.0, jf::number);
-  s(2) = optionalNumber(j, path, "theta", 0.0, jf::number);
-  if (jf::has(j, "v")) s.segment<3>(3) = jf::vec3(j["v"], jf::join(path, "v"));
-  if (jf::has(j, "chi")) s.segment<3>(6) = jf::vec3(j["chi"], jf::join(path, "chi"));
+  const double far = ranges::kMaxCoordinate;
+  s(0) = optionalInRange(j, path, "x", 0.0, -far, far, "m");
+  s(1) = optionalInRange(j, path, "y", 0.0, -far, far, "m");
+  s(2) = optionalInRange(j, path, "theta", 0.0, -ranges::kMaxAngle, ranges::kMaxAngle, "rad");
+  if (jf::has(j, "v"))
+    s.segment<3>(3) = boundedVec3(j["v"], jf::join(path, "v"), ranges::kMaxSpeed, "m/s");
+  if (jf::has(j, "chi"))
+    s.segment<3>(6) = boundedVec3(j["chi"], jf::join(path, "chi"), ranges::kMaxAngle, "rad");
   return s;
 }
 
@@ -198,9 +219,13 @@ Scenario scenarioFromJson(const json& j, const std::string& base_dir, const std:
     s.description = jf::string(j["description"], jf::join(path, "description"));
   s.vehicle =
       vehicleFromScenario(jf::member(j, path, "vehicle"), jf::join(path, "vehicle"), base_dir);
-  s.duration = jf::positive(jf::member(j, path, "duration"), jf::join(path, "duration"));
-  s.margin = optionalNumber(j, path, "margin", 0.0, jf::nonNegative);
-  s.sample_interval = optionalNumber(j, path, "sample_interval", 0.01, jf::positive);
+  s.duration =
+      checkedScenarioDuration(jf::memberNumber(j, path, "duration"), jf::join(path, "duration"));
+  if (jf::has(j, "margin"))
+    s.margin = ranges::reactionMargin(jf::number(j["margin"], jf::join(path, "margin")), *s.vehicle,
+                                      jf::join(path, "margin"));
+  s.sample_interval =
+      optionalInRange(j, path, "sample_interval", 0.01, 1e-6, kMaxScenarioDuration, "s");
   if (jf::has(j, "initial")) s.initial = initialFromJson(j["initial"], jf::join(path, "initial"));
   s.control = controlFromJson(jf::member(j, path, "control"), jf::join(path, "control"));
   if (jf::has(j, "integrator")) {
@@ -208,14 +233,21 @@ Scenario scenarioFromJson(const json& j, const std::string& base_dir, const std:
     const json& integrator = j["integrator"];
     jf::requireObject(integrator, ip);
     requireKnownKeys(integrator, ip, {"abs_tol", "rel_tol", "max_step", "event_tolerance"});
-    s.abs_tol = optionalNumber(integrator, ip, "abs_tol", s.abs_tol, jf::positive);
-    s.rel_tol = optionalNumber(integrator, ip, "rel_tol", s.rel_tol, jf::positive);
-    s.max_step = optionalNumber(integrator, ip, "max_step", s.max_step, jf::positive);
+    s.abs_tol = optionalInRange(integrator, ip, "abs_tol", s.abs_tol, 1e-14, 1, "");
+    s.rel_tol = optionalInRange(integrator, ip, "rel_tol", s.rel_tol, 1e-14, 1, "");
+    s.max_step =
+        optionalInRange(integrator, ip, "max_step", s.max_step, 1e-6, kMaxScenarioDuration, "s");
     s.event_tolerance =
-        optionalNumber(integrator, ip, "event_tolerance", s.event_tolerance, jf::positive);
+        optionalInRange(integrator, ip, "event_tolerance", s.event_tolerance, 1e-12, 1, "s");
   }
   if (jf::has(j, "paper")) paperFromJson(j["paper"], jf::join(path, "paper"), s);
   return s;
+}
+
+double checkedScenarioDuration(double duration, const std::string& field) {
+  if (!(duration > 0 && duration <= kMaxScenarioDuration))
+    throw InputError(field, "must be in (0, 10000] s");
+  return duration;
 }
 
 Scenario loadScenario(const std::string& filename) {
@@ -321,6 +353,8 @@ SimulationOptions scenarioSimulationOptions(const Scenario& scenario) {
   options.sample_interval = scenario.sample_interval;
   options.event_tolerance = scenario.event_tolerance;
   options.breakpoints = scenarioBreakpoints(scenario);
+  options.max_steps = kMaxScenarioSteps;
+  options.max_samples = kMaxScenarioSamples;
   return options;
 }
 
@@ -331,8 +365,23 @@ ScenarioResult runScenario(const Scenario& scenario,
   events.insert(events.end(), extra_events.begin(), extra_events.end());
   const SimulationOptions options = scenarioSimulationOptions(scenario);
   ScenarioResult result;
-  result.simulation = simulate(*scenario.vehicle, scenario.initial, 0.0,
-                               scenarioControlLaw(scenario), events, options);
+  try {
+    result.simulation = simulate(*scenario.vehicle, scenario.initial, 0.0,
+                                 scenarioControlLaw(scenario), events, options);
+  } catch (const SimulationError& e) {
+    // Named by the input that decides it: the sampling, the step bound, or the voltages.
+    switch (e.kind()) {
+      case SimulationError::Kind::kTooManySamples:
+        throw InputError("scenario.sample_interval", e.what());
+      case SimulationError::Kind::kTooManySteps:
+        throw InputError("scenario.integrator",
+                         std::string(e.what()) + " (too large voltages or too tight tolerances)");
+      case SimulationError::Kind::kNonFinite:
+        throw InputError("scenario.control",
+                         std::string(e.what()) + " (the voltages are too large)");
+    }
+    throw;
+  }
   for (std::size_t e = 0; e < kNoOverturnEventCount; ++e)
     result.events[e] = result.simulation.first_event_time[e];
   for (int i = 0; i < 3; ++i) {

@@ -11,6 +11,25 @@ namespace omniplan {
 
 namespace fs = std::filesystem;
 
+void checkOutputPath(const std::string& path, const std::string& field) {
+  if (path.empty()) return;
+  auto refuse = [&](const std::string& why) {
+    throw InputError(field, "cannot write '" + path + "': " + why);
+  };
+  std::error_code ec;
+  const fs::path target = fs::absolute(path, ec);
+  if (ec) refuse(ec.message());
+  if (fs::is_directory(target, ec)) refuse("it is a folder");
+  fs::path folder = target.parent_path();
+  while (!fs::exists(folder, ec)) {
+    if (ec || folder == folder.parent_path()) refuse("no existing folder on its way");
+    folder = folder.parent_path();
+  }
+  if (!fs::is_directory(folder, ec)) refuse("'" + folder.string() + "' is not a folder");
+  if (::access(folder.c_str(), W_OK | X_OK) != 0)
+    refuse("'" + folder.string() + "' is not writable");
+}
+
 void writeFileAtomically(const std::string& path, const std::string& content,
                          const std::string& field) {
   const fs::path target(path);

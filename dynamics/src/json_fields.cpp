@@ -1,5 +1,6 @@
 #include "omniplan/dynamics/json_fields.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -31,14 +32,11 @@ void requireArray(const json& value, const std::string& path, std::size_t size) 
                                std::to_string(value.size()));
 }
 
-void requireKnownKeys(const json& object, const std::string& path,
-                      std::initializer_list<const char*> known) {
+void requireKnownKeys(const json& object, const std::string& path, const KeyList& known) {
   for (auto it = object.begin(); it != object.end(); ++it) {
-    bool found = false;
-    for (const char* k : known) found = found || it.key() == k;
-    if (found) continue;
+    if (std::find(known.begin(), known.end(), it.key()) != known.end()) continue;
     std::string list;
-    for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
     throw InputError(join(path, it.key()), "unknown field (known: " + list + ")");
   }
 }
@@ -105,8 +103,8 @@ json readFile(const std::string& filename, const std::string& what) {
 
 json parseText(const std::string& text, const std::string& what, const std::string& source) {
   if (const auto nul = text.find('\0'); nul != std::string::npos)
-    throw InputError(what, "malformed JSON in " + source + ": a NUL byte at offset " +
-                               std::to_string(nul));
+    throw InputError(
+        what, "malformed JSON in " + source + ": a NUL byte at offset " + std::to_string(nul));
   // The parser's position as a field path, so that a number too large for a double (JSON's only
   // way to write a non-finite number, e.g. 1e999) and a repeated key are reported at their field.
   struct Frame {
@@ -166,7 +164,9 @@ Vec3 vec3(const json& value, const std::string& path) {
           number(value[2], index(path, 2))};
 }
 
-json toJson(const Vec3& v) { return json::array({v(0), v(1), v(2)}); }
+json toJson(const Vec3& v) {
+  return json::array({v(0), v(1), v(2)});
+}
 
 json toJson(const Mat3& m) {
   json rows = json::array();

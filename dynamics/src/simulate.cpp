@@ -4,6 +4,7 @@
 #include <array>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <utility>
@@ -55,6 +56,12 @@ struct SegmentRhs {
   }
 };
 
+std::string shortNumber(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", x);
+  return text;
+}
+
 void validate(const SimulationOptions& o, double t0) {
   auto positive = [](double x, const char* field) {
     if (!(std::isfinite(x) && x > 0)) throw InputError(field, "must be a positive finite number");
@@ -69,6 +76,18 @@ void validate(const SimulationOptions& o, double t0) {
   positive(o.event_tolerance, "simulation.event_tolerance");
   for (double b : o.breakpoints)
     if (!std::isfinite(b)) throw InputError("simulation.breakpoints", "must be finite");
+  // Estimated before anything is allocated or stepped (each step advances at most max_step).
+  const double span = o.t_end - t0;
+  if (span / o.sample_interval > static_cast<double>(o.max_samples))
+    throw SimulationError(SimulationError::Kind::kTooManySamples,
+                          "simulation: " + shortNumber(span) + " s at one sample every " +
+                              shortNumber(o.sample_interval) + " s is more than " +
+                              std::to_string(o.max_samples) + " samples");
+  if (span / o.max_step > static_cast<double>(o.max_steps))
+    throw SimulationError(SimulationError::Kind::kTooManySteps,
+                          "simulation: " + shortNumber(span) + " s at steps of at most " +
+                              shortNumber(o.max_step) + " s is more than " +
+                              std::to_string(o.max_steps) + " steps");
 }
 
 bool allFinite(const OdeState& x) {
@@ -252,10 +271,14 @@ SimulationResult simulate(const Vehicle& vehicle, const SimState& initial, doubl
         last_step = true;
       }
       const auto [ta, tb_raw] = stepper.do_step(rhs);
-      ++run.result().steps;
+      if (++run.result().steps > options.max_steps)
+        throw SimulationError(SimulationError::Kind::kTooManySteps,
+                              "simulation: more than " + std::to_string(options.max_steps) +
+                                  " integrator steps before t = " + shortNumber(tb_raw) + " s");
       if (!allFinite(stepper.current_state()))
-        throw std::runtime_error("simulation: the state became non-finite at t = " +
-                                 std::to_string(tb_raw));
+        throw SimulationError(
+            SimulationError::Kind::kNonFinite,
+            "simulation: the state became non-finite at t = " + shortNumber(tb_raw) + " s");
       // The clamped last step may be cut by the controller; it ends on the segment end only if
       // it was accepted at full length. An unclamped step can also reach the end by round-off of
       // the accumulated step times: that ends the segment too, or the next step would overshoot.

@@ -7,8 +7,18 @@ namespace omniplan {
 using nlohmann::json;
 namespace jf = json_fields;
 
+namespace {
+// The keys of a vehicle object and of each wheel (maps/schema/vehicle.schema.json says
+// additionalProperties: false; a new key is added here, in the schema and in docs/formats.md).
+const jf::KeyList kVehicleKeys = {"name",         "mass",        "com_height",         "com_offset",
+                                  "wheel_radius", "yaw_inertia", "wheel_spin_inertia", "motor_c1",
+                                  "motor_c2",     "gravity",     "footprint_radius",   "wheels"};
+const jf::KeyList kWheelKeys = {"distance", "position_angle", "axle_angle", "roller_angle"};
+}  // namespace
+
 VehicleParams vehicleParamsFromJson(const json& j, const std::string& path) {
   jf::requireObject(j, path);
+  jf::requireKnownKeys(j, path, kVehicleKeys);
   VehicleParams p;
   p.name = jf::string(jf::member(j, path, "name"), jf::join(path, "name"));
   auto num = [&](const char* key, double& out) { out = jf::memberNumber(j, path, key); };
@@ -32,6 +42,7 @@ VehicleParams vehicleParamsFromJson(const json& j, const std::string& path) {
     const std::string wp = jf::index(wheels_path, i);
     const json& w = wheels[i];
     jf::requireObject(w, wp);
+    jf::requireKnownKeys(w, wp, kWheelKeys);
     p.wheels[i].distance = jf::memberNumber(w, wp, "distance");
     p.wheels[i].position_angle = jf::memberNumber(w, wp, "position_angle");
     p.wheels[i].axle_angle = jf::memberNumber(w, wp, "axle_angle");

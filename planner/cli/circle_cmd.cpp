@@ -7,10 +7,12 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "omniplan/constraints/input_ranges.hpp"
 #include "omniplan/core/map_io.hpp"
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/file_io.hpp"
+#include "omniplan/dynamics/simulate.hpp"
 #include "omniplan/dynamics/vehicle_io.hpp"
 #include "omniplan/profile/circle_profile.hpp"
 #include "omniplan/report/profile_report.hpp"
@@ -112,29 +114,41 @@ void printAnalysis(const CircleAnalysis& a, const std::string& vehicle_name) {
                  "rate (it is above the lap-wide limit)\n";
 }
 
+// verifyProfile, with a profile too long to replay (more samples or steps than allowed)
+// refused as out of the options' range.
+ProfileVerification replayChecked(const Vehicle& vehicle, const ProfileLimits& limits,
+                                  const SpeedProfile& profile) {
+  try {
+    return verifyProfile(vehicle, limits, profile);
+  } catch (const SimulationError& e) {
+    throw InputError("--radius", "the profile takes " + fmt::format("{:.6g}", profile.duration()) +
+                                     " s, too long to verify by replay (" + e.what() + ")");
+  }
+}
+
 int runCircle(const CircleOptions& o) {
-  if (!(o.radius > 0) || !std::isfinite(o.radius))
-    throw InputError("--radius", "must be a positive number");
+  namespace ranges = input_ranges;
+  // Ranges that keep every grid and run finite (docs/formats.md §9).
+  ranges::inRange(o.radius, 1e-3, ranges::kMaxCoordinate, "--radius", "m");
   if (o.direction != "ccw" && o.direction != "cw")
     throw InputError("--direction", "must be ccw or cw, not '" + o.direction + "'");
   if (o.heading != "tangent" && o.heading != "fixed")
     throw InputError("--heading", "must be tangent or fixed, not '" + o.heading + "'");
-  if (!(o.voltage_limit > 0)) throw InputError("--voltage-limit", "must be positive (inf: none)");
-  if (!(o.margin >= 0) || !std::isfinite(o.margin))
-    throw InputError("--margin", "must be a finite number >= 0");
-  if (o.friction && !(*o.friction > 0 && std::isfinite(*o.friction)))
-    throw InputError("--friction", "must be a positive number");
-  if (o.laps && !(*o.laps > 0 && std::isfinite(*o.laps)))
-    throw InputError("--laps", "must be a positive number");
-  if (!(o.uniform_accel > 0) || !std::isfinite(o.uniform_accel))
-    throw InputError("--uniform-accel", "must be a positive number");
-  if (o.samples < 8) throw InputError("--samples", "must be at least 8");
-  if (!(o.knot_interval > 0 && o.knot_interval <= 0.1))
-    throw InputError("--knot-interval", "must be in (0, 0.1] s");
+  ranges::inRange(o.course_angle, -ranges::kMaxAngle, ranges::kMaxAngle, "--course-angle", "rad");
+  ranges::voltageLimit(o.voltage_limit, "--voltage-limit", true);
+  if (o.friction) ranges::friction(*o.friction, "--friction");
+  if (o.laps && !(*o.laps > 0 && *o.laps <= 1000))
+    throw InputError("--laps", "must be in (0, 1000]");
+  if (!(o.uniform_accel > 0 && o.uniform_accel <= 1000))
+    throw InputError("--uniform-accel", "must be in (0, 1000] rev/s^2");
+  ranges::inRange(o.knot_interval, 1e-5, 0.1, "--knot-interval", "s");
+  checkOutputPath(o.out, "--out");  // before the work, so that a failed run replaces nothing
+  checkOutputPath(o.report, "--report");
 
   const std::string vehicle_file =
       o.vehicle.empty() ? defaultMapDir() + "/vehicles/paper_symmetric.json" : o.vehicle;
   const Vehicle vehicle = loadVehicle(vehicle_file);
+  ranges::reactionMargin(o.margin, vehicle, "--margin");
   CircleSpec spec;
   spec.radius = o.radius;
   spec.clockwise = o.direction == "cw";
@@ -153,7 +167,7 @@ int runCircle(const CircleOptions& o) {
   }
 
   // Every profile output is verified by re-simulating its voltages: the speed-up too.
-  const ProfileVerification speedup_check = verifyProfile(vehicle, limits, analysis.speedup);
+  const ProfileVerification speedup_check = replayChecked(vehicle, limits, analysis.speedup);
   std::optional<LapProfile> laps;
   std::optional<ProfileVerification> check;
   if (o.laps) {
@@ -165,7 +179,7 @@ int runCircle(const CircleOptions& o) {
       std::cerr << "omniplan circle: " << laps->message << "\n";
       return kNoSolution;
     }
-    check = verifyProfile(vehicle, limits, laps->profile);
+    check = replayChecked(vehicle, limits, laps->profile);
   }
   nlohmann::json j =
       circleToJson(analysis, speedup_check, laps ? &*laps : nullptr, check ? &*check : nullptr);
@@ -247,7 +261,8 @@ void addCircleCommand(CLI::App& app, Runner& run) {
       "--uniform-accel", o->uniform_accel,
       "the uniform acceleration compared against [rev/s^2] (default 0.04, the paper's)");
   sub->add_option("--samples", o->samples,
-                  "samples per lap of the discrete method (fixed heading; default 2000)");
+                  "samples per lap of the discrete method (fixed heading; default 2000)")
+      ->check(wholeNumber(8, 1'000'000));
   sub->add_option("--knot-interval", o->knot_interval,
                   "time between knots of the exact tangent profile [s] (default 0.002)");
   sub->add_flag("--json", o->json, "print one JSON object");

@@ -4,21 +4,54 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <functional>
 #include <string>
+
+#include "omniplan/dynamics/error.hpp"
 
 namespace omniplan::cli {
 
 using Runner = std::function<int()>;
 
-// Exit codes shared by every subcommand.
+// Exit codes shared by every subcommand (the table in README.md and docs/formats.md §1).
 enum ExitCode : int {
   kOk = 0,
-  kInvalidInput = 1,
-  kUsage = 2,
-  kNoSolution = 3,
-  kVerificationFailed = 4,
+  kInvalidInput = 1,        // an input file is invalid (or cannot be read)
+  kUsage = 2,               // the command line is wrong, an option's value included
+  kNoSolution = 3,          // the planner or profile found no answer
+  kVerificationFailed = 4,  // an answer failed its verification; nothing was written
 };
+
+// An error naming a command-line option ("--seed: ...") is a usage error; any other field path
+// names a place in an input file.
+inline int exitCodeOf(const InputError& e) {
+  return e.field().rfind("--", 0) == 0 ? kUsage : kInvalidInput;
+}
+
+// CLI11 check for a whole number in [min, max] written in decimal digits: "-1" and
+// "18446744073709551616" are refused (exit 2) rather than wrapped into an unsigned option.
+inline CLI::Validator wholeNumber(std::uint64_t min, std::uint64_t max) {
+  return CLI::Validator(
+      [min, max](std::string& text) {
+        std::uint64_t value = 0;
+        bool ok = !text.empty() && text.size() <= 20;
+        for (char c : text) {
+          if (!ok || c < '0' || c > '9') {
+            ok = false;
+            break;
+          }
+          const std::uint64_t digit = static_cast<std::uint64_t>(c - '0');
+          ok = value <= (UINT64_MAX - digit) / 10;
+          value = value * 10 + digit;
+        }
+        return ok && value >= min && value <= max
+                   ? std::string()
+                   : fmt::format("expected a whole number in [{}, {}], got '{}'", min, max,
+                                 printable(text));
+      },
+      "N");
+}
 
 // Fixed-point text of a number, as the subcommands print seconds, metres and newtons.
 inline std::string fixed(double value, int digits = 2) {

@@ -27,16 +27,22 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "omniplan: " << e.what() << " (see --help)\n";
+    // CLI11 echoes the arguments: escaped, so the message stays one valid UTF-8 line. Its
+    // messages that do not start with the option ("--seed: …") get the field "command line".
+    const std::string what = omniplan::printable(e.what());
+    const std::size_t colon = what.find(": ");
+    const bool named =
+        colon != std::string::npos && colon > 0 && what.find_first_of(" ,", 0) > colon;
+    std::cerr << "omniplan: " << (named ? "" : "command line: ") << what << " (see --help)\n";
     return kUsage;
   }
   try {
     return run ? run() : kUsage;
   } catch (const omniplan::InputError& e) {
     std::cerr << "omniplan: " << e.what() << "\n";
-    return kInvalidInput;
+    return exitCodeOf(e);
   } catch (const std::exception& e) {
-    std::cerr << "omniplan: error: " << e.what() << "\n";
+    std::cerr << "omniplan: error: " << omniplan::printable(e.what()) << "\n";
     return kInvalidInput;
   }
 }

@@ -92,13 +92,16 @@ void addPlanCommand(CLI::App& app, Runner& run) {
   sub->add_option("MAP", a->map, "map file, or the name of a shipped map (default slalom)");
   sub->add_option("--planner", o.planner, "SST (default), RRT, KPIECE1, EST or PDST");
   sub->add_option("--time-limit", o.time_limit, "wall-clock limit of the search [s] (30)");
-  sub->add_option("--seed", o.seed, "random seed; same seed, same result (1)");
+  sub->add_option("--seed", o.seed, "random seed; same seed, same result (1)")
+      ->check(wholeNumber(0, UINT64_MAX));
   sub->add_option("--max-iterations", o.max_iterations,
-                  "deterministic cap on planner iterations (0: none)");
+                  "deterministic cap on planner iterations (0: none)")
+      ->check(wholeNumber(0, UINT64_MAX));
   sub->add_option("--out", a->outputs.trajectory_file, "trajectory file (out/trajectory.json)");
   sub->add_option("--report", a->outputs.report_file, "SVG report (out/report.svg; '': none)");
   sub->add_flag("--no-refine", a->no_refine, "skip the collocation refinement");
-  sub->add_option("--nodes", o.intervals, "collocation intervals K (100)");
+  sub->add_option("--nodes", o.intervals, "collocation intervals K (100)")
+      ->check(wholeNumber(2, 10'000));
   sub->add_option("--refine-time-limit", o.refine_time_limit,
                   "wall-clock limit of the refinement, every mesh round [s] (120)");
   sub->add_option("--condition", a->condition,

@@ -7,9 +7,11 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "omniplan/constraints/input_ranges.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/file_io.hpp"
 #include "omniplan/profile/path_profile_io.hpp"
+#include "omniplan/profile/verified_profile.hpp"
 #include "omniplan/report/profile_report.hpp"
 
 namespace omniplan::cli {
@@ -26,33 +28,29 @@ struct ProfileOptions {
 };
 
 int runProfile(const ProfileOptions& o) {
+  namespace ranges = input_ranges;
+  if (o.voltage_limit) ranges::voltageLimit(*o.voltage_limit, "--voltage-limit", true);
+  if (o.friction) ranges::friction(*o.friction, "--friction");
+  checkOutputPath(o.out, "--out");  // before the work, so that a failed run replaces nothing
+  checkOutputPath(o.report, "--report");
   PathProblem problem = loadPathProblem(o.file);
-  if (o.voltage_limit) {
-    if (!(*o.voltage_limit > 0))
-      throw InputError("--voltage-limit", "must be positive (inf: none)");
-    problem.limits.voltage_limit = *o.voltage_limit;
-  }
-  if (o.margin) {
-    if (!(*o.margin >= 0) || !std::isfinite(*o.margin))
-      throw InputError("--margin", "must be a finite number >= 0");
-    problem.limits.reaction_margin = *o.margin;
-  }
-  if (o.friction) {
-    if (!(*o.friction > 0) || !std::isfinite(*o.friction))
-      throw InputError("--friction", "must be a positive number");
-    problem.limits.friction = *o.friction;
-  }
+  if (o.voltage_limit) problem.limits.voltage_limit = *o.voltage_limit;
+  if (o.margin)
+    problem.limits.reaction_margin =
+        ranges::reactionMargin(*o.margin, *problem.vehicle, "--margin");
+  if (o.friction) problem.limits.friction = *o.friction;
   const Vehicle& vehicle = *problem.vehicle;
   const Path path = Path::fromPoses(problem.samples, problem.closed, vehicle.lambda(),
                                     problem.from_trajectory ? "trajectory.states" : "path.samples");
-  const PathProfiler profiler(vehicle, path, problem.limits);
-  const ProfileResult solved = profiler.solve();
+  const VerifiedPathProfile verified = solveVerifiedPathProfile(
+      vehicle, path, problem.limits, problem.from_trajectory ? "trajectory" : "path");
+  const ProfileResult& solved = verified.solved;
   if (solved.status != ProfileStatus::kSolved) {
     std::cerr << "omniplan profile: " << solved.message << "\n";
     return kNoSolution;
   }
   const SpeedProfile& profile = solved.profile;
-  const ProfileVerification check = verifyProfile(vehicle, problem.limits, profile);
+  const ProfileVerification& check = verified.check;
   if (!check.passed) {
     std::cerr
         << "omniplan profile: the profile failed verification by re-simulation (min N - eps = "
@@ -63,7 +61,7 @@ int runProfile(const ProfileOptions& o) {
   // Time share of each binding constraint (by knot intervals).
   std::map<std::string, double> binding;
   for (std::size_t k = 0; k + 1 < profile.t.size(); ++k)
-    binding[profile.active[k] >= 0 ? profiler.constraintSet().name(profile.active[k]) : "none"] +=
+    binding[profile.active[k] >= 0 ? verified.constraint_names[profile.active[k]] : "none"] +=
         profile.t[k + 1] - profile.t[k];
 
   nlohmann::json j = {{"name", problem.name},
@@ -77,7 +75,8 @@ int runProfile(const ProfileOptions& o) {
                       {"peak_rate", *std::max_element(profile.rate.begin(), profile.rate.end())},
                       {"binding_time", binding},
                       {"profile", speedProfileToJson(profile)},
-                      {"verification", verificationToJson(check)}};
+                      {"verification", verificationToJson(check)},
+                      {"reaction_margin_added", verified.margin_added}};
   if (!o.out.empty()) writeFileAtomically(o.out, j.dump(1) + "\n", "--out");
   if (!o.report.empty())
     writeFileAtomically(o.report,
@@ -97,6 +96,11 @@ int runProfile(const ProfileOptions& o) {
               problem.limits.friction ? std::to_string(*problem.limits.friction).c_str() : "none");
   std::printf("minimum time rest to rest: %.6f s (discrete reachability), peak rate %.5f\n",
               profile.duration(), j["peak_rate"].get<double>());
+  if (verified.margin_added > 0)
+    std::printf(
+        "solved with eps raised by %.4f N: the first profile's replay dipped below eps "
+        "between knots (%d solves)\n",
+        verified.margin_added, verified.attempts);
   std::printf("binding constraint, share of the time:\n");
   for (const auto& [name, time] : binding)
     std::printf("  %-18s %5.1f %%\n", name.c_str(), 100 * time / profile.duration());

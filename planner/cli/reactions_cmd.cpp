@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "omniplan/constraints/concise_conditions.hpp"
+#include "omniplan/constraints/input_ranges.hpp"
 #include "omniplan/constraints/reaction_condition.hpp"
 #include "omniplan/dynamics/json_fields.hpp"
 #include "omniplan/dynamics/model.hpp"
@@ -25,14 +26,15 @@ struct ReactionsOptions {
   bool json = false;
 };
 
-// Parses "a,b,c" (three finite numbers, spaces allowed); false if it is anything else.
-bool parseVec3(const std::string& text, Vec3& out) {
+// Parses "a,b,c" (three numbers of at most `limit` in size, spaces allowed); false if it is
+// anything else.
+bool parseVec3(const std::string& text, Vec3& out, double limit) {
   const char* p = text.c_str();
   for (int k = 0; k < 3; ++k) {
     char* end = nullptr;
     errno = 0;
     const double x = std::strtod(p, &end);
-    if (end == p || errno == ERANGE || !std::isfinite(x)) return false;
+    if (end == p || errno == ERANGE || !(std::abs(x) <= limit)) return false;
     out(k) = x;
     p = end;
     while (*p == ' ') ++p;
@@ -44,15 +46,18 @@ bool parseVec3(const std::string& text, Vec3& out) {
   return *p == '\0';
 }
 
-// CLI11 check: a bad --v/--u is a usage error (exit 2) raised while parsing.
-CLI::Validator threeNumbers() {
+// CLI11 check: a bad --v/--u is a usage error (exit 2) raised while parsing. The ranges
+// (docs/formats.md §9) keep N, F and f(v) finite: --v 1e308,… would print inf.
+CLI::Validator threeNumbers(double limit, const char* unit) {
   return CLI::Validator(
-      [](std::string& text) {
+      [limit, unit](std::string& text) {
         Vec3 ignored;
-        return parseVec3(text, ignored)
+        return parseVec3(text, ignored, limit)
                    ? std::string()
-                   : "expected 3 comma-separated finite numbers (e.g. 0.3,-0.5,0.2), got '" + text +
-                         "'";
+                   : fmt::format(
+                         "expected 3 comma-separated numbers in [-{0:g}, {0:g}] {1} (e.g. "
+                         "0.3,-0.5,0.2), got '{2}'",
+                         limit, unit, printable(text));
       },
       "X,Y,Z");
 }
@@ -81,9 +86,9 @@ const char* verdict(bool holds) {
 int runReactions(const ReactionsOptions& o) {
   const Vehicle vehicle = loadVehicle(o.file);
   Vec3 v, U;
-  parseVec3(o.v_text, v);  // already validated
-  parseVec3(o.u_text, U);
-  const double eps = o.margin;
+  parseVec3(o.v_text, v, input_ranges::kMaxSpeed);  // already validated
+  parseVec3(o.u_text, U, input_ranges::kMaxVoltage);
+  const double eps = input_ranges::reactionMargin(o.margin, vehicle, "--margin");
 
   const ReactionCondition theorem1(vehicle, eps);
   const Vec3 vdot_value = vdot(vehicle, v, U);
@@ -99,6 +104,11 @@ int runReactions(const ReactionsOptions& o) {
   const double u_norm = U.norm();
   const bool holds1 = theorem1.holds(v, U);
   const bool holds2 = u_norm < r2, holds3 = u_norm < r3, holds4 = u_norm < r4;
+  // The ranges keep these finite; a vehicle at the edge of its own ranges is still refused here
+  // rather than printed as inf or nan.
+  if (!(vdot_value.allFinite() && N.allFinite() && F.allFinite() && f.allFinite() &&
+        std::isfinite(r2) && std::isfinite(r3) && std::isfinite(energy)))
+    throw InputError("--v", "the reactions at this state are not finite numbers");
 
   if (o.json) {
     namespace jf = json_fields;
@@ -152,10 +162,10 @@ void addReactionsCommand(CLI::App& app, Runner& run) {
   sub->add_option("VEHICLE", opts->file, "vehicle JSON file")->required();
   sub->add_option("--v", opts->v_text, "pseudovelocities v1,v2,v3 (v3 = Lambda * theta_dot)")
       ->required()
-      ->check(threeNumbers());
+      ->check(threeNumbers(input_ranges::kMaxSpeed, "m/s"));
   sub->add_option("--u", opts->u_text, "motor voltages U1,U2,U3 [V]")
       ->required()
-      ->check(threeNumbers());
+      ->check(threeNumbers(input_ranges::kMaxVoltage, "V"));
   sub->add_option("--margin", opts->margin, "reaction margin epsilon [N] (default 0)")
       ->check(finiteNonNegative());
   sub->add_flag("--json", opts->json, "print one JSON object");

@@ -8,8 +8,10 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "omniplan/constraints/input_ranges.hpp"
 #include "omniplan/constraints/scenario.hpp"
 #include "omniplan/dynamics/error.hpp"
+#include "omniplan/dynamics/file_io.hpp"
 
 namespace omniplan::cli {
 namespace {
@@ -45,19 +47,14 @@ nlohmann::json optionalJson(const std::optional<double>& t) {
 }
 
 int runSimulate(const SimulateOptions& o) {
+  if (o.duration) checkedScenarioDuration(*o.duration, "--duration");
   Scenario scenario = loadScenario(o.file);
-  if (o.margin) {
-    if (!(std::isfinite(*o.margin) && *o.margin >= 0))
-      throw InputError("--margin", "must be a finite number >= 0");
-    scenario.margin = *o.margin;
-  }
-  if (o.duration) {
-    if (!(std::isfinite(*o.duration) && *o.duration > 0))
-      throw InputError("--duration", "must be a positive finite number");
-    scenario.duration = *o.duration;
-  }
-  const ScenarioResult result = runScenario(scenario);
+  if (o.margin)
+    scenario.margin = input_ranges::reactionMargin(*o.margin, *scenario.vehicle, "--margin");
+  if (o.duration) scenario.duration = *o.duration;
   const std::string samples = o.samples.empty() ? defaultSamplesPath(scenario.name) : o.samples;
+  checkOutputPath(samples, "--samples");  // before the simulation, not after it
+  const ScenarioResult result = runScenario(scenario);
   writeSamplesCsv(scenario, result, samples);
   const auto& names = noOverturnEventNames();
 

@@ -288,12 +288,12 @@ TEST_CASE("scenario errors name the field", "[planner][scenario]") {
   REQUIRE(errorOf(with("/control/U/1", "x")) == "scenario.control.U[1]: must be a number");
   REQUIRE(errorOf(with("/control/U", json::array({1, 2}))) ==
           "scenario.control.U: must have exactly 3 elements, has 2");
-  REQUIRE(errorOf(with("/duration", -1)) == "scenario.duration: must be positive");
+  REQUIRE(errorOf(with("/duration", -1)) == "scenario.duration: must be in (0, 10000] s");
   REQUIRE(errorOf(with("/durration", 3)).rfind("scenario.durration: unknown field", 0) == 0);
   REQUIRE(
       errorOf(with("/control/type", "spiral")).rfind("scenario.control.type: must be one of", 0) ==
       0);
-  REQUIRE(errorOf(with("/margin", -0.5)) == "scenario.margin: must not be negative");
+  REQUIRE(errorOf(with("/margin", -0.5)).rfind("scenario.margin: must be in [0, m g / 3)", 0) == 0);
   REQUIRE(errorOf(with("/initial", json::parse(R"({"v": [0, "a", 0]})"))) ==
           "scenario.initial.v[1]: must be a number");
   REQUIRE(errorOf(with("/vehicle", "no/such/vehicle.json"))
@@ -408,7 +408,7 @@ TEST_CASE("simulate CLI", "[planner][scenario][cli]") {
   SECTION("a bad override") {
     const test::CliResult run = runCli(
         "simulate '" + kPaperDir + "example1.json' --duration -1 --samples '" + csv.string() + "'");
-    REQUIRE(run.exit_code == 1);
-    REQUIRE(run.err == "omniplan: --duration: must be a positive finite number\n");
+    REQUIRE(run.exit_code == 2);
+    REQUIRE(run.err == "omniplan: --duration: must be in (0, 10000] s\n");
   }
 }

@@ -113,6 +113,23 @@ TEST_CASE("field paths are re-rooted for a vehicle inside another document", "[d
   CHECK_THROWS_WITH(vehicleFromJson(j, "map.vehicle"), "map.vehicle.motor_c1: missing");
 }
 
+TEST_CASE("an unknown key in a vehicle or one of its wheels is refused at its field",
+          "[dynamics][io]") {
+  const nlohmann::json base = vehicleParamsToJson(paperSymmetricParams());
+  REQUIRE_NOTHROW(vehicleFromJson(base, "map.vehicle"));
+  nlohmann::json top = base;
+  top["colour"] = "red";
+  CHECK_THROWS_WITH(vehicleFromJson(top, "map.vehicle"),
+                    Catch::StartsWith("map.vehicle.colour: unknown field (known: name, mass,"));
+  for (int i = 0; i < 3; ++i) {
+    nlohmann::json wheel = base;
+    wheel["wheels"][i]["tyre"] = 1;
+    CHECK_THROWS_WITH(vehicleFromJson(wheel, "vehicle"),
+                      Catch::StartsWith("vehicle.wheels[" + std::to_string(i) +
+                                        "].tyre: unknown field (known: distance,"));
+  }
+}
+
 TEST_CASE("vehicle parameters survive a JSON round trip, shipped vehicles load", "[dynamics][io]") {
   const VehicleParams p = paperSymmetricParams();
   const VehicleParams q = vehicleParamsFromJson(vehicleParamsToJson(p));

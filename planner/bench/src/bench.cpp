@@ -73,6 +73,8 @@ std::string joined(const std::vector<std::string>& items, const std::string& sep
 
 }  // namespace
 
+constexpr int kMaxRuns = 100000;  // seeds per planner and map
+
 void validate(const BenchmarkOptions& options) {
   if (options.maps.empty()) throw InputError("maps", "give at least one map file");
   if (options.planners.empty()) throw InputError("--planners", "give at least one planner");
@@ -81,16 +83,19 @@ void validate(const BenchmarkOptions& options) {
     const std::string name = benchPlannerName(p);
     if (!seen.insert(name).second) throw InputError("--planners", "'" + p + "' given twice");
   }
-  if (options.runs < 1) throw InputError("--runs", "must be at least 1");
-  if (!(options.time_limit > 0) || !std::isfinite(options.time_limit))
-    throw InputError("--time-limit", "must be a positive number of seconds");
-  if (options.jobs < 1) throw InputError("--jobs", "must be at least 1");
+  // Bounded so that the run list fits in memory and the benchmark ends (docs/planning.md §8).
+  if (options.runs < 1 || options.runs > kMaxRuns)
+    throw InputError("--runs", "must be in [1, " + std::to_string(kMaxRuns) + "]");
+  if (!(options.time_limit > 0 && options.time_limit <= 86400))
+    throw InputError("--time-limit", "must be in (0, 86400] s");
+  if (options.jobs < 1 || options.jobs > 256) throw InputError("--jobs", "must be in [1, 256]");
   if (options.shard.count < 1 || options.shard.index < 1 ||
       options.shard.index > options.shard.count)
     throw InputError("--shard", "need 1 <= I <= N");
-  if (options.watchdog < 0 || !std::isfinite(options.watchdog))
-    throw InputError("--watchdog", "must be a non-negative number of seconds");
+  if (!(options.watchdog >= 0 && options.watchdog <= 86400))
+    throw InputError("--watchdog", "must be in [0, 86400] s");
   if (options.out.empty()) throw InputError("--out", "must not be empty");
+  checkOutputPath(options.out, "--out");
 }
 
 std::string logFileFor(const std::string& out, const std::string& name, std::size_t map_count) {
@@ -117,6 +122,17 @@ std::vector<std::string> planCommand(const std::string& executable, const std::s
   argv.insert(argv.end(), options.plan_arguments.begin(), options.plan_arguments.end());
   return argv;
 }
+
+namespace {
+// Every log and boxplot that writeResults will write can be written (checked before the runs,
+// so that a bad --out loses no results).
+void checkResultPaths(const std::vector<std::string>& names, const std::string& out) {
+  for (const std::string& name : names) {
+    checkOutputPath(logFileFor(out, name, names.size()), "--out");
+    checkOutputPath(svgFileFor(out, name), "--out");
+  }
+}
+}  // namespace
 
 std::vector<std::string> writeResults(const std::vector<LoggedExperiment>& experiments,
                                       const std::string& out) {
@@ -150,6 +166,9 @@ BenchmarkResult mergeLogs(const std::vector<std::string>& logs, const std::strin
   }
   BenchmarkResult result;
   result.experiments = mergeExperiments(parts);
+  std::vector<std::string> names;
+  for (const auto& [e, header] : result.experiments) names.push_back(e.name);
+  checkResultPaths(names, out);
   for (const auto& [e, header] : result.experiments) {
     result.runs += e.runs.size();
     for (const auto& r : e.runs)
@@ -183,6 +202,9 @@ BenchmarkResult runBenchmark(
     file_of_name[e.name] = file;
     experiments.push_back(e);
   }
+  std::vector<std::string> names;
+  for (const Experiment& e : experiments) names.push_back(e.name);
+  checkResultPaths(names, options.out);
 
   const std::vector<RunSpec> runs =
       shardRuns(enumerateRuns(options.maps.size(), options.planners, options.runs), options.shard);

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "omniplan/constraints/input_ranges.hpp"
 #include "omniplan/constraints/no_slip_condition.hpp"
 #include "omniplan/constraints/reaction_condition.hpp"
 #include "omniplan/constraints/voltage_box.hpp"
@@ -22,24 +23,40 @@ namespace omniplan {
 using Eigen::Vector2d;
 using nlohmann::json;
 namespace jf = json_fields;
+namespace ranges = input_ranges;
 namespace fs = std::filesystem;
 
 namespace {
 
-// Unknown keys are refused so that a typo ("frction") is not silently ignored.
-void requireKnownKeys(const json& object, const std::string& path,
-                      const std::set<std::string>& known) {
-  for (auto it = object.begin(); it != object.end(); ++it)
-    if (!known.count(it.key())) {
-      std::string list;
-      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw InputError(jf::join(path, it.key()), "unknown key (known: " + list + ")");
-    }
+using jf::requireKnownKeys;  // a typo ("frction") is refused, not silently ignored
+
+// The keys of each map object (other keys are refused); a new map key is added here, in
+// maps/schema/map.schema.json and in docs/formats.md.
+const jf::KeyList kMapKeys = {"name",      "description", "vehicle", "bounds",
+                              "obstacles", "start",       "goal",    "limits"};
+const jf::KeyList kMapBoundsKeys = {"x", "y"};
+const jf::KeyList kMapLimitsKeys = {"voltage", "reaction_margin", "friction"};
+const jf::KeyList kMapStartKeys = {"x", "y", "theta", "v"};
+const jf::KeyList kMapGoalKeys = {"x",   "y", "theta", "position_tolerance", "theta_tolerance",
+                                  "stop"};
+const jf::KeyList kCircleObstacleKeys = {"type", "center", "radius"};
+const jf::KeyList kBoxObstacleKeys = {"type", "min", "max"};
+const jf::KeyList kPolygonObstacleKeys = {"type", "vertices"};
+
+// θ of a pose, within the accepted angles (1e300 rad has no digits left below 2π).
+double heading(const json& pose, const std::string& path) {
+  return ranges::inRange(jf::memberNumber(pose, path, "theta"), -ranges::kMaxAngle,
+                         ranges::kMaxAngle, jf::join(path, "theta"), "rad");
 }
 
+// A point within the accepted coordinates (OMPL refuses bounds of ±1e308).
 Vector2d point(const json& value, const std::string& path) {
   jf::requireArray(value, path, 2);
-  return {jf::number(value[0], jf::index(path, 0)), jf::number(value[1], jf::index(path, 1))};
+  Vector2d p;
+  for (int k = 0; k < 2; ++k)
+    p(k) = ranges::inRange(jf::number(value[k], jf::index(path, k)), -ranges::kMaxCoordinate,
+                           ranges::kMaxCoordinate, jf::index(path, k), "m");
+  return p;
 }
 
 // An interval [lo, hi] with lo < hi.
@@ -89,13 +106,13 @@ void parseObstacle(const json& o, const std::string& path, Map& map) {
   jf::requireObject(o, path);
   const std::string type = jf::string(jf::member(o, path, "type"), jf::join(path, "type"));
   if (type == "circle") {
-    requireKnownKeys(o, path, {"type", "center", "radius"});
+    requireKnownKeys(o, path, kCircleObstacleKeys);
     CircleObstacle c;
     c.center = point(jf::member(o, path, "center"), jf::join(path, "center"));
     c.radius = jf::positive(jf::member(o, path, "radius"), jf::join(path, "radius"));
     map.circles.push_back(c);
   } else if (type == "box") {
-    requireKnownKeys(o, path, {"type", "min", "max"});
+    requireKnownKeys(o, path, kBoxObstacleKeys);
     BoxObstacle b;
     b.min = point(jf::member(o, path, "min"), jf::join(path, "min"));
     b.max = point(jf::member(o, path, "max"), jf::join(path, "max"));
@@ -103,7 +120,7 @@ void parseObstacle(const json& o, const std::string& path, Map& map) {
       throw InputError(jf::join(path, "max"), "must exceed min in both coordinates");
     map.boxes.push_back(b);
   } else if (type == "polygon") {
-    requireKnownKeys(o, path, {"type", "vertices"});
+    requireKnownKeys(o, path, kPolygonObstacleKeys);
     map.polygons.push_back(parsePolygon(o, path));
   } else {
     throw InputError(jf::join(path, "type"),
@@ -168,9 +185,7 @@ void checkStartDynamics(const Map& map) {
 Map mapFromJson(const json& j, const std::string& base_dir) {
   const std::string root = "map";
   jf::requireObject(j, root);
-  requireKnownKeys(
-      j, root,
-      {"name", "description", "vehicle", "bounds", "obstacles", "start", "goal", "limits"});
+  requireKnownKeys(j, root, kMapKeys);
   Map map;
   map.name = jf::string(jf::member(j, root, "name"), "map.name");
   if (map.name.empty()) throw InputError("map.name", "must not be empty");
@@ -202,7 +217,7 @@ Map mapFromJson(const json& j, const std::string& base_dir) {
 
   const json& bounds = jf::member(j, root, "bounds");
   jf::requireObject(bounds, "map.bounds");
-  requireKnownKeys(bounds, "map.bounds", {"x", "y"});
+  requireKnownKeys(bounds, "map.bounds", kMapBoundsKeys);
   const Vector2d bx = interval(jf::member(bounds, "map.bounds", "x"), "map.bounds.x");
   const Vector2d by = interval(jf::member(bounds, "map.bounds", "y"), "map.bounds.y");
   map.bounds_min = Vector2d(bx(0), by(0));
@@ -227,29 +242,33 @@ Map mapFromJson(const json& j, const std::string& base_dir) {
 
   const json& limits = jf::member(j, root, "limits");
   jf::requireObject(limits, "map.limits");
-  requireKnownKeys(limits, "map.limits", {"voltage", "reaction_margin", "friction"});
-  map.limits.voltage =
-      jf::positive(jf::member(limits, "map.limits", "voltage"), "map.limits.voltage");
-  map.limits.reaction_margin = jf::nonNegative(jf::member(limits, "map.limits", "reaction_margin"),
-                                               "map.limits.reaction_margin");
+  requireKnownKeys(limits, "map.limits", kMapLimitsKeys);
+  map.limits.voltage = ranges::voltageLimit(jf::memberNumber(limits, "map.limits", "voltage"),
+                                            "map.limits.voltage", false);
+  map.limits.reaction_margin =
+      ranges::reactionMargin(jf::memberNumber(limits, "map.limits", "reaction_margin"),
+                             *map.vehicle, "map.limits.reaction_margin");
   if (jf::has(limits, "friction") && !limits["friction"].is_null())
-    map.limits.friction = jf::positive(limits["friction"], "map.limits.friction");
+    map.limits.friction = ranges::friction(jf::number(limits["friction"], "map.limits.friction"),
+                                           "map.limits.friction");
 
   const json& start = jf::member(j, root, "start");
   jf::requireObject(start, "map.start");
-  requireKnownKeys(start, "map.start", {"x", "y", "theta", "v"});
+  requireKnownKeys(start, "map.start", kMapStartKeys);
   map.start.x = jf::memberNumber(start, "map.start", "x");
   map.start.y = jf::memberNumber(start, "map.start", "y");
-  map.start.theta = jf::memberNumber(start, "map.start", "theta");
+  map.start.theta = heading(start, "map.start");
   map.start.v = jf::has(start, "v") ? jf::vec3(start["v"], "map.start.v") : Vec3::Zero();
+  for (int k = 0; k < 3; ++k)
+    ranges::inRange(map.start.v(k), -ranges::kMaxSpeed, ranges::kMaxSpeed,
+                    jf::index("map.start.v", k), "m/s");
 
   const json& goal = jf::member(j, root, "goal");
   jf::requireObject(goal, "map.goal");
-  requireKnownKeys(goal, "map.goal",
-                   {"x", "y", "theta", "position_tolerance", "theta_tolerance", "stop"});
+  requireKnownKeys(goal, "map.goal", kMapGoalKeys);
   map.goal.x = jf::memberNumber(goal, "map.goal", "x");
   map.goal.y = jf::memberNumber(goal, "map.goal", "y");
-  map.goal.theta = jf::memberNumber(goal, "map.goal", "theta");
+  map.goal.theta = heading(goal, "map.goal");
   if (jf::has(goal, "position_tolerance"))
     map.goal.position_tolerance =
         jf::positive(goal["position_tolerance"], "map.goal.position_tolerance");

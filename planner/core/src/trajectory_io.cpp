@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "omniplan/constraints/input_ranges.hpp"
 #include "omniplan/dynamics/file_io.hpp"
 #include "omniplan/dynamics/json_fields.hpp"
 #include "omniplan/dynamics/vehicle_io.hpp"
@@ -12,6 +13,7 @@ namespace omniplan {
 
 using nlohmann::json;
 namespace jf = json_fields;
+namespace ranges = input_ranges;
 
 namespace {
 
@@ -43,7 +45,7 @@ std::vector<Eigen::Matrix<double, N, 1>> parseRows(const json& j, const std::str
 }
 
 // The file's keys in their documented order.
-const std::vector<std::string> kKeys = {
+const json_fields::KeyList kKeys = {
     "map",      "vehicle",         "stage",         "control_interpolation",
     "t",        "states",          "controls",      "reactions",
     "duration", "reaction_margin", "voltage_limit", "planner",
@@ -103,16 +105,15 @@ json trajectoryToJson(const Trajectory& tr) {
 
 Trajectory trajectoryFromJson(const json& j, const std::string& path) {
   jf::requireObject(j, path);
-  for (auto it = j.begin(); it != j.end(); ++it)
-    if (std::find(kKeys.begin(), kKeys.end(), it.key()) == kKeys.end())
-      throw InputError(jf::join(path, it.key()), "unknown key");
+  jf::requireKnownKeys(j, path, kKeys);
   auto field = [&](const char* key) { return jf::join(path, key); };
   auto member = [&](const char* key) -> const json& { return jf::member(j, path, key); };
 
   Trajectory tr;
   tr.map = jf::string(member("map"), field("map"));
   // Validated as a whole vehicle (a singular vehicle is refused here too).
-  tr.vehicle = vehicleFromJson(member("vehicle"), field("vehicle")).params();
+  const Vehicle vehicle = vehicleFromJson(member("vehicle"), field("vehicle"));
+  tr.vehicle = vehicle.params();
   tr.stage = jf::string(member("stage"), field("stage"));
   if (tr.stage.empty()) throw InputError(field("stage"), "must not be empty");
   tr.control_interpolation = controlInterpolationFromName(
@@ -130,6 +131,15 @@ Trajectory trajectoryFromJson(const json& j, const std::string& path) {
   }
   const std::size_t n = tr.t.size();
   tr.states = parseRows<6>(member("states"), field("states"), n);
+  // Poses and velocities within the accepted ranges (docs/formats.md §9).
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::string row = jf::index(field("states"), k);
+    const double limits[6] = {ranges::kMaxCoordinate, ranges::kMaxCoordinate, ranges::kMaxAngle,
+                              ranges::kMaxSpeed,      ranges::kMaxSpeed,      ranges::kMaxSpeed};
+    const char* units[6] = {"m", "m", "rad", "m/s", "m/s", "m/s"};
+    for (int c = 0; c < 6; ++c)
+      ranges::inRange(tr.states[k](c), -limits[c], limits[c], jf::index(row, c), units[c]);
+  }
   tr.controls = parseRows<3>(member("controls"), field("controls"), n);
   tr.reactions = parseRows<3>(member("reactions"), field("reactions"), n);
 
@@ -137,8 +147,11 @@ Trajectory trajectoryFromJson(const json& j, const std::string& path) {
   if (std::abs(duration - tr.duration()) > 1e-9 * (1 + std::abs(tr.duration())))
     throw InputError(field("duration"),
                      "must equal t[last] - t[0] = " + std::to_string(tr.duration()));
-  tr.reaction_margin = jf::nonNegative(member("reaction_margin"), field("reaction_margin"));
-  tr.voltage_limit = jf::positive(member("voltage_limit"), field("voltage_limit"));
+  tr.reaction_margin =
+      ranges::reactionMargin(jf::number(member("reaction_margin"), field("reaction_margin")),
+                             vehicle, field("reaction_margin"));
+  tr.voltage_limit = ranges::voltageLimit(
+      jf::number(member("voltage_limit"), field("voltage_limit")), field("voltage_limit"), false);
   tr.planner = jf::string(member("planner"), field("planner"));
   const json& seed = member("seed");
   if (!seed.is_number_integer() ||

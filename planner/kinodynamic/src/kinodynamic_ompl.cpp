@@ -503,6 +503,12 @@ Problem makeProblem(const Map& map, const KinodynamicOptions& options) {
     const double limit = i < 2 ? planar_speed : yaw_speed;
     speeds.setLow(i, -limit);
     speeds.setHigh(i, limit);
+    // A start outside the box would end the search after 0 iterations with "no solution".
+    if (!(std::abs(map.start.v(i)) <= limit))
+      throw InputError("map.start.v[" + std::to_string(i) + "]",
+                       fmt::format("{:.6g} is outside the planner's velocity box [-{:.6g}, {:.6g}] "
+                                   "(flat-out acceleration across the map)",
+                                   map.start.v(i), limit, limit));
   }
   velocity_space->setBounds(speeds);
   auto book = std::make_shared<BookkeepingSpace>();

@@ -2,41 +2,17 @@
 // the search's when the refinement fails; outputs only for a verified result.
 #include "omniplan/planner/plan.hpp"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <sstream>
 
 #include "omniplan/core/trajectory_io.hpp"
 #include "omniplan/dynamics/error.hpp"
+#include "omniplan/dynamics/file_io.hpp"
 #include "omniplan/report/report.hpp"
 
 namespace omniplan {
-namespace fs = std::filesystem;
 namespace {
-
-// `path` can be written by a rename into its folder: it is not a folder, and the nearest
-// existing folder on its way is a folder we may write into.
-void checkWritable(const std::string& path, const std::string& field) {
-  if (path.empty()) return;
-  auto refuse = [&](const std::string& why) {
-    throw InputError(field, "cannot write '" + path + "': " + why);
-  };
-  std::error_code ec;
-  const fs::path target = fs::absolute(path, ec);
-  if (ec) refuse(ec.message());
-  if (fs::is_directory(target, ec)) refuse("it is a folder");
-  fs::path folder = target.parent_path();
-  while (!fs::exists(folder, ec)) {
-    if (ec || folder == folder.parent_path()) refuse("no existing folder on its way");
-    folder = folder.parent_path();
-  }
-  if (!fs::is_directory(folder, ec)) refuse("'" + folder.string() + "' is not a folder");
-  if (::access(folder.c_str(), W_OK | X_OK) != 0)
-    refuse("'" + folder.string() + "' is not writable");
-}
 
 std::string fixed(double value) {
   char buffer[32];
@@ -139,8 +115,8 @@ PlanResult planTrajectory(const Map& map, const PlanOptions& o) {
 }
 
 void checkPlanOutputs(const PlanOutputs& outputs) {
-  checkWritable(outputs.trajectory_file, "--out");
-  checkWritable(outputs.report_file, "--report");
+  checkOutputPath(outputs.trajectory_file, "--out");
+  checkOutputPath(outputs.report_file, "--report");
 }
 
 bool writePlanOutputs(const Map& map, const PlanResult& result, const PlanOutputs& outputs) {

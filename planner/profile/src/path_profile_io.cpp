@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "omniplan/constraints/input_ranges.hpp"
 #include "omniplan/core/trajectory_io.hpp"
 #include "omniplan/dynamics/json_fields.hpp"
 #include "omniplan/dynamics/vehicle_io.hpp"
@@ -11,8 +12,23 @@ namespace omniplan {
 using nlohmann::json;
 namespace jf = json_fields;
 namespace fs = std::filesystem;
+namespace ranges = input_ranges;
 
 namespace {
+
+// The keys of a path file and of its limits (other keys are refused; a new one goes here and in
+// docs/formats.md §5).
+const jf::KeyList kPathKeys = {"name", "description", "vehicle", "samples", "closed", "limits"};
+const jf::KeyList kPathLimitsKeys = {"voltage", "reaction_margin", "friction"};
+
+// A pose (x, y, θ) within the accepted coordinates and angles.
+Vec3 pose(const json& value, const std::string& path) {
+  const Vec3 p = jf::vec3(value, path);
+  ranges::inRange(p(0), -ranges::kMaxCoordinate, ranges::kMaxCoordinate, jf::index(path, 0), "m");
+  ranges::inRange(p(1), -ranges::kMaxCoordinate, ranges::kMaxCoordinate, jf::index(path, 1), "m");
+  ranges::inRange(p(2), -ranges::kMaxAngle, ranges::kMaxAngle, jf::index(path, 2), "rad");
+  return p;
+}
 
 std::shared_ptr<const Vehicle> pathVehicle(const json& value, const std::string& base_dir) {
   const std::string field = "path.vehicle";
@@ -38,26 +54,30 @@ std::shared_ptr<const Vehicle> pathVehicle(const json& value, const std::string&
 PathProblem pathProblemFromJson(const json& j, const std::string& base_dir) {
   const std::string root = "path";
   jf::requireObject(j, root);
-  jf::requireKnownKeys(j, root, {"name", "description", "vehicle", "samples", "closed", "limits"});
+  jf::requireKnownKeys(j, root, kPathKeys);
   PathProblem problem;
   problem.name = jf::has(j, "name") ? jf::string(j["name"], "path.name") : "path";
+  if (jf::has(j, "description")) jf::string(j["description"], "path.description");
   problem.vehicle = pathVehicle(jf::member(j, root, "vehicle"), base_dir);
   const json& samples = jf::member(j, root, "samples");
   jf::requireArray(samples, "path.samples", 0);
   for (std::size_t k = 0; k < samples.size(); ++k)
-    problem.samples.push_back(jf::vec3(samples[k], jf::index("path.samples", k)));
+    problem.samples.push_back(pose(samples[k], jf::index("path.samples", k)));
   if (jf::has(j, "closed")) problem.closed = jf::boolean(j["closed"], "path.closed");
   if (jf::has(j, "limits")) {
     const json& limits = j["limits"];
     jf::requireObject(limits, "path.limits");
-    jf::requireKnownKeys(limits, "path.limits", {"voltage", "reaction_margin", "friction"});
+    jf::requireKnownKeys(limits, "path.limits", kPathLimitsKeys);
     if (jf::has(limits, "voltage") && !limits["voltage"].is_null())
-      problem.limits.voltage_limit = jf::positive(limits["voltage"], "path.limits.voltage");
+      problem.limits.voltage_limit = ranges::voltageLimit(
+          jf::number(limits["voltage"], "path.limits.voltage"), "path.limits.voltage", false);
     if (jf::has(limits, "reaction_margin"))
-      problem.limits.reaction_margin =
-          jf::nonNegative(limits["reaction_margin"], "path.limits.reaction_margin");
+      problem.limits.reaction_margin = ranges::reactionMargin(
+          jf::number(limits["reaction_margin"], "path.limits.reaction_margin"), *problem.vehicle,
+          "path.limits.reaction_margin");
     if (jf::has(limits, "friction") && !limits["friction"].is_null())
-      problem.limits.friction = jf::positive(limits["friction"], "path.limits.friction");
+      problem.limits.friction = ranges::friction(
+          jf::number(limits["friction"], "path.limits.friction"), "path.limits.friction");
   }
   // Checked here so the message names the file's field (Path::fromPoses checks the rest).
   if (problem.samples.size() < 4)

@@ -191,7 +191,7 @@ TEST_CASE("bench: bad arguments are one line and exit 1", "[bench][cli]") {
         Case{"'" + kData + "/no_such_map.json'", "omniplan: map"}}) {
     const auto r = runCli("bench " + c.arguments + out);
     INFO(c.arguments << "\n" << r.err);
-    CHECK(r.exit_code == 1);
+    CHECK(r.exit_code == (c.prefix.rfind("omniplan: --", 0) == 0 ? 2 : 1));  // option or file
     CHECK(r.err.rfind(c.prefix, 0) == 0);
     CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
     CHECK_FALSE(fs::exists(dir.path / "x.log"));

@@ -188,19 +188,18 @@ TEST_CASE("plan: --linear-solver mumps refines with MUMPS", "[plan][cli]") {
   CHECK(summary.at("refinement").at("linear_solver") == "mumps");
 }
 
-TEST_CASE("plan: bad options exit 1 (or 2 for usage) with one line naming the option",
-          "[plan][cli]") {
+TEST_CASE("plan: bad options exit 2 with one line naming the option", "[plan][cli]") {
   const std::string map = "'" + dataFile("kinodynamic/tiny.json") + "' --quiet --report ''";
   const struct {
     std::string args, message;
     int code;
   } cases[] = {
       {" --planner RRTstar", "--planner: unknown planner 'RRTstar' (SST, RRT, KPIECE1, EST, PDST)",
-       1},
-      {" --time-limit -2", "--time-limit: must be a positive number of seconds", 1},
-      {" --condition cone", "--condition: must be 'exact' (Theorem 1) or 'ball' (Theorem 2)", 1},
-      {" --nodes 1", "--nodes: must be at least 2", 1},
-      {" --linear-solver ma57", "--linear-solver: must be ldlt or mumps, not \"ma57\"", 1},
+       2},
+      {" --time-limit -2", "--time-limit: must be a positive number of seconds", 2},
+      {" --condition cone", "--condition: must be 'exact' (Theorem 1) or 'ball' (Theorem 2)", 2},
+      {" --nodes 1", "--nodes: expected a whole number in [2, 10000], got '1'", 2},
+      {" --linear-solver ma57", "--linear-solver: must be ldlt or mumps, not \"ma57\"", 2},
       {" --seed banana", "--seed", 2},
   };
   for (const auto& c : cases) {
@@ -256,7 +255,7 @@ TEST_CASE("plan: an output path that cannot be written is refused before the sea
     const CliResult r =
         plan(map + other + " " + option + " '" + (file / "trajectory.json").string() + "'");
     INFO(r.err);
-    CHECK(r.exit_code == 1);
+    CHECK(r.exit_code == 2);
     CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
     CHECK(r.err.rfind("omniplan: " + option + ": cannot write '", 0) == 0);
     CHECK(r.err.find("is not a folder") != std::string::npos);

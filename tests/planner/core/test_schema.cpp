@@ -286,9 +286,8 @@ TEST_CASE("the schemas' required keys are exactly the loader's", "[schema]") {
   REQUIRE(optional_checked >= 6);  // description, obstacles, v, 2 tolerances, stop, friction
 }
 
-// The vehicle schema also says additionalProperties: false, but the vehicle loader (dynamics)
-// ignores unknown keys; the map here names its vehicle by file, so only the map's own objects
-// are walked.
+// The map here names its vehicle by file, so only the map's own objects are walked (the vehicle
+// loader's unknown keys are tested in tests/dynamics/test_vehicle_io.cpp).
 TEST_CASE("an unknown key in a map object is refused as the schema says", "[schema]") {
   const Checker checker;
   const json full = json_fields::readFile(kMaps + "/slalom.json", "map");

@@ -292,23 +292,23 @@ TEST_CASE("omniplan circle --json has the documented keys and values", "[profile
   REQUIRE(j.at("verification").at("passed").get<bool>());
 }
 
-TEST_CASE("omniplan circle: bad input is one line and exit 1, with no file written",
+TEST_CASE("omniplan circle: bad input is one line and exit 2 (option) or 1 (file), no file written",
           "[profile][circle][cli]") {
   const auto out = test::temporaryPath("circle_out", ".json");
-  for (const std::string& args :
-       {std::string("--radius -2 --laps 1"), std::string("--heading sideways --laps 1"),
-        std::string("--direction up"), std::string("--laps=-1"),
-        std::string("--voltage-limit 0 --laps 1"),
-        std::string("/nonexistent/vehicle.json --laps 1")}) {
+  for (const auto& [args, code] :
+       {std::pair<std::string, int>("--radius -2 --laps 1", 2), {"--heading sideways --laps 1", 2},
+        {"--direction up", 2}, {"--laps=-1", 2}, {"--voltage-limit 0 --laps 1", 2},
+        {"/nonexistent/vehicle.json --laps 1", 1}}) {
     const test::CliResult r = test::runCli("circle " + args + " --out '" + out.string() + "'");
     INFO(args << ": " << r.err);
-    REQUIRE(r.exit_code == 1);
+    REQUIRE(r.exit_code == code);
     REQUIRE(std::count(r.err.begin(), r.err.end(), '\n') == 1);
     REQUIRE(!std::filesystem::exists(out));
   }
-  // A margin the vehicle cannot meet even at rest: no solution (exit 3), still one line.
+  // A margin no state can meet (3 eps > m g = N1 + N2 + N3): refused as out of range.
   const test::CliResult r = test::runCli("circle --margin 30");
-  REQUIRE(r.exit_code == 3);
+  REQUIRE(r.exit_code == 2);
+  REQUIRE(r.err.rfind("omniplan: --margin: must be in [0, m g / 3)", 0) == 0);
   REQUIRE(std::count(r.err.begin(), r.err.end(), '\n') == 1);
 }
 
@@ -367,7 +367,7 @@ TEST_CASE("omniplan profile: a path file gives a verified profile, bad files exi
   expectError(short_sample, "path.samples[7]: must have exactly 3 elements, has 2");
   json bad_limit = path;
   bad_limit["limits"]["voltage"] = -3;
-  expectError(bad_limit, "path.limits.voltage: must be positive");
+  expectError(bad_limit, "path.limits.voltage: must be in (0, 10000] V");
   json unknown = path;
   unknown["speed"] = 3;
   expectError(

@@ -58,6 +58,15 @@ Scenario scenarioFromJson(const nlohmann::json& j, const std::string& base_dir,
                           const std::string& path = "scenario");
 Scenario loadScenario(const std::string& filename);
 
+// The work one simulation may take (docs/formats.md §4.2): at most kMaxScenarioDuration seconds,
+// kMaxScenarioSteps accepted integrator steps and kMaxScenarioSamples samples. A run beyond them
+// is refused (a tolerance the controller cannot meet would otherwise never end).
+inline constexpr double kMaxScenarioDuration = 1e4;  // s
+inline constexpr std::size_t kMaxScenarioSteps = 2'000'000;
+inline constexpr std::size_t kMaxScenarioSamples = 2'000'000;
+// A duration in (0, kMaxScenarioDuration], else InputError(field, …).
+double checkedScenarioDuration(double duration, const std::string& field);
+
 // The control law of a scenario and the times where it is not smooth (restart points).
 ControlLaw scenarioControlLaw(const Scenario& scenario);
 std::vector<double> scenarioBreakpoints(const Scenario& scenario);

@@ -10,4 +10,9 @@ namespace omniplan {
 void writeFileAtomically(const std::string& path, const std::string& content,
                          const std::string& field);
 
+// Checks, before any work, that writeFileAtomically(path, …) can succeed: `path` is not a folder
+// and the nearest existing folder on its way is a folder we may write into. Else throws
+// InputError(field, "cannot write '<path>': <why>"). An empty path (no output) passes.
+void checkOutputPath(const std::string& path, const std::string& field);
+
 }  // namespace omniplan

@@ -1,8 +1,8 @@
 #pragma once
 // Checked access to JSON fields: every failure throws InputError naming the full field path.
-#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "omniplan/dynamics/error.hpp"
 
@@ -18,10 +18,13 @@ const json& member(const json& object, const std::string& path, const std::strin
 bool has(const json& object, const std::string& key);
 void requireObject(const json& value, const std::string& path);
 void requireArray(const json& value, const std::string& path, std::size_t size);  // size 0: any
+// The keys one kind of JSON object may have. Every loader declares its lists as named constants
+// beside the code that reads the object (e.g. kVehicleKeys in vehicle_io.cpp, kMapLimitsKeys in
+// map_io.cpp): a new key is added there, in the schema and in docs/formats.md.
+using KeyList = std::vector<std::string>;
 // Every key of `object` is one of `known` (a misspelt key would otherwise be ignored silently);
 // else InputError("<path>.<key>", "unknown field (known: a, b, …)").
-void requireKnownKeys(const json& object, const std::string& path,
-                      std::initializer_list<const char*> known);
+void requireKnownKeys(const json& object, const std::string& path, const KeyList& known);
 
 double number(const json& value, const std::string& path);  // finite number
 double positive(const json& value, const std::string& path);

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -27,19 +28,35 @@ struct SimulationOptions {
   double t_end = 1.0;
   double abs_tol = 1e-10;
   double rel_tol = 1e-10;
-  double max_step = 0.01;          // s; the integrator never steps further
-  double sample_interval = 0.01;   // s; samples at t0 + k·interval (and t_end)
-  double event_tolerance = 1e-7;   // s; events are located to this
-  std::vector<double> breakpoints; // times where the control law is discontinuous (steps stop there)
+  double max_step = 0.01;         // s; the integrator never steps further
+  double sample_interval = 0.01;  // s; samples at t0 + k·interval (and t_end)
+  double event_tolerance = 1e-7;  // s; events are located to this
+  // Times where the control law is discontinuous (steps stop there).
+  std::vector<double> breakpoints;
   bool stop_at_first_event = false;
+  // Work bounds (every loop ends): at most this many accepted steps, and samples.
+  std::size_t max_steps = 10'000'000;
+  std::size_t max_samples = 10'000'000;
+};
+
+// A run that cannot be completed: more steps or samples than the options allow, or a state that
+// became non-finite. Callers that know which input caused it rethrow it as an InputError.
+class SimulationError : public std::runtime_error {
+ public:
+  enum class Kind { kTooManySteps, kTooManySamples, kNonFinite };
+  SimulationError(Kind kind, const std::string& what) : std::runtime_error(what), kind_(kind) {}
+  Kind kind() const { return kind_; }
+
+ private:
+  Kind kind_;
 };
 
 struct SimulationResult {
-  std::vector<double> t;            // sample times
-  std::vector<SimState> states;     // at the samples
-  std::vector<Vec3> controls;       // U at the samples
+  std::vector<double> t;                                // sample times
+  std::vector<SimState> states;                         // at the samples
+  std::vector<Vec3> controls;                           // U at the samples
   std::vector<std::optional<double>> first_event_time;  // per EventFunction, in order given
-  std::size_t steps = 0;            // accepted integrator steps
+  std::size_t steps = 0;                                // accepted integrator steps
 };
 
 // Right-hand side of the full state for a given U.

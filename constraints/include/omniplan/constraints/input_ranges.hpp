@@ -1,0 +1,28 @@
+#pragma once
+// The ranges accepted for the limits and states that files and options give (docs/formats.md §9).
+// Outside them a run could not end, or would print nan/inf: μ → 0 stretches a profile's time as
+// 1/μ (circle --friction 1e-300 never ends), a coordinate of 1e308 breaks OMPL's bounds, a yaw
+// angle of 1e300 has no digits left below 2π. Loaders and options check through these.
+#include <string>
+
+#include "omniplan/dynamics/vehicle.hpp"
+
+namespace omniplan::input_ranges {
+
+inline constexpr double kMinFriction = 1e-3;  // μ; ice on ice is about 0.02
+inline constexpr double kMaxFriction = 10;
+inline constexpr double kMaxVoltage = 1e4;     // V: U_max and any |U_i| given
+inline constexpr double kMaxCoordinate = 1e5;  // m: map bounds, poses
+inline constexpr double kMaxAngle = 1e3;       // rad: headings θ
+inline constexpr double kMaxSpeed = 1e3;       // m/s (v3 = Λ θ̇ too): given velocities
+
+// x when lo <= x <= hi, else InputError(field, "must be in [lo, hi] <unit>").
+double inRange(double x, double lo, double hi, const std::string& field, const std::string& unit);
+// μ in [kMinFriction, kMaxFriction].
+double friction(double mu, const std::string& field);
+// U_max in (0, kMaxVoltage]; with `infinite_allowed`, inf too (no limit: the profile commands).
+double voltageLimit(double u_max, const std::string& field, bool infinite_allowed);
+// ε in [0, m g / 3): the three reactions sum to m g, so no state has every N_i ≥ a larger ε.
+double reactionMargin(double eps, const Vehicle& vehicle, const std::string& field);
+
+}  // namespace omniplan::input_ranges
