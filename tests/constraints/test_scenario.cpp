@@ -312,7 +312,7 @@ TEST_CASE("scenario errors name the field", "[planner][scenario]") {
   REQUIRE(errorOf(with("/paper", json::parse(R"({"first_zero_wheel": 4})"))) ==
           "scenario.paper.first_zero_wheel: must be 1, 2 or 3");
   REQUIRE(errorOf(with("/integrator", json::parse(R"({"max_step": 0})"))) ==
-          "scenario.integrator.max_step: must be positive");
+          "scenario.integrator.max_step: must be in [1e-06, 10000] s");
   REQUIRE(errorOf(R"({"vehicle": "x"})") == "scenario.name: missing");
 }
 

@@ -137,8 +137,9 @@ TEST_CASE("bench: failed, killed and invalid runs are recorded, never dropped", 
     CHECK(query(db,
                 "select group_concat(e.description || '|' || r.solved || '|' || r.exit_code) "
                 "from runs r join enums e on e.name = 'outcome' and e.value = r.outcome") ==
-          "error|0|1,error|0|1");
-    CHECK(r.err.find("--nodes: must be at least 2") != std::string::npos);
+          "error|0|2,error|0|2");  // a bad option value is a usage error (exit 2)
+    CHECK(r.err.find("--nodes: expected a whole number in [2, 10000], got '1'") !=
+          std::string::npos);
     CHECK(r.out.find("| SST | 1 | 0 | 0 |") != std::string::npos);
   }
 }
