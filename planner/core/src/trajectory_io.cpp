@@ -10,6 +10,14 @@
 
 namespace omniplan {
 
+const char* const kFeedbackStateError =
+    "e = (x_ref - x, y_ref - y, wrap(theta_ref - theta), v1_ref - v1, v2_ref - v2, v3_ref - v3): "
+    "the reference state minus the state of the body point where this file's vehicle has its "
+    "centre of mass, positions in the world frame, pseudovelocities as in states, the heading "
+    "difference wrapped to (-pi, pi]; U = clamp(controls(t) + K(t) e, -voltage_limit, "
+    "voltage_limit) with K row-major 3x6; the reference, the controls and K linear in t between "
+    "knots, theta unwrapped along the file";
+
 using nlohmann::json;
 namespace jf = json_fields;
 
@@ -42,30 +50,97 @@ std::vector<Eigen::Matrix<double, N, 1>> parseRows(const json& j, const std::str
   return out;
 }
 
-// The file's keys in their documented order.
+// The file's keys in their documented order; the optional ones (absent in older files) last.
 const std::vector<std::string> kKeys = {
     "map",      "vehicle",         "stage",         "control_interpolation",
     "t",        "states",          "controls",      "reactions",
     "duration", "reaction_margin", "voltage_limit", "planner",
-    "seed",     "planning_time",   "verification"};
+    "seed",     "planning_time",   "verification",  "feedback"};
+
+json feedbackToJson(const TrajectoryFeedback& f) {
+  json gains = json::array();
+  for (const FeedbackGain& K : f.gains) {
+    json row = json::array();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 6; ++j) row.push_back(K(i, j));  // row-major
+    gains.push_back(row);
+  }
+  const TrackingWeights& w = f.weights;
+  return {{"state_error", kFeedbackStateError},
+          {"gains", gains},
+          {"voltage_reserve", f.voltage_reserve},
+          {"weights",
+           {{"position", w.position},
+            {"heading", w.heading},
+            {"speed", w.speed},
+            {"yaw_speed", w.yaw_speed},
+            {"voltage", w.voltage},
+            {"final_factor", w.final_factor}}}};
+}
+
+TrajectoryFeedback feedbackFromJson(const json& j, const std::string& path, std::size_t knots) {
+  jf::requireObject(j, path);
+  jf::requireKnownKeys(j, path, {"state_error", "gains", "voltage_reserve", "weights"});
+  TrajectoryFeedback f;
+  const std::string error_field = jf::join(path, "state_error");
+  if (jf::string(jf::member(j, path, "state_error"), error_field) != kFeedbackStateError)
+    throw InputError(error_field,
+                     "is not the error these gains are defined for (docs/formats.md §6.1)");
+  const std::string gains_field = jf::join(path, "gains");
+  for (const auto& row : parseRows<18>(jf::member(j, path, "gains"), gains_field, knots))
+    f.gains.push_back(Eigen::Map<const Eigen::Matrix<double, 3, 6, Eigen::RowMajor>>(row.data()));
+  f.voltage_reserve =
+      jf::nonNegative(jf::member(j, path, "voltage_reserve"), jf::join(path, "voltage_reserve"));
+  if (jf::has(j, "weights")) {
+    const std::string wp = jf::join(path, "weights");
+    const json& w = jf::member(j, path, "weights");
+    jf::requireObject(w, wp);
+    jf::requireKnownKeys(w, wp,
+                         {"position", "heading", "speed", "yaw_speed", "voltage", "final_factor"});
+    TrackingWeights& out = f.weights;
+    for (auto [key, value] : {std::pair{"position", &out.position},
+                              {"heading", &out.heading},
+                              {"speed", &out.speed},
+                              {"yaw_speed", &out.yaw_speed},
+                              {"voltage", &out.voltage},
+                              {"final_factor", &out.final_factor}})
+      if (jf::has(w, key)) *value = jf::positive(jf::member(w, wp, key), jf::join(wp, key));
+  }
+  return f;
+}
+
+// A value on one line, except a table (an array of arrays): one row a line at `indent`.
+std::string valueText(const json& value, const std::string& indent) {
+  if (!(value.is_array() && !value.empty() && value[0].is_array())) return value.dump();
+  std::string out = "[\n";
+  for (std::size_t r = 0; r < value.size(); ++r)
+    out += indent + "  " + value[r].dump() + (r + 1 < value.size() ? ",\n" : "\n");
+  return out + indent + "]";
+}
 
 // Keys in documented order, one line per key, and one line per row of a table, so that the file
 // is readable and diffs well (plain dump() sorts keys, and indented dumps put every number on
-// its own line).
+// its own line). The feedback object has one line per member, in documented order.
 std::string formatFile(const json& j) {
+  std::vector<std::string> keys;
+  for (const std::string& key : kKeys)
+    if (j.contains(key)) keys.push_back(key);
   std::string out = "{\n";
-  for (std::size_t k = 0; k < kKeys.size(); ++k) {
-    const json& value = j.at(kKeys[k]);
-    out += "  " + json(kKeys[k]).dump() + ": ";
-    if (value.is_array() && !value.empty() && value[0].is_array()) {
-      out += "[\n";
-      for (std::size_t r = 0; r < value.size(); ++r)
-        out += "    " + value[r].dump() + (r + 1 < value.size() ? ",\n" : "\n");
-      out += "  ]";
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const json& value = j.at(keys[k]);
+    out += "  " + json(keys[k]).dump() + ": ";
+    if (keys[k] == "feedback") {
+      const char* separator = "{\n";
+      for (const char* member : {"state_error", "gains", "voltage_reserve", "weights"}) {
+        out += separator + std::string("    ") + json(member).dump() + ": " +
+               valueText(value.at(member), "    ");
+        separator = ",\n";
+      }
+      out += "\n  }";
     } else {
-      out += value.dump();
+      out += valueText(value, "  ");
     }
-    out += k + 1 < kKeys.size() ? ",\n" : "\n";
+    out += k + 1 < keys.size() ? ",\n" : "\n";
   }
   return out + "}\n";
 }
@@ -84,21 +159,23 @@ ControlInterpolation controlInterpolationFromName(const std::string& name,
 }
 
 json trajectoryToJson(const Trajectory& tr) {
-  return {{"map", tr.map},
-          {"vehicle", vehicleParamsToJson(tr.vehicle)},
-          {"stage", tr.stage},
-          {"control_interpolation", controlInterpolationName(tr.control_interpolation)},
-          {"t", tr.t},
-          {"states", rows(tr.states)},
-          {"controls", rows(tr.controls)},
-          {"reactions", rows(tr.reactions)},
-          {"duration", tr.duration()},
-          {"reaction_margin", tr.reaction_margin},
-          {"voltage_limit", tr.voltage_limit},
-          {"planner", tr.planner},
-          {"seed", tr.seed},
-          {"planning_time", tr.planning_time},
-          {"verification", tr.verification}};
+  json j = {{"map", tr.map},
+            {"vehicle", vehicleParamsToJson(tr.vehicle)},
+            {"stage", tr.stage},
+            {"control_interpolation", controlInterpolationName(tr.control_interpolation)},
+            {"t", tr.t},
+            {"states", rows(tr.states)},
+            {"controls", rows(tr.controls)},
+            {"reactions", rows(tr.reactions)},
+            {"duration", tr.duration()},
+            {"reaction_margin", tr.reaction_margin},
+            {"voltage_limit", tr.voltage_limit},
+            {"planner", tr.planner},
+            {"seed", tr.seed},
+            {"planning_time", tr.planning_time},
+            {"verification", tr.verification}};
+  if (tr.feedback) j["feedback"] = feedbackToJson(*tr.feedback);
+  return j;
 }
 
 Trajectory trajectoryFromJson(const json& j, const std::string& path) {
@@ -148,6 +225,7 @@ Trajectory trajectoryFromJson(const json& j, const std::string& path) {
   tr.planning_time = jf::nonNegative(member("planning_time"), field("planning_time"));
   tr.verification = member("verification");
   jf::requireObject(tr.verification, field("verification"));
+  if (jf::has(j, "feedback")) tr.feedback = feedbackFromJson(j["feedback"], field("feedback"), n);
   return tr;
 }
 

@@ -181,17 +181,29 @@ void checkEnds(const Map& map, const Trajectory& tr, const PlanarState& end,
     episodes.push_back({tr.t[0], ViolationKind::kVehicle, 1, tr.t[0], tr.t[0]});
 
   // Goal at the end of the replay.
-  const double t_end = tr.t.back();
-  report.goal_position_error = std::hypot(end(0) - map.goal.x, end(1) - map.goal.y);
-  report.goal_theta_error = std::abs(wrapAngle(end(2) - map.goal.theta));
-  report.final_speed = std::hypot(end(3), end(4));
-  report.final_yaw_rate = std::abs(end(5)) / map.vehicle->lambda();
-  const double position_excess = report.goal_position_error - map.goal.position_tolerance;
-  const double theta_excess = report.goal_theta_error - map.goal.theta_tolerance;
+  const GoalCheck goal = checkGoal(map, end, map.vehicle->lambda(), tr.t.back(), options, episodes);
+  report.goal_position_error = goal.position_error;
+  report.goal_theta_error = goal.theta_error;
+  report.final_speed = goal.final_speed;
+  report.final_yaw_rate = goal.final_yaw_rate;
+  report.goal_reached = goal.reached;
+}
+
+}  // namespace
+
+GoalCheck checkGoal(const Map& map, const PlanarState& end, double lambda, double t_end,
+                    const VerificationOptions& options, std::vector<Violation>& episodes) {
+  GoalCheck goal;
+  goal.position_error = std::hypot(end(0) - map.goal.x, end(1) - map.goal.y);
+  goal.theta_error = std::abs(wrapAngle(end(2) - map.goal.theta));
+  goal.final_speed = std::hypot(end(3), end(4));
+  goal.final_yaw_rate = std::abs(end(5)) / lambda;
+  const double position_excess = goal.position_error - map.goal.position_tolerance;
+  const double theta_excess = goal.theta_error - map.goal.theta_tolerance;
   const double speed_excess =
-      map.goal.stop ? report.final_speed - options.stop_speed_tolerance : -kInf;
+      map.goal.stop ? goal.final_speed - options.stop_speed_tolerance : -kInf;
   const double yaw_rate_excess =
-      map.goal.stop ? report.final_yaw_rate - options.stop_yaw_rate_tolerance : -kInf;
+      map.goal.stop ? goal.final_yaw_rate - options.stop_yaw_rate_tolerance : -kInf;
   if (position_excess > 0)
     episodes.push_back({t_end, ViolationKind::kGoalPosition, position_excess, t_end, t_end});
   if (theta_excess > 0)
@@ -200,11 +212,10 @@ void checkEnds(const Map& map, const Trajectory& tr, const PlanarState& end,
     episodes.push_back({t_end, ViolationKind::kGoalSpeed, speed_excess, t_end, t_end});
   if (yaw_rate_excess > 0)
     episodes.push_back({t_end, ViolationKind::kGoalYawRate, yaw_rate_excess, t_end, t_end});
-  report.goal_reached =
+  goal.reached =
       position_excess <= 0 && theta_excess <= 0 && speed_excess <= 0 && yaw_rate_excess <= 0;
+  return goal;
 }
-
-}  // namespace
 
 VerificationReport verifyTrajectory(const Map& map, const Trajectory& tr,
                                     const VerificationOptions& options) {
@@ -259,9 +270,7 @@ VerificationReport verifyTrajectory(const Map& map, const Trajectory& tr,
   for (const Violation& e : episodes)
     if (!report.first_violation_time || e.t_start < *report.first_violation_time)
       report.first_violation_time = e.t_start;
-  std::stable_sort(episodes.begin(), episodes.end(),
-                   [](const Violation& a, const Violation& b) { return a.amount > b.amount; });
-  if (episodes.size() > options.max_violations) episodes.resize(options.max_violations);
+  keepWorst(episodes, options.max_violations);
   report.violations = std::move(episodes);
   report.passed = report.violation_episodes == 0;
   return report;
@@ -297,7 +306,7 @@ const char* violationName(ViolationKind kind) {
   return "unknown";
 }
 
-json VerificationReport::toJson() const {
+json violationsToJson(const std::vector<Violation>& violations) {
   json list = json::array();
   for (const Violation& v : violations)
     list.push_back({{"t", v.t},
@@ -305,6 +314,17 @@ json VerificationReport::toJson() const {
                     {"amount", v.amount},
                     {"t_start", v.t_start},
                     {"t_end", v.t_end}});
+  return list;
+}
+
+void keepWorst(std::vector<Violation>& episodes, std::size_t max) {
+  std::stable_sort(episodes.begin(), episodes.end(),
+                   [](const Violation& a, const Violation& b) { return a.amount > b.amount; });
+  if (episodes.size() > max) episodes.resize(max);
+}
+
+json VerificationReport::toJson() const {
+  const json list = violationsToJson(violations);
   return {{"passed", passed},
           {"min_reaction_margin", min_reaction_margin},
           {"min_reaction_margin_time", min_reaction_margin_time},

@@ -258,3 +258,82 @@ TEST_CASE("the reader names the bad field", "[trajectory_io]") {
   CHECK(with([](json& j) { j["extra"] = 3; }) == "trajectory.extra");
   CHECK(with([](json& j) { j["stage"] = ""; }) == "trajectory.stage");
 }
+
+namespace {
+Trajectory withFeedback(unsigned seed) {
+  Trajectory tr = randomTrajectory(seed, ControlInterpolation::Linear);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  TrajectoryFeedback feedback;
+  for (std::size_t k = 0; k < tr.t.size(); ++k)
+    feedback.gains.push_back(FeedbackGain::NullaryExpr([&] { return 300 * u(rng) / 7; }));
+  feedback.voltage_reserve = 2.5;
+  feedback.weights.position = 0.013;
+  feedback.weights.final_factor = 3;
+  tr.feedback = feedback;
+  return tr;
+}
+}  // namespace
+
+TEST_CASE("trajectory file: the feedback round trip is exact, one gain row a line",
+          "[trajectory_io][feedback]") {
+  const Trajectory written = withFeedback(8);
+  const fs::path file = scratch("feedback.json");
+  writeTrajectoryFile(file.string(), written);
+  const Trajectory read = readTrajectoryFile(file.string());
+  const std::vector<std::string> lines = fileLines(file);
+  const json j = json_fields::readFile(file.string(), "trajectory");
+  fs::remove_all(file.parent_path());
+  requireEqual(written, read);
+  REQUIRE(read.feedback);
+  REQUIRE(read.feedback->gains == written.feedback->gains);
+  CHECK(read.feedback->voltage_reserve == 2.5);
+  CHECK(read.feedback->weights.position == 0.013);
+  CHECK(read.feedback->weights.final_factor == 3);
+  CHECK(read.feedback->weights.heading == TrackingWeights{}.heading);
+  // Row-major: the file's gains[k][6 i + j] is K_k(i, j).
+  CHECK(j["feedback"]["gains"][4][6 * 2 + 5].get<double>() == written.feedback->gains[4](2, 5));
+  CHECK(j["feedback"]["state_error"] == kFeedbackStateError);
+  REQUIRE(j.size() == 16);
+  // The 15 keys of a file without feedback as before, then "feedback": its 4 members one a line,
+  // one line per gain row and the gains' closing bracket, and the object's closing brace.
+  const std::size_t rows = written.t.size();
+  REQUIRE(lines.size() == 2 + 15 + 3 * (rows + 1) + 1 + 4 + rows + 1 + 1);
+  const auto feedback_line = lines.size() - 1 - (4 + rows + 1 + 1) - 1;
+  CHECK(lines[feedback_line] == "  \"feedback\": {");
+  CHECK(lines[feedback_line + 2] == "    \"gains\": [");
+  CHECK(
+      json::parse(lines[feedback_line + 3].substr(0, lines[feedback_line + 3].size() - 1)).size() ==
+      18);
+  CHECK(lines[lines.size() - 2] == "  }");
+}
+
+TEST_CASE("a file without feedback still loads, and feedback errors name the field",
+          "[trajectory_io][feedback]") {
+  const json old = trajectoryToJson(randomTrajectory(9, ControlInterpolation::Linear));
+  REQUIRE(!old.contains("feedback"));
+  REQUIRE(!trajectoryFromJson(old).feedback);
+  const json good = trajectoryToJson(withFeedback(9));
+  REQUIRE(fieldOfError(good) == "(no error)");
+  auto with = [&](const std::function<void(json&)>& change) {
+    json j = good;
+    change(j);
+    return fieldOfError(j);
+  };
+  CHECK(with([](json& j) { j["feedback"] = 1; }) == "trajectory.feedback");
+  CHECK(with([](json& j) { j["feedback"]["state_error"] = "x - x_ref"; }) ==
+        "trajectory.feedback.state_error");
+  CHECK(with([](json& j) { j["feedback"].erase("gains"); }) == "trajectory.feedback.gains");
+  CHECK(with([](json& j) { j["feedback"]["gains"].erase(0); }) == "trajectory.feedback.gains");
+  CHECK(with([](json& j) { j["feedback"]["gains"][2].erase(0); }) ==
+        "trajectory.feedback.gains[2]");
+  CHECK(with([](json& j) { j["feedback"]["gains"][2][17] = "1"; }) ==
+        "trajectory.feedback.gains[2][17]");
+  CHECK(with([](json& j) { j["feedback"]["voltage_reserve"] = -1; }) ==
+        "trajectory.feedback.voltage_reserve");
+  CHECK(with([](json& j) { j["feedback"]["weights"]["heading"] = 0; }) ==
+        "trajectory.feedback.weights.heading");
+  CHECK(with([](json& j) { j["feedback"]["weights"]["speeds"] = 1; }) ==
+        "trajectory.feedback.weights.speeds");
+  CHECK(with([](json& j) { j["feedback"]["extra"] = 1; }) == "trajectory.feedback.extra");
+}

@@ -1,11 +1,13 @@
 #pragma once
 // A trajectory: the contract between stages, tools and users (docs/formats.md §6).
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "omniplan/dynamics/tracking_lqr.hpp"
 #include "omniplan/dynamics/vehicle.hpp"
 
 namespace omniplan {
@@ -13,6 +15,17 @@ namespace omniplan {
 using PlanarState = Eigen::Matrix<double, 6, 1>;  // (x, y, θ, v1, v2, v3)
 
 enum class ControlInterpolation { ZeroOrderHold, Linear };
+
+// The tracking feedback of a trajectory (docs/formats.md §6.1, docs/feedback.md):
+// U = clamp(U_ff(t) + K(t) e(t), −U_max, U_max) with e = kFeedbackStateError.
+struct TrajectoryFeedback {
+  std::vector<FeedbackGain> gains;  // K_k (3×6) at each knot
+  double voltage_reserve = 0;       // U_reserve [V]: kept free of U_ff for the feedback
+  TrackingWeights weights;          // the LQR weights the gains were computed with
+};
+
+// The file's "state_error": the definition of e, the law and its interpolation, in words.
+extern const char* const kFeedbackStateError;
 
 struct Trajectory {
   std::string map;  // map name
@@ -29,6 +42,7 @@ struct Trajectory {
   unsigned long seed = 0;
   double planning_time = 0;  // s
   nlohmann::json verification = nlohmann::json::object();
+  std::optional<TrajectoryFeedback> feedback;  // refined trajectories written by `plan`
 
   double duration() const { return t.empty() ? 0.0 : t.back() - t.front(); }
 };

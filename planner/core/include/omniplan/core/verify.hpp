@@ -60,6 +60,20 @@ struct Violation {
   double t_start = 0, t_end = 0;  // first and last failing sample of the episode
 };
 
+// The goal at an end state: its errors, and each failed check appended to `episodes` at t_end.
+struct GoalCheck {
+  double position_error = 0, theta_error = 0;  // m, rad
+  double final_speed = 0, final_yaw_rate = 0;  // |(v1, v2)| [m/s], |v3|/Λ [rad/s]
+  bool reached = false;
+};
+GoalCheck checkGoal(const Map& map, const PlanarState& end, double lambda, double t_end,
+                    const VerificationOptions& options, std::vector<Violation>& episodes);
+
+// The episodes as the reports write them: [{"t", "what", "amount", "t_start", "t_end"}, ...].
+nlohmann::json violationsToJson(const std::vector<Violation>& violations);
+// Sorts the episodes worst first (largest amount; stable) and keeps at most `max` of them.
+void keepWorst(std::vector<Violation>& episodes, std::size_t max);
+
 // Groups consecutive failing samples of one check into episodes, each with its worst point.
 class ViolationEpisodes {
  public:
