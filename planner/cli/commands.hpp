@@ -32,5 +32,6 @@ void addPlanCommand(CLI::App& app, Runner& run);
 void addCircleCommand(CLI::App& app, Runner& run);
 void addProfileCommand(CLI::App& app, Runner& run);
 void addBenchCommand(CLI::App& app, Runner& run);
+void addVerifyCommand(CLI::App& app, Runner& run);
 
 }  // namespace omniplan::cli

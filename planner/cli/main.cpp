@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   addCircleCommand(app, run);
   addProfileCommand(app, run);
   addBenchCommand(app, run);
+  addVerifyCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

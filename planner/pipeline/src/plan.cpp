@@ -12,6 +12,7 @@
 #include "omniplan/core/trajectory_io.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/report/report.hpp"
+#include "plan_feedback.hpp"
 
 namespace omniplan {
 namespace fs = std::filesystem;
@@ -135,6 +136,7 @@ PlanResult planTrajectory(const Map& map, const PlanOptions& o) {
       result.verification.passed ? PlanStatus::kVerified : PlanStatus::kVerificationFailed;
   if (!result.verification.passed)
     result.message = "the trajectory failed verification; nothing was written";
+  addFeedback(o, result);  // the gains of a refined trajectory
   return result;
 }
 

@@ -53,6 +53,47 @@ std::vector<Plot::LegendEntry> wheelLegend(const std::string& symbol) {
   return entries;
 }
 
+// At most ~1000 points of a band's edges: every stride-th sample, and the last.
+std::vector<std::size_t> thinned(std::size_t n) {
+  std::vector<std::size_t> at;
+  const std::size_t stride = std::max<std::size_t>(1, n / 1000);
+  for (std::size_t j = 0; j < n; j += stride) at.push_back(j);
+  if (n > 0 && at.back() != n - 1) at.push_back(n - 1);
+  return at;
+}
+
+// Per wheel, the envelope min–max of N_i over the closed-loop runs, in the wheel's colour.
+void drawReactionBand(Plot& plot, const ClosedLoopBand& band) {
+  const std::vector<std::size_t> at = thinned(band.t.size());
+  for (int i = 0; i < 3; ++i) {
+    std::vector<svg::Point> edge;
+    for (std::size_t j : at) edge.push_back({band.t[j], band.low[j](i)});
+    for (auto j = at.rbegin(); j != at.rend(); ++j) edge.push_back({band.t[*j], band.high[*j](i)});
+    plot.polygon(edge, Style::filled(kWheelColours[i]).withOpacity(0.22));
+  }
+}
+
+// The position tracking error of the first (nominal) closed-loop run and its max over all runs.
+void drawTrackingPlot(svg::Document& doc, const svg::Rect& frame, const svg::Range& time,
+                      const ClosedLoopReport& closed_loop) {
+  const ClosedLoopBand& band = closed_loop.band;
+  std::vector<double> first_mm, max_mm;
+  for (std::size_t j = 0; j < band.t.size(); ++j) {
+    first_mm.push_back(1e3 * band.first_tracking[j]);
+    max_mm.push_back(1e3 * band.max_tracking[j]);
+  }
+  const svg::Range range = svg::rangeOf(max_mm).including(0);
+  Plot tp(doc, frame, time, {0, range.hi > 0 ? range.hi * 1.08 : 1});
+  tp.axes("t [s]", "mm", "Tracking error |p_ref \u2212 p| of the closed loop");
+  tp.line(band.t, max_mm, Style::line(kLimitColour, 1.3).dashed("6 3"));
+  tp.line(band.t, first_mm, Style::line("#37474f", 1.6));
+  tp.legend({{closed_loop.runs.empty() ? "first run" : closed_loop.runs.front().label,
+              Style::line("#37474f", 2)},
+             {"max over " + std::to_string(closed_loop.runs.size()) + " runs",
+              Style::line(kLimitColour, 2).dashed("6 3")}},
+            "above");
+}
+
 }  // namespace
 
 svg::Plot mapPlot(svg::Document& doc, const svg::Rect& area, const Map& map) {
@@ -153,7 +194,8 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
   const double map_aspect =
       (map.bounds_max(1) - map.bounds_min(1)) / (map.bounds_max(0) - map.bounds_min(0));
   const double map_height = std::clamp(map_width * map_aspect, 240.0, 620.0);
-  const int plots = friction ? 4 : 3;
+  const ClosedLoopReport* closed_loop = options.closed_loop;
+  const int plots = (friction ? 4 : 3) + (closed_loop ? 1 : 0);
   const double plot_height = 150, plot_gap = 90;
   const double right_height = top + 20 + plots * (plot_height + plot_gap);
   const double left_height = top + map_height + 250;
@@ -322,9 +364,17 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
 
   svg::Range n_range =
       svg::rangeOf({N.values[0], N.values[1], N.values[2]}).including(0).including(eps);
+  if (closed_loop)
+    for (std::size_t j = 0; j < closed_loop->band.t.size(); ++j)
+      n_range = n_range.including(closed_loop->band.low[j].minCoeff())
+                    .including(closed_loop->band.high[j].maxCoeff());
   Plot np(doc, nextFrame(), time, n_range.padded(0.06));
-  np.axes("t [s]", "N\u1d62 [N]", "Normal reactions N\u2081, N\u2082, N\u2083");
+  np.axes("t [s]", "N\u1d62 [N]",
+          closed_loop ? "Normal reactions N\u1d62, band over " +
+                            std::to_string(closed_loop->runs.size()) + " closed-loop runs"
+                      : "Normal reactions N\u2081, N\u2082, N\u2083");
   drawViolationBands(np, verification);
+  if (closed_loop) drawReactionBand(np, closed_loop->band);
   wheelLines(np, N);
   np.horizontal(0, Style::line("#888", 1));
   np.horizontal(eps, Style::line(kLimitColour, 1.4).dashed(), "\u03b5 = " + figure(eps, 2, "N"));
@@ -347,6 +397,8 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
     fp.horizontal(mu, Style::line(kLimitColour, 1.4).dashed(), "\u03bc = " + figure(mu, 2, ""));
     fp.legend(wheelLegend(""), "above");
   }
+
+  if (closed_loop) drawTrackingPlot(doc, nextFrame(), time, *closed_loop);
 
   const svg::Range speed_range = svg::rangeOf({speed, yaw_rate}).including(0);
   Plot sp(doc, nextFrame(), time, {0, speed_range.hi > 0 ? speed_range.hi * 1.08 : 1});

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "omniplan/collocation/collocation.hpp"
+#include "omniplan/core/closed_loop.hpp"
 #include "omniplan/core/map.hpp"
 #include "omniplan/core/trajectory.hpp"
 #include "omniplan/core/verify.hpp"
@@ -24,7 +25,7 @@ struct PlanOptions {
   int intervals = 100;               // collocation intervals K
   double refine_time_limit = 120;    // s, wall clock of the whole refinement
   ReactionConstraintKind condition = ReactionConstraintKind::Exact;  // in the refinement
-  LinearSolverKind linear_solver = LinearSolverKind::Ldlt;  // of the refinement's KKT systems
+  LinearSolverKind linear_solver = LinearSolverKind::Ldlt;      // of the refinement's KKT systems
   InitialGuessKind initial_guess = InitialGuessKind::Shortcut;  // the refinement's first guess
   // Of both trajectories' checks (the refinement's rounds too); the defaults are docs/planning.md
   // §5.1's.
@@ -33,6 +34,8 @@ struct PlanOptions {
   std::function<void(const KinodynamicProgress&)> search_progress;
   std::function<void()> refinement_started;
   std::function<void(const RefinementProgress&)> refinement_progress;
+  // The LQR weights of the gains written into refined trajectories (docs/feedback.md §1).
+  TrackingWeights feedback_weights;
 };
 
 // The "no answer" convention (docs/planning.md §1.1): a status, never an exception. Exceptions

@@ -2,9 +2,11 @@
 // The trajectory report (docs/planning.md §6): one self-contained SVG with the map, the path with
 // the footprint drawn at intervals and coloured by reaction margin, and beside it N_i(t) with
 // the ε line, U_i(t) with the limits, the friction needed against μ (when the map sets μ) and
-// the speed, all from the dense replay of the controls.
+// the speed, all from the dense replay of the controls; with a closed-loop report also the band of
+// N_i(t) over its runs and the tracking error.
 #include <string>
 
+#include "omniplan/core/closed_loop.hpp"
 #include "omniplan/core/map.hpp"
 #include "omniplan/core/trajectory.hpp"
 #include "omniplan/core/verify.hpp"
@@ -15,6 +17,9 @@ namespace omniplan {
 struct ReportOptions {
   int footprints = 32;              // footprint disks drawn along the path
   double replay_resolution = 2e-3;  // s between replay samples drawn
+  // When given: the min–max band of N_i(t) over its runs beside the nominal curves, and a plot
+  // of the tracking error (docs/feedback.md §4).
+  const ClosedLoopReport* closed_loop = nullptr;
 };
 
 std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,

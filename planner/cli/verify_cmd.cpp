@@ -1,0 +1,102 @@
+// omniplan verify TRAJ.json: the closed-loop robust verification (verifyClosedLoop,
+// docs/feedback.md §3) of a trajectory with its feedback, for the nominal vehicle, every vertex of
+// the uncertainty box and seeded random samples; here only its options and what it prints.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <initializer_list>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "commands.hpp"
+#include "omniplan/core/closed_loop.hpp"
+#include "omniplan/core/map_io.hpp"
+#include "omniplan/core/trajectory_io.hpp"
+#include "omniplan/dynamics/error.hpp"
+
+namespace omniplan::cli {
+namespace {
+
+struct VerifyArguments {
+  std::string trajectory, map, initial_error;
+  ClosedLoopOptions options;
+  bool json = false;
+};
+
+// "key=value,key=value": finite numbers by name, each key once and one of `known`.
+nlohmann::json parseAssignments(const std::string& text, const std::string& field,
+                                std::initializer_list<const char*> known) {
+  nlohmann::json out = nlohmann::json::object();
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    const std::size_t equals = item.find('=');
+    const std::string key = item.substr(0, equals);
+    if (equals == std::string::npos || key.empty())
+      throw InputError(field, "expected key=value items separated by commas, got '" + item + "'");
+    if (std::find_if(known.begin(), known.end(), [&](const char* k) { return key == k; }) ==
+        known.end()) {
+      std::string names;
+      for (const char* k : known) names += (names.empty() ? "" : ", ") + std::string(k);
+      throw InputError(field + "." + key, "unknown (known: " + names + ")");
+    }
+    if (out.contains(key)) throw InputError(field + "." + key, "given twice");
+    const std::string number = item.substr(equals + 1);
+    char* end = nullptr;
+    const double value = std::strtod(number.c_str(), &end);
+    if (number.empty() || *end != '\0' || !std::isfinite(value))
+      throw InputError(field + "." + key, "must be a finite number, not '" + number + "'");
+    out[key] = value;
+  }
+  return out;
+}
+
+// x=..,y=..,theta=..,v1=..,v2=..,v3=..: the start error of the measured state (others 0).
+Vec6 parseInitialError(const std::string& text) {
+  const char* names[6] = {"x", "y", "theta", "v1", "v2", "v3"};
+  const nlohmann::json j = parseAssignments(
+      text, "--initial-error", {names[0], names[1], names[2], names[3], names[4], names[5]});
+  Vec6 e = Vec6::Zero();
+  for (int i = 0; i < 6; ++i)
+    if (j.contains(names[i])) e(i) = j[names[i]].get<double>();
+  return e;
+}
+
+int runVerify(VerifyArguments& a) {
+  a.options.initial_error = parseInitialError(a.initial_error);
+  const Trajectory trajectory = readTrajectoryFile(a.trajectory);
+  const Map map = loadMap(resolveMapFile(a.map.empty() ? trajectory.map : a.map));
+  const std::vector<VehicleCase> cases{{"nominal", trajectory.vehicle, {}}};
+  const ClosedLoopReport report = verifyClosedLoop(map, trajectory, cases, a.options);
+  if (a.json) {
+    nlohmann::json j = report.toJson();
+    j["trajectory"] = a.trajectory;
+    j["map"] = map.name;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << "trajectory " << a.trajectory << " on map " << map.name << "\n"
+              << report.summaryText();
+  }
+  return report.passed ? kOk : kVerificationFailed;
+}
+
+}  // namespace
+
+void addVerifyCommand(CLI::App& app, Runner& run) {
+  auto a = std::make_shared<VerifyArguments>();
+  CLI::App* sub = app.add_subcommand(
+      "verify",
+      "Closed-loop verification of a trajectory with its feedback under parameter "
+      "uncertainty (exit 4 when any run fails)");
+  sub->add_option("TRAJ", a->trajectory, "trajectory file")->required();
+  sub->add_option("--map", a->map, "map file or shipped map name (default: the trajectory's map)");
+  sub->add_option("--initial-error", a->initial_error,
+                  "start error of the measured state: x=..,y=..,theta=..,v1=..,v2=..,v3=.. "
+                  "(each 0 unless given)");
+  sub->add_option("--tracking-tolerance", a->options.tracking_tolerance,
+                  "largest position tracking error [m] (0.05)");
+  sub->add_flag("--json", a->json, "print one JSON object");
+  sub->callback([a, &run] { run = [a] { return runVerify(*a); }; });
+}
+
+}  // namespace omniplan::cli
