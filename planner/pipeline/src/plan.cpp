@@ -19,6 +19,7 @@
 #include "omniplan/dynamics/file_io.hpp"
 #include "omniplan/planner/homotopy.hpp"
 #include "omniplan/report/report.hpp"
+#include "plan_feedback.hpp"
 
 namespace omniplan {
 namespace {
@@ -394,6 +395,7 @@ PlanResult planTrajectory(const Map& map, const PlanOptions& o) {
   tasks.finish();
   if (failure) std::rethrow_exception(failure);
   choose(result, o);
+  addFeedback(o, result);  // the gains of a refined trajectory
   return result;
 }
 

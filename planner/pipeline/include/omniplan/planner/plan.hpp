@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "omniplan/collocation/collocation.hpp"
+#include "omniplan/core/closed_loop.hpp"
 #include "omniplan/core/map.hpp"
 #include "omniplan/core/trajectory.hpp"
 #include "omniplan/core/verify.hpp"
@@ -41,6 +42,8 @@ struct PlanOptions {
   std::function<void(const KinodynamicProgress&)> search_progress;
   std::function<void()> refinement_started;
   std::function<void(const RefinementProgress&)> refinement_progress;
+  // The LQR weights of the gains written into refined trajectories (docs/feedback.md §1).
+  TrackingWeights feedback_weights;
 };
 
 // The "no answer" convention (docs/planning.md §1.1): a status, never an exception. Exceptions
