@@ -156,6 +156,45 @@ def maps():
                "and friction limits (mu = 1).",
                ([0, 8], [-2.2, 2.2]), [box((0.0, -0.3), (6.0, 0.3))],
                (0.8, -1.2, 0.0), (0.8, 1.2, round(pi, 6)), 48, 1.0)
+    yield from task_maps()
+
+
+def waypoint(x, y, **keys):
+    return dict({"x": x, "y": y}, **keys)
+
+
+def task_maps():
+    """The maps with waypoints, heading rules and motion limits (docs/formats.md §2.3)."""
+    pi = math.pi
+    m = base("warehouse", "Warehouse round: from the dock to three stations in turn, stopping at "
+             "each facing its shelf, then back to the dock; speed capped at 1 m/s near people.",
+             ([0, 12], [0, 8]),
+             [box((2.0, 6.0), (4.0, 8.0)), box((11.0, 2.5), (12.0, 5.5)),
+              box((6.0, 0.0), (8.0, 1.0)), box((5.0, 3.2), (6.5, 4.6))],
+             (1.0, 1.5, 0.0), (1.0, 3.5, round(pi, 6)), 40, None)
+    m["waypoints"] = [waypoint(3.0, 5.3, theta=round(pi / 2, 6), stop=True),
+                      waypoint(10.3, 4.0, theta=0.0, stop=True),
+                      waypoint(7.0, 1.7, theta=round(-pi / 2, 6), stop=True)]
+    m["limits"]["max_speed"] = 1.0
+    yield m
+    gates = [(3.0, 0.8), (6.0, -0.8), (9.0, 0.8), (12.0, -0.8)]
+    posts = []
+    for x, y in gates:  # a 0.9 m gap: 0.25 m free each side of the footprint
+        posts += [box((x - 0.1, y + 0.45), (x + 0.1, 3.0)), box((x - 0.1, -3.0), (x + 0.1, y - 0.45))]
+    m = base("gate_run", "Gate run: through four staggered gates without stopping, the yaw rate "
+             "capped at 1.5 rad/s (a payload that must not spin).",
+             ([0, 15], [-3, 3]), posts, (1.0, 0.0, 0.0), (14.0, 0.0, 0.0), 40, None)
+    m["waypoints"] = [waypoint(x, y, position_tolerance=0.2) for x, y in gates]
+    m["limits"]["max_yaw_rate"] = 1.5
+    yield m
+    m = base("orbit", "Orbit: three quarters round a target post, by two waypoints, the camera (the "
+             "platform axis) kept within 0.2 rad of the target all the way.",
+             ([-5, 5], [-5, 5]), [circle((0.0, 0.0), 0.5)],
+             (3.0, 0.0, round(pi, 6)), (0.0, -3.0, round(pi / 2, 6)), 40, None)
+    m["waypoints"] = [waypoint(0.0, 3.0, position_tolerance=0.2),
+                      waypoint(-3.0, 0.0, position_tolerance=0.2)]
+    m["heading"] = {"point_at": [0.0, 0.0], "tolerance": 0.2}
+    yield m
 
 
 def dump(m):

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "omniplan/constraints/keep_in.hpp"
 #include "omniplan/constraints/no_slip_condition.hpp"
 #include "omniplan/constraints/reaction_condition.hpp"
 #include "omniplan/constraints/voltage_box.hpp"
@@ -111,6 +112,124 @@ void parseObstacle(const json& o, const std::string& path, Map& map) {
   }
 }
 
+// A heading rule: "free", {"fixed": θ, "tolerance": r}, {"tangent": true, "tolerance": r} or
+// {"point_at": [x, y], "tolerance": r}.
+HeadingRule parseHeadingRule(const json& h, const std::string& path) {
+  HeadingRule rule;
+  if (h.is_string()) {
+    if (h.get<std::string>() != "free")
+      throw InputError(path, "unknown heading rule '" + h.get<std::string>() +
+                                 "' (\"free\", or an object with fixed, tangent or point_at)");
+    return rule;
+  }
+  if (!h.is_object())
+    throw InputError(path, "must be \"free\" or an object with fixed, tangent or point_at");
+  requireKnownKeys(h, path, {"fixed", "tangent", "point_at", "tolerance"});
+  const int kinds =
+      int(jf::has(h, "fixed")) + int(jf::has(h, "tangent")) + int(jf::has(h, "point_at"));
+  if (kinds != 1) throw InputError(path, "needs exactly one of fixed, tangent and point_at");
+  rule.tolerance = jf::positive(jf::member(h, path, "tolerance"), jf::join(path, "tolerance"));
+  if (jf::has(h, "fixed")) {
+    rule.kind = HeadingRuleKind::kFixed;
+    rule.theta = jf::number(h["fixed"], jf::join(path, "fixed"));
+  } else if (jf::has(h, "tangent")) {
+    rule.kind = HeadingRuleKind::kTangent;
+    if (!jf::boolean(h["tangent"], jf::join(path, "tangent")))
+      throw InputError(jf::join(path, "tangent"), "must be true (leave the rule out for free)");
+    // The velocity cone |angle| ≤ r is convex only below π/2 (heading_rule.hpp).
+    if (!(rule.tolerance < kPi / 2))
+      throw InputError(jf::join(path, "tolerance"),
+                       "a tangent rule's tolerance must be below pi/2");
+  } else {
+    rule.kind = HeadingRuleKind::kPointAt;
+    rule.target = point(h["point_at"], jf::join(path, "point_at"));
+  }
+  return rule;
+}
+
+json headingRuleToJson(const HeadingRule& rule) {
+  switch (rule.kind) {
+    case HeadingRuleKind::kFree:
+      return "free";
+    case HeadingRuleKind::kFixed:
+      return {{"fixed", rule.theta}, {"tolerance", rule.tolerance}};
+    case HeadingRuleKind::kTangent:
+      return {{"tangent", true}, {"tolerance", rule.tolerance}};
+    case HeadingRuleKind::kPointAt:
+      return {{"point_at", {rule.target(0), rule.target(1)}}, {"tolerance", rule.tolerance}};
+  }
+  return "free";
+}
+
+// keep_in: an array of {"vertices": [...]} convex counterclockwise polygons.
+std::vector<PolygonObstacle> parseKeepIn(const json& k, const std::string& path) {
+  jf::requireArray(k, path, 0);
+  std::vector<PolygonObstacle> polygons;
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    const std::string ipath = jf::index(path, i);
+    jf::requireObject(k[i], ipath);
+    requireKnownKeys(k[i], ipath, {"vertices"});
+    polygons.push_back(parsePolygon(k[i], ipath));
+  }
+  return polygons;
+}
+
+json keepInToJson(const std::vector<PolygonObstacle>& polygons) {
+  json out = json::array();
+  for (const PolygonObstacle& p : polygons) {
+    json vertices = json::array();
+    for (const Vector2d& v : p.vertices) vertices.push_back({v(0), v(1)});
+    out.push_back({{"vertices", vertices}});
+  }
+  return out;
+}
+
+MapWaypoint parseWaypoint(const json& w, const std::string& path) {
+  jf::requireObject(w, path);
+  requireKnownKeys(
+      w, path,
+      {"x", "y", "theta", "position_tolerance", "theta_tolerance", "stop", "heading", "keep_in"});
+  MapWaypoint waypoint;
+  waypoint.x = jf::memberNumber(w, path, "x");
+  waypoint.y = jf::memberNumber(w, path, "y");
+  if (jf::has(w, "theta")) waypoint.theta = jf::number(w["theta"], jf::join(path, "theta"));
+  if (jf::has(w, "position_tolerance"))
+    waypoint.position_tolerance =
+        jf::positive(w["position_tolerance"], jf::join(path, "position_tolerance"));
+  if (jf::has(w, "theta_tolerance"))
+    waypoint.theta_tolerance =
+        jf::positive(w["theta_tolerance"], jf::join(path, "theta_tolerance"));
+  if (jf::has(w, "stop")) waypoint.stop = jf::boolean(w["stop"], jf::join(path, "stop"));
+  if (jf::has(w, "heading"))
+    waypoint.heading = parseHeadingRule(w["heading"], jf::join(path, "heading"));
+  if (jf::has(w, "keep_in"))
+    waypoint.keep_in = parseKeepIn(w["keep_in"], jf::join(path, "keep_in"));
+  return waypoint;
+}
+
+json waypointToJson(const MapWaypoint& w) {
+  json j = {{"x", w.x},
+            {"y", w.y},
+            {"position_tolerance", w.position_tolerance},
+            {"theta_tolerance", w.theta_tolerance},
+            {"stop", w.stop}};
+  if (w.theta) j["theta"] = *w.theta;
+  if (w.heading) j["heading"] = headingRuleToJson(*w.heading);
+  if (!w.keep_in.empty()) j["keep_in"] = keepInToJson(w.keep_in);
+  return j;
+}
+
+// The footprint at p must lie inside every keep-in polygon of `segment`.
+void checkKeepIn(const std::string& path, const Vector2d& p, const Map& map, std::size_t segment) {
+  const KeepInCondition keep_in(map.vehicle->params().footprint_radius,
+                                segmentKeepIn(map, segment));
+  const double margin = keep_in.value(p).value;
+  if (margin < 0)
+    throw InputError(path, "footprint leaves the keep_in polygons of segment " +
+                               std::to_string(segment) + " by " + fmt::format("{:.6g}", -margin) +
+                               " m");
+}
+
 // The footprint of a map pose (start or goal) must lie inside the bounds and clear of every
 // obstacle; `obstacles` is in file order so that the message can name the obstacle.
 void checkPose(const std::string& path, const Vector2d& p, const Map& map,
@@ -168,9 +287,9 @@ void checkStartDynamics(const Map& map) {
 Map mapFromJson(const json& j, const std::string& base_dir) {
   const std::string root = "map";
   jf::requireObject(j, root);
-  requireKnownKeys(
-      j, root,
-      {"name", "description", "vehicle", "bounds", "obstacles", "start", "goal", "limits"});
+  requireKnownKeys(j, root,
+                   {"name", "description", "vehicle", "bounds", "obstacles", "start", "waypoints",
+                    "goal", "limits", "heading", "keep_in"});
   Map map;
   map.name = jf::string(jf::member(j, root, "name"), "map.name");
   if (map.name.empty()) throw InputError("map.name", "must not be empty");
@@ -227,16 +346,33 @@ Map mapFromJson(const json& j, const std::string& base_dir) {
 
   const json& limits = jf::member(j, root, "limits");
   jf::requireObject(limits, "map.limits");
-  requireKnownKeys(limits, "map.limits", {"voltage", "reaction_margin", "friction"});
+  requireKnownKeys(limits, "map.limits",
+                   {"voltage", "reaction_margin", "friction", "max_speed", "max_yaw_rate",
+                    "max_acceleration", "max_yaw_acceleration"});
   map.limits.voltage =
       jf::positive(jf::member(limits, "map.limits", "voltage"), "map.limits.voltage");
   map.limits.reaction_margin = jf::nonNegative(jf::member(limits, "map.limits", "reaction_margin"),
                                                "map.limits.reaction_margin");
   if (jf::has(limits, "friction") && !limits["friction"].is_null())
     map.limits.friction = jf::positive(limits["friction"], "map.limits.friction");
+  for (int k = 0; k < kMotionLimitKinds; ++k) {
+    const auto kind = static_cast<MotionLimitKind>(k);
+    const std::string key = motionLimitName(kind);
+    if (!jf::has(limits, key) || limits[key].is_null()) continue;
+    const double value = jf::positive(limits[key], "map.limits." + key);
+    MotionLimits& m = map.limits.motion;
+    (kind == MotionLimitKind::kSpeed          ? m.max_speed
+     : kind == MotionLimitKind::kYawRate      ? m.max_yaw_rate
+     : kind == MotionLimitKind::kAcceleration ? m.max_acceleration
+                                              : m.max_yaw_acceleration) = value;
+  }
 
   const json& start = jf::member(j, root, "start");
   jf::requireObject(start, "map.start");
+  if (jf::has(start, "heading"))
+    throw InputError("map.start.heading",
+                     "no segment ends at the start: a heading rule belongs to the map, a waypoint "
+                     "(the segment ending there) or the goal (the last segment)");
   requireKnownKeys(start, "map.start", {"x", "y", "theta", "v"});
   map.start.x = jf::memberNumber(start, "map.start", "x");
   map.start.y = jf::memberNumber(start, "map.start", "y");
@@ -245,8 +381,9 @@ Map mapFromJson(const json& j, const std::string& base_dir) {
 
   const json& goal = jf::member(j, root, "goal");
   jf::requireObject(goal, "map.goal");
-  requireKnownKeys(goal, "map.goal",
-                   {"x", "y", "theta", "position_tolerance", "theta_tolerance", "stop"});
+  requireKnownKeys(
+      goal, "map.goal",
+      {"x", "y", "theta", "position_tolerance", "theta_tolerance", "stop", "heading", "keep_in"});
   map.goal.x = jf::memberNumber(goal, "map.goal", "x");
   map.goal.y = jf::memberNumber(goal, "map.goal", "y");
   map.goal.theta = jf::memberNumber(goal, "map.goal", "theta");
@@ -256,9 +393,33 @@ Map mapFromJson(const json& j, const std::string& base_dir) {
   if (jf::has(goal, "theta_tolerance"))
     map.goal.theta_tolerance = jf::positive(goal["theta_tolerance"], "map.goal.theta_tolerance");
   if (jf::has(goal, "stop")) map.goal.stop = jf::boolean(goal["stop"], "map.goal.stop");
+  if (jf::has(goal, "heading"))
+    map.goal.heading = parseHeadingRule(goal["heading"], "map.goal.heading");
+  if (jf::has(goal, "keep_in")) map.goal.keep_in = parseKeepIn(goal["keep_in"], "map.goal.keep_in");
+
+  if (jf::has(j, "waypoints")) {
+    const json& waypoints = j["waypoints"];
+    jf::requireArray(waypoints, "map.waypoints", 0);
+    for (std::size_t k = 0; k < waypoints.size(); ++k)
+      map.waypoints.push_back(parseWaypoint(waypoints[k], jf::index("map.waypoints", k)));
+  }
+  if (jf::has(j, "heading")) map.heading = parseHeadingRule(j["heading"], "map.heading");
+  if (jf::has(j, "keep_in")) map.keep_in = parseKeepIn(j["keep_in"], "map.keep_in");
 
   checkPose("map.start", Vector2d(map.start.x, map.start.y), map, order);
+  for (std::size_t k = 0; k < map.waypoints.size(); ++k)
+    checkPose(jf::index("map.waypoints", k), Vector2d(map.waypoints[k].x, map.waypoints[k].y), map,
+              order);
   checkPose("map.goal", Vector2d(map.goal.x, map.goal.y), map, order);
+  // Each pose inside the keep-in polygons of the segments it bounds.
+  const std::size_t last = map.waypoints.size();
+  checkKeepIn("map.start", Vector2d(map.start.x, map.start.y), map, 0);
+  for (std::size_t k = 0; k < map.waypoints.size(); ++k) {
+    const Vector2d p(map.waypoints[k].x, map.waypoints[k].y);
+    checkKeepIn(jf::index("map.waypoints", k), p, map, k);
+    checkKeepIn(jf::index("map.waypoints", k), p, map, k + 1);
+  }
+  checkKeepIn("map.goal", Vector2d(map.goal.x, map.goal.y), map, last);
   checkStartDynamics(map);
   return map;
 }
@@ -305,6 +466,22 @@ json mapToJson(const Map& map) {
               {"reaction_margin", map.limits.reaction_margin},
               {"friction", map.limits.friction ? json(*map.limits.friction) : json(nullptr)}}}};
   if (!map.description.empty()) j["description"] = map.description;
+  // The task keys only when used, so that a map without them writes as before.
+  const MotionLimits& m = map.limits.motion;
+  for (int k = 0; k < kMotionLimitKinds; ++k) {
+    const auto kind = static_cast<MotionLimitKind>(k);
+    if (const std::optional<double> value = motionLimitValue(m, kind))
+      j["limits"][motionLimitName(kind)] = *value;
+  }
+  if (!map.waypoints.empty()) {
+    json waypoints = json::array();
+    for (const MapWaypoint& w : map.waypoints) waypoints.push_back(waypointToJson(w));
+    j["waypoints"] = waypoints;
+  }
+  if (map.heading.kind != HeadingRuleKind::kFree) j["heading"] = headingRuleToJson(map.heading);
+  if (!map.keep_in.empty()) j["keep_in"] = keepInToJson(map.keep_in);
+  if (map.goal.heading) j["goal"]["heading"] = headingRuleToJson(*map.goal.heading);
+  if (!map.goal.keep_in.empty()) j["goal"]["keep_in"] = keepInToJson(map.goal.keep_in);
   return j;
 }
 

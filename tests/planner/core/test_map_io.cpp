@@ -182,3 +182,52 @@ TEST_CASE("the shipped maps load and exercise the constraints", "[map][maps]") {
               loadMap(resolveMapFile("cluttered")).polygons.size() >=
           10);
 }
+
+TEST_CASE("waypoints, motion limits, heading rules and keep-in load and round-trip", "[map]") {
+  json j = json_fields::readFile(kData + "/good_map.json", "map");
+  // Without the task keys a map is a single move, and writes no task key.
+  const Map plain = mapFromJson(j, kData);
+  REQUIRE(isSingleMove(plain));
+  REQUIRE(segmentCount(plain) == 1);
+  const json plain_json = mapToJson(plain);
+  for (const char* key : {"waypoints", "heading", "keep_in"}) REQUIRE(!plain_json.contains(key));
+  REQUIRE(!plain_json["limits"].contains("max_speed"));
+
+  j["waypoints"] = json::array({{{"x", 2}, {"y", -1.5}, {"stop", true}},
+                                {{"x", 6.5},
+                                 {"y", 1.5},
+                                 {"theta", 1.0},
+                                 {"theta_tolerance", 0.3},
+                                 {"heading", {{"point_at", {7.5, 1.4}}, {"tolerance", 0.4}}}}});
+  j["heading"] = {{"tangent", true}, {"tolerance", 0.5}};
+  j["goal"]["heading"] = {{"fixed", 0.0}, {"tolerance", 0.25}};
+  j["goal"]["keep_in"] = json::array({{{"vertices", {{0, -3}, {12, -3}, {12, 3}, {0, 3}}}}});
+  j["keep_in"] = json::array({{{"vertices", {{0, -2.9}, {12, -2.9}, {12, 2.9}, {0, 2.9}}}}});
+  j["limits"]["max_speed"] = 1.5;
+  j["limits"]["max_yaw_rate"] = 3.0;
+  j["limits"]["max_acceleration"] = 2.0;
+  j["limits"]["max_yaw_acceleration"] = 10.0;
+  const Map map = mapFromJson(j, kData);
+  REQUIRE(!isSingleMove(map));
+  REQUIRE(segmentCount(map) == 3);
+  REQUIRE(map.waypoints[0].stop);
+  REQUIRE(!map.waypoints[0].theta);
+  REQUIRE(map.waypoints[0].position_tolerance == 0.1);
+  REQUIRE(*map.waypoints[1].theta == 1.0);
+  REQUIRE(segmentHeading(map, 0).kind == HeadingRuleKind::kTangent);
+  REQUIRE(segmentHeading(map, 1).kind == HeadingRuleKind::kPointAt);
+  REQUIRE(segmentHeading(map, 1).target == Eigen::Vector2d(7.5, 1.4));
+  REQUIRE(segmentHeading(map, 2).kind == HeadingRuleKind::kFixed);
+  REQUIRE(segmentHeading(map, 2).tolerance == 0.25);
+  REQUIRE(segmentKeepIn(map, 0).size() == 1);
+  REQUIRE(segmentKeepIn(map, 2).size() == 2);
+  REQUIRE(segmentEnd(map, 2).x == map.goal.x);
+  REQUIRE(segmentEnd(map, 2).stop);
+  REQUIRE(*map.limits.motion.max_speed == 1.5);
+  REQUIRE(*map.limits.motion.max_yaw_acceleration == 10.0);
+  // The round trip keeps every task key.
+  const Map again = mapFromJson(mapToJson(map), kData);
+  REQUIRE(mapToJson(again) == mapToJson(map));
+  REQUIRE(again.waypoints.size() == 2);
+  REQUIRE(segmentHeading(again, 1).tolerance == 0.4);
+}
