@@ -47,16 +47,19 @@ const std::vector<std::string> kKeys = {
     "map",      "vehicle",         "stage",         "control_interpolation",
     "t",        "states",          "controls",      "reactions",
     "duration", "reaction_margin", "voltage_limit", "planner",
-    "seed",     "planning_time",   "verification"};
+    "seed",     "planning_time",   "verification",  "waypoint_times"};
 
 // Keys in documented order, one line per key, and one line per row of a table, so that the file
 // is readable and diffs well (plain dump() sorts keys, and indented dumps put every number on
 // its own line).
 std::string formatFile(const json& j) {
   std::string out = "{\n";
-  for (std::size_t k = 0; k < kKeys.size(); ++k) {
-    const json& value = j.at(kKeys[k]);
-    out += "  " + json(kKeys[k]).dump() + ": ";
+  bool first = true;
+  for (const std::string& key : kKeys) {
+    if (!j.contains(key)) continue;  // optional (waypoint_times)
+    const json& value = j.at(key);
+    out += std::string(first ? "" : ",\n") + "  " + json(key).dump() + ": ";
+    first = false;
     if (value.is_array() && !value.empty() && value[0].is_array()) {
       out += "[\n";
       for (std::size_t r = 0; r < value.size(); ++r)
@@ -65,9 +68,8 @@ std::string formatFile(const json& j) {
     } else {
       out += value.dump();
     }
-    out += k + 1 < kKeys.size() ? ",\n" : "\n";
   }
-  return out + "}\n";
+  return out + "\n}\n";
 }
 
 }  // namespace
@@ -84,21 +86,23 @@ ControlInterpolation controlInterpolationFromName(const std::string& name,
 }
 
 json trajectoryToJson(const Trajectory& tr) {
-  return {{"map", tr.map},
-          {"vehicle", vehicleParamsToJson(tr.vehicle)},
-          {"stage", tr.stage},
-          {"control_interpolation", controlInterpolationName(tr.control_interpolation)},
-          {"t", tr.t},
-          {"states", rows(tr.states)},
-          {"controls", rows(tr.controls)},
-          {"reactions", rows(tr.reactions)},
-          {"duration", tr.duration()},
-          {"reaction_margin", tr.reaction_margin},
-          {"voltage_limit", tr.voltage_limit},
-          {"planner", tr.planner},
-          {"seed", tr.seed},
-          {"planning_time", tr.planning_time},
-          {"verification", tr.verification}};
+  json j = {{"map", tr.map},
+            {"vehicle", vehicleParamsToJson(tr.vehicle)},
+            {"stage", tr.stage},
+            {"control_interpolation", controlInterpolationName(tr.control_interpolation)},
+            {"t", tr.t},
+            {"states", rows(tr.states)},
+            {"controls", rows(tr.controls)},
+            {"reactions", rows(tr.reactions)},
+            {"duration", tr.duration()},
+            {"reaction_margin", tr.reaction_margin},
+            {"voltage_limit", tr.voltage_limit},
+            {"planner", tr.planner},
+            {"seed", tr.seed},
+            {"planning_time", tr.planning_time},
+            {"verification", tr.verification}};
+  if (!tr.waypoint_times.empty()) j["waypoint_times"] = tr.waypoint_times;
+  return j;
 }
 
 Trajectory trajectoryFromJson(const json& j, const std::string& path) {
@@ -148,6 +152,18 @@ Trajectory trajectoryFromJson(const json& j, const std::string& path) {
   tr.planning_time = jf::nonNegative(member("planning_time"), field("planning_time"));
   tr.verification = member("verification");
   jf::requireObject(tr.verification, field("verification"));
+  if (jf::has(j, "waypoint_times")) {
+    const json& times = j["waypoint_times"];
+    jf::requireArray(times, field("waypoint_times"), 0);
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      const std::string path = jf::index(field("waypoint_times"), k);
+      const double t = jf::number(times[k], path);
+      if (t < tr.t.front() || t > tr.t.back()) throw InputError(path, "outside [t[0], t[last]]");
+      if (k > 0 && !(t > tr.waypoint_times.back()))
+        throw InputError(path, "times must increase strictly");
+      tr.waypoint_times.push_back(t);
+    }
+  }
   return tr;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "omniplan/constraints/motion_limits.hpp"
 #include "omniplan/constraints/no_slip_condition.hpp"
 #include "omniplan/constraints/reaction_condition.hpp"
 #include "omniplan/constraints/voltage_box.hpp"
@@ -13,6 +14,7 @@
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/simulate.hpp"
 #include "omniplan/dynamics/vehicle_io.hpp"
+#include "verify_tasks.hpp"
 
 namespace omniplan {
 
@@ -254,6 +256,7 @@ VerificationReport verifyTrajectory(const Map& map, const Trajectory& tr,
   deviation_track.close();
 
   checkEnds(map, tr, replay.knot_states.back(), options, report, episodes);
+  if (!isSingleMove(map)) checkTasks(map, tr, replay, options, report, episodes);
 
   report.violation_episodes = episodes.size();
   for (const Violation& e : episodes)
@@ -293,11 +296,48 @@ const char* violationName(ViolationKind kind) {
       return "start";
     case ViolationKind::kVehicle:
       return "vehicle";
+    case ViolationKind::kSpeed:
+      return "max_speed";
+    case ViolationKind::kYawRate:
+      return "max_yaw_rate";
+    case ViolationKind::kAcceleration:
+      return "max_acceleration";
+    case ViolationKind::kYawAcceleration:
+      return "max_yaw_acceleration";
+    case ViolationKind::kHeading:
+      return "heading";
+    case ViolationKind::kKeepIn:
+      return "keep_in";
+    case ViolationKind::kWaypoint:
+      return "waypoint";
+    case ViolationKind::kWaypointOrder:
+      return "waypoint_order";
+    case ViolationKind::kWaypointTheta:
+      return "waypoint_theta";
+    case ViolationKind::kWaypointStop:
+      return "waypoint_stop";
   }
   return "unknown";
 }
 
-json VerificationReport::toJson() const {
+json TaskFigures::toJson() const {
+  json peaks = json::object();
+  for (int k = 0; k < kMotionLimitKinds; ++k) {
+    const std::string name = motionLimitName(static_cast<MotionLimitKind>(k));
+    peaks["peak_" + name.substr(4)] = peak[k];  // peak_speed, peak_yaw_rate, ...
+    peaks["peak_" + name.substr(4) + "_time"] = peak_time[k];
+  }
+  auto finite = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  peaks["waypoint_times"] = waypoint_times;
+  peaks["max_waypoint_position_excess"] = finite(max_waypoint_position_excess);
+  peaks["max_heading_excess"] = finite(max_heading_excess);
+  peaks["max_heading_excess_time"] = max_heading_excess_time;
+  peaks["min_keep_in_margin"] = finite(min_keep_in_margin);
+  peaks["min_keep_in_margin_time"] = min_keep_in_margin_time;
+  return peaks;
+}
+
+json VerificationReport::singleMoveJson() const {
   json list = json::array();
   for (const Violation& v : violations)
     list.push_back({{"t", v.t},
@@ -342,6 +382,20 @@ json VerificationReport::toJson() const {
             {"start", options.start_tolerance}}}};
 }
 
+json VerificationReport::toJson() const {
+  json out = singleMoveJson();
+  // Only for maps with tasks, so that a single move's figures are as before.
+  if (tasks_checked) {
+    out["tasks"] = tasks.toJson();
+    out["tolerances"]["speed"] = options.speed_tolerance;
+    out["tolerances"]["yaw_rate"] = options.yaw_rate_tolerance;
+    out["tolerances"]["acceleration"] = options.acceleration_tolerance;
+    out["tolerances"]["yaw_acceleration"] = options.yaw_acceleration_tolerance;
+    out["tolerances"]["heading"] = options.heading_tolerance;
+  }
+  return out;
+}
+
 std::string VerificationReport::summaryText() const {
   std::string out =
       fmt::format("verification: {} ({} checks, every {:.3g} ms at most, over {:.4g} s)\n",
@@ -361,6 +415,17 @@ std::string VerificationReport::summaryText() const {
       goal_reached ? "reached" : "NOT reached", goal_position_error, goal_theta_error, final_speed,
       final_yaw_rate);
   out += fmt::format("  replay vs stored  {:.4g} max at the knots\n", max_state_deviation);
+  if (tasks_checked) {
+    out += fmt::format(
+        "  tasks             peak speed {:.4g} m/s, yaw rate {:.4g} rad/s, acceleration {:.4g} "
+        "m/s^2, yaw acceleration {:.4g} rad/s^2\n",
+        tasks.peak[0], tasks.peak[1], tasks.peak[2], tasks.peak[3]);
+    std::string times;
+    for (double t : tasks.waypoint_times)
+      times += fmt::format("{}{:.4g}", times.empty() ? "" : ", ", t);
+    if (!tasks.waypoint_times.empty())
+      out += fmt::format("  waypoints         passed at t = {} s\n", times);
+  }
   for (const Violation& v : violations)
     out += fmt::format("  violation: {} by {:.4g} at t = {:.4g} s (from {:.4g} to {:.4g} s)\n",
                        violationName(v.what), v.amount, v.t, v.t_start, v.t_end);

@@ -258,3 +258,26 @@ TEST_CASE("the reader names the bad field", "[trajectory_io]") {
   CHECK(with([](json& j) { j["extra"] = 3; }) == "trajectory.extra");
   CHECK(with([](json& j) { j["stage"] = ""; }) == "trajectory.stage");
 }
+
+TEST_CASE("waypoint_times: written only when recorded, read back exactly, checked",
+          "[trajectory_io]") {
+  Trajectory written = randomTrajectory(6, ControlInterpolation::Linear);
+  REQUIRE(!trajectoryToJson(written).contains("waypoint_times"));
+  written.waypoint_times = {written.t[1] + 1e-3 / 3, written.t[4]};
+  const fs::path file = scratch("waypoints.json");
+  writeTrajectoryFile(file.string(), written);
+  const Trajectory read = readTrajectoryFile(file.string());
+  fs::remove_all(file.parent_path());
+  requireEqual(written, read);
+  REQUIRE(read.waypoint_times == written.waypoint_times);
+  const json good = trajectoryToJson(written);
+  json j = good;
+  j["waypoint_times"][1] = j["waypoint_times"][0];
+  CHECK(fieldOfError(j) == "trajectory.waypoint_times[1]");
+  j = good;
+  j["waypoint_times"][0] = written.t.back() + 1;
+  CHECK(fieldOfError(j) == "trajectory.waypoint_times[0]");
+  j = good;
+  j["waypoint_times"] = 2;
+  CHECK(fieldOfError(j) == "trajectory.waypoint_times");
+}

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "omniplan/core/verify.hpp"
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "omniplan/dynamics/simulate.hpp"
 
@@ -343,6 +344,16 @@ TEST_CASE("violation kinds keep their text form in the report's JSON", "[verify]
       {ViolationKind::kDeviation, "deviation"},
       {ViolationKind::kStart, "start"},
       {ViolationKind::kVehicle, "vehicle"},
+      {ViolationKind::kSpeed, "max_speed"},
+      {ViolationKind::kYawRate, "max_yaw_rate"},
+      {ViolationKind::kAcceleration, "max_acceleration"},
+      {ViolationKind::kYawAcceleration, "max_yaw_acceleration"},
+      {ViolationKind::kHeading, "heading"},
+      {ViolationKind::kKeepIn, "keep_in"},
+      {ViolationKind::kWaypoint, "waypoint"},
+      {ViolationKind::kWaypointOrder, "waypoint_order"},
+      {ViolationKind::kWaypointTheta, "waypoint_theta"},
+      {ViolationKind::kWaypointStop, "waypoint_stop"},
   };
   VerificationReport report;
   for (std::size_t k = 0; k < names.size(); ++k)
@@ -363,4 +374,150 @@ TEST_CASE("violation kinds keep their text form in the report's JSON", "[verify]
   const auto hit_json = hit.toJson();  // (a range over a temporary's member would dangle)
   for (const auto& v : hit_json["violations"]) written = written || v["what"] == "clearance";
   CHECK(written);
+}
+
+// The task checks (docs/planning.md §5.1): each kind caught on a trajectory that breaks it by a
+// known amount, and not on one that keeps it. The straight run peaks at 2 m/s at t = 2 s, x = 2 m.
+TEST_CASE("task checks: motion limits are caught by the amount they are exceeded", "[verify]") {
+  Map map = openMap();
+  map.goal.x = 4;
+  const Trajectory tr = straightRun(map, 1.0, 4.0);
+  REQUIRE(!verifyTrajectory(map, tr).toJson().contains("tasks"));  // a single move: as before
+  map.limits.motion.max_speed = 1.5;
+  map.limits.motion.max_acceleration = 0.9;
+  VerificationReport r = verifyTrajectory(map, tr);
+  INFO(r.summaryText());
+  REQUIRE(!r.passed);
+  REQUIRE(r.tasks.peak[0] == Approx(2.0).margin(1e-3));
+  REQUIRE(r.tasks.peak[2] == Approx(1.0).margin(1e-3));
+  REQUIRE(findViolation(r, ViolationKind::kSpeed));
+  CHECK(findViolation(r, ViolationKind::kSpeed)->amount == Approx(0.5).margin(5e-3));
+  CHECK(findViolation(r, ViolationKind::kSpeed)->t == Approx(2.0).margin(0.01));
+  REQUIRE(findViolation(r, ViolationKind::kAcceleration));
+  CHECK(findViolation(r, ViolationKind::kAcceleration)->amount == Approx(0.1).margin(5e-3));
+  REQUIRE(r.toJson()["tasks"]["peak_speed"].get<double>() == Approx(2.0).margin(1e-3));
+  map.limits.motion.max_speed = 2.005;
+  map.limits.motion.max_acceleration = 1.01;
+  r = verifyTrajectory(map, tr);
+  INFO(r.summaryText());
+  REQUIRE(r.passed);
+
+  // Spinning up at 2 rad/s² for 0.5 s: yaw rate 1 rad/s at the end.
+  Map spin = openMap();
+  spin.goal.x = 0;
+  const Vehicle& vehicle = *spin.vehicle;
+  const double lambda = vehicle.lambda();
+  const Trajectory up = makeTrajectory(spin, 0.5, 0.01, [&](double, const Vec3& v) {
+    return inverseDynamics(vehicle, v, Vec3(0, 0, 2.0 * lambda));
+  });
+  spin.goal.stop = false;
+  spin.goal.theta = 0.25;
+  spin.limits.motion.max_yaw_rate = 0.8;
+  spin.limits.motion.max_yaw_acceleration = 1.5;
+  r = verifyTrajectory(spin, up);
+  INFO(r.summaryText());
+  REQUIRE(findViolation(r, ViolationKind::kYawRate));
+  CHECK(findViolation(r, ViolationKind::kYawRate)->amount == Approx(0.2).margin(5e-3));
+  REQUIRE(findViolation(r, ViolationKind::kYawAcceleration));
+  CHECK(findViolation(r, ViolationKind::kYawAcceleration)->amount == Approx(0.5).margin(5e-3));
+  spin.limits.motion.max_yaw_rate = 1.005;
+  spin.limits.motion.max_yaw_acceleration = 2.01;
+  r = verifyTrajectory(spin, up);
+  INFO(r.summaryText());
+  REQUIRE(r.passed);
+}
+
+TEST_CASE("task checks: heading rules and keep-in", "[verify]") {
+  Map map = openMap();
+  map.goal.x = 4;
+  const Trajectory tr = straightRun(map, 1.0, 4.0);  // heading 0 along +x
+  auto excess = [&](const HeadingRule& rule) {
+    map.heading = rule;
+    const VerificationReport r = verifyTrajectory(map, tr);
+    const Violation* v = findViolation(r, ViolationKind::kHeading);
+    return std::make_pair(v ? v->amount : 0.0, r.tasks.max_heading_excess);
+  };
+  CHECK(excess({HeadingRuleKind::kFixed, 0.5, Eigen::Vector2d::Zero(), 0.2}).first ==
+        Approx(0.3).margin(1e-9));
+  CHECK(excess({HeadingRuleKind::kFixed, 0.1, Eigen::Vector2d::Zero(), 0.2}).first == 0);
+  CHECK(excess({HeadingRuleKind::kFixed, 0.1, Eigen::Vector2d::Zero(), 0.2}).second ==
+        Approx(-0.1).margin(1e-9));
+  CHECK(excess({HeadingRuleKind::kTangent, 0, Eigen::Vector2d::Zero(), 0.2}).first == 0);
+  // The target at (2, 5): passing it, the angle grows to atan2(5, −2) at the end (x = 4).
+  CHECK(excess({HeadingRuleKind::kPointAt, 0, {2, 5}, 0.2}).first ==
+        Approx(std::atan2(5.0, -2.0) - 0.2).margin(2e-3));
+  CHECK(excess({HeadingRuleKind::kPointAt, 0, {100, 0}, 0.2}).first == 0);
+  // Sideways (body y) at heading 0: the tangent rule is a quarter turn off once moving.
+  const Vehicle& vehicle = *map.vehicle;
+  const Trajectory sideways = makeTrajectory(map, 2.0, 0.01, [&](double, const Vec3& v) {
+    return inverseDynamics(vehicle, v, Vec3(0, 0.5, 0));
+  });
+  map.heading = {HeadingRuleKind::kTangent, 0, Eigen::Vector2d::Zero(), 0.2};
+  const VerificationReport r = verifyTrajectory(map, sideways);
+  REQUIRE(findViolation(r, ViolationKind::kHeading));
+  CHECK(findViolation(r, ViolationKind::kHeading)->amount == Approx(kPi / 2 - 0.2).margin(1e-6));
+  // Below kTangentMinSpeed (0.5 t = 0.05 at t = 0.1 s) the rule is not checked.
+  CHECK(findViolation(r, ViolationKind::kHeading)->t_start == Approx(0.1).margin(2e-3));
+
+  map.heading = HeadingRule{};
+  PolygonObstacle short_box, long_box;
+  short_box.vertices = {{-1, -1}, {3, -1}, {3, 1}, {-1, 1}};
+  long_box.vertices = {{-1, -1}, {5, -1}, {5, 1}, {-1, 1}};
+  map.keep_in = {short_box};
+  VerificationReport k = verifyTrajectory(map, tr);
+  REQUIRE(findViolation(k, ViolationKind::kKeepIn));
+  CHECK(findViolation(k, ViolationKind::kKeepIn)->amount == Approx(4.2 - 3).margin(2e-3));
+  map.keep_in = {long_box};
+  k = verifyTrajectory(map, tr);
+  REQUIRE(k.passed);
+  CHECK(k.tasks.min_keep_in_margin == Approx(0.8).margin(1e-4));
+}
+
+TEST_CASE("task checks: waypoints passed in order, within tolerance, at rest where asked",
+          "[verify]") {
+  Map map = openMap();
+  map.goal.x = 4;
+  const Trajectory tr = straightRun(map, 1.0, 4.0);
+  MapWaypoint w;
+  w.x = 2;
+  map.waypoints = {w};
+  VerificationReport r = verifyTrajectory(map, tr);
+  INFO(r.summaryText());
+  REQUIRE(r.passed);
+  REQUIRE(r.tasks.waypoint_times.size() == 1);
+  CHECK(r.tasks.waypoint_times[0] == Approx(2.0).margin(1e-3));
+  REQUIRE(r.toJson()["tasks"]["waypoint_times"].size() == 1);
+
+  map.waypoints[0].y = 0.5;  // never nearer than 0.5
+  r = verifyTrajectory(map, tr);
+  REQUIRE(findViolation(r, ViolationKind::kWaypoint));
+  CHECK(findViolation(r, ViolationKind::kWaypoint)->amount == Approx(0.4).margin(1e-4));
+
+  map.waypoints[0].y = 0;
+  map.waypoints[0].stop = true;  // at 2 m/s there
+  map.waypoints[0].theta = 1.0;
+  r = verifyTrajectory(map, tr);
+  REQUIRE(findViolation(r, ViolationKind::kWaypointStop));
+  CHECK(findViolation(r, ViolationKind::kWaypointStop)->amount == Approx(2.0 - 0.1).margin(1e-3));
+  REQUIRE(findViolation(r, ViolationKind::kWaypointTheta));
+  CHECK(findViolation(r, ViolationKind::kWaypointTheta)->amount == Approx(0.8).margin(1e-9));
+
+  // In order: (3, 0) then (1, 0) cannot be, the second is missed after the first.
+  MapWaypoint a, b;
+  a.x = 3;
+  b.x = 1;
+  map.waypoints = {a, b};
+  r = verifyTrajectory(map, tr);
+  REQUIRE(findViolation(r, ViolationKind::kWaypoint));
+  // Recorded times are taken as they are; out of order they fail.
+  Trajectory timed = tr;
+  timed.waypoint_times = {3.0, 1.0};
+  r = verifyTrajectory(map, timed);
+  REQUIRE(findViolation(r, ViolationKind::kWaypointOrder));
+  map.waypoints = {b, a};
+  timed.waypoint_times = {std::sqrt(2.0), 4.0 - std::sqrt(2.0)};  // x = 1 and x = 3
+  r = verifyTrajectory(map, timed);
+  INFO(r.summaryText());
+  REQUIRE(r.passed);
+  CHECK(r.tasks.waypoint_times[1] == Approx(4.0 - std::sqrt(2.0)).margin(1e-3));
 }

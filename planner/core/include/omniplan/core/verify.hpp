@@ -31,22 +31,39 @@ struct VerificationOptions {
   double state_deviation_tolerance = 0.05;  // max |replay − stored| at the knots (∞-norm)
   double start_tolerance = 1e-6;            // states[0] vs the map's start (∞-norm)
   std::size_t max_violations = 20;          // episodes kept in the report, worst first
+  // The task checks (docs/formats.md §2.3): quantity − limit ≤ tol, heading error − rule's
+  // tolerance ≤ tol; keep-in uses clearance_tolerance, waypoint stops the stop tolerances.
+  double speed_tolerance = 0.01;            // m/s
+  double yaw_rate_tolerance = 0.01;         // rad/s
+  double acceleration_tolerance = 0.05;     // m/s²
+  double yaw_acceleration_tolerance = 0.1;  // rad/s²
+  double heading_tolerance = 0.01;          // rad
 };
 
 // Which check failed.
 enum class ViolationKind {
-  kReaction,      // N_i − ε below 0
-  kClearance,     // footprint into an obstacle
-  kVoltage,       // |U_i| above U_max
-  kBounds,        // footprint out of the map's bounds
-  kFriction,      // μN_i − |F_i| below 0
-  kGoalPosition,  // the replay ends outside the goal disk
-  kGoalTheta,     // ... off the goal course
-  kGoalSpeed,     // ... moving, when goal.stop
-  kGoalYawRate,   // ... turning, when goal.stop
-  kDeviation,     // replay vs stored states at the knots
-  kStart,         // states[0] is not the map's start
-  kVehicle,       // the trajectory's vehicle is not the map's
+  kReaction,         // N_i − ε below 0
+  kClearance,        // footprint into an obstacle
+  kVoltage,          // |U_i| above U_max
+  kBounds,           // footprint out of the map's bounds
+  kFriction,         // μN_i − |F_i| below 0
+  kGoalPosition,     // the replay ends outside the goal disk
+  kGoalTheta,        // ... off the goal course
+  kGoalSpeed,        // ... moving, when goal.stop
+  kGoalYawRate,      // ... turning, when goal.stop
+  kDeviation,        // replay vs stored states at the knots
+  kStart,            // states[0] is not the map's start
+  kVehicle,          // the trajectory's vehicle is not the map's
+  kSpeed,            // speed of S above limits.max_speed
+  kYawRate,          // |θ̇| above limits.max_yaw_rate
+  kAcceleration,     // |acceleration of S| above limits.max_acceleration
+  kYawAcceleration,  // |θ̈| above limits.max_yaw_acceleration
+  kHeading,          // the segment's heading rule off by more than its tolerance
+  kKeepIn,           // footprint out of the segment's keep-in polygons
+  kWaypoint,         // a waypoint passed farther than its position tolerance
+  kWaypointOrder,    // waypoints not passed in order
+  kWaypointTheta,    // ... off its heading
+  kWaypointStop,     // ... moving or turning, when it says stop
 };
 
 // The text form in reports and trajectory files ("reaction", "goal_position", ...).
@@ -119,6 +136,20 @@ class ReplayChecks {
       friction_track_;
 };
 
+// Figures of the task checks (verify_tasks.cpp), for maps that are not a single move.
+struct TaskFigures {
+  std::vector<double> waypoint_times;  // s, the passage of each waypoint
+  double max_waypoint_position_excess = -std::numeric_limits<double>::infinity();  // m
+  // Peak speed of S, |θ̇|, |acceleration of S|, |θ̈| (MotionLimitKind order), and where.
+  double peak[4] = {0, 0, 0, 0};
+  double peak_time[4] = {0, 0, 0, 0};
+  double max_heading_excess = -std::numeric_limits<double>::infinity();  // rad, error − tol
+  double max_heading_excess_time = 0;
+  double min_keep_in_margin = std::numeric_limits<double>::infinity();  // m
+  double min_keep_in_margin_time = 0;
+  nlohmann::json toJson() const;
+};
+
 struct VerificationReport {
   bool passed = false;
   double min_reaction_margin = 0;  // min over t, i of N_i − ε [N] (replayed)
@@ -147,8 +178,11 @@ struct VerificationReport {
   std::size_t violation_episodes = 0;          // before truncation to the report's bound
   std::optional<double> first_violation_time;  // earliest failing sample
   VerificationOptions options;                 // tolerances used
+  bool tasks_checked = false;                  // the map is not a single move (isSingleMove)
+  TaskFigures tasks;
 
   nlohmann::json toJson() const;
+  nlohmann::json singleMoveJson() const;  // toJson() without the task figures
   // A few lines for a person: pass/fail, the figures with their limits, the worst violations.
   std::string summaryText() const;
 };
