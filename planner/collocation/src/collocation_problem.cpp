@@ -47,7 +47,7 @@ void layOutPathRows(CollocationTranscription::Impl& d) {
   d.row_start.assign(d.P + 1, 0);
   d.row_start[0] = d.interval_rows * d.K;
   for (int p = 0; p < d.P; ++p) {
-    int rows = d.reaction_rows + d.friction_rows;
+    int rows = d.reaction_rows + d.friction_rows + d.tasks.rowCount(p);
     if (p > 0) {
       std::vector<int> all(C + d.Q);
       for (int o = 0; o < C + d.Q; ++o) all[o] = o;
@@ -92,6 +92,11 @@ CollocationTranscription::CollocationTranscription(const Map& map, const Colloca
   for (const BoxObstacle& box : map.boxes) d.hulls.push_back(boxVertices(box));
   for (const PolygonObstacle& polygon : map.polygons) d.hulls.push_back(polygon.vertices);
   d.ball_scale = map.vehicle->staticReactions().cwiseMax(1.0);
+  d.tasks = CollocationTaskRows(map, setup.clearance_margin,
+                                2 * static_cast<int>(setup.interval_fractions.size()) + 1,
+                                setup.point_segments);
+  if (map.limits.motion.max_yaw_rate)
+    d.yaw_rate_bound = map.vehicle->lambda() * *map.limits.motion.max_yaw_rate;
 
   d.K = static_cast<int>(setup.interval_fractions.size());
   d.P = 2 * d.K + 1;
@@ -167,6 +172,10 @@ void CollocationTranscription::bounds(double* xl, double* xu, double* gl, double
     for (int k = kTheta; k < kU; ++k) {
       lo[k] = -kInfinity;
       hi[k] = kInfinity;
+    }
+    if (d.yaw_rate_bound > 0) {  // max_yaw_rate: |θ̇| = |v3|/Λ
+      lo[kV + 2] = -d.yaw_rate_bound;
+      hi[kV + 2] = d.yaw_rate_bound;
     }
     if (p % 2) continue;
     for (int k = kU; k < kPointSize; ++k) {

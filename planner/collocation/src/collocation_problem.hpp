@@ -44,6 +44,9 @@ struct CollocationSetup {
   // clearance rows there, numbered circles first, then boxes, then polygons. Leaving out the
   // obstacles far from a point keeps the NLP small; the dense verification checks them all.
   std::vector<std::vector<int>> clearance_obstacles;
+  // Per point (2K + 1, or none: all in segment 0), the map segment whose heading rule and
+  // keep-in polygons the point's task rows take (collocation_task_rows.hpp).
+  std::vector<int> point_segments;
   double min_duration = 1e-2;  // s, bounds of T
   double max_duration = 1e3;
 };

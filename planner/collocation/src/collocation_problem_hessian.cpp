@@ -115,6 +115,7 @@ void CollocationTranscription::Impl::accumulateHessian(const double* x, double s
     const CollocationPoint z = point(x, p);
     const double* l = addWheelHessian(p, z.segment<3>(kV), lambda + pathRowStart(p));
     if (p > 0) addClearanceHessian(x, z, p, l);
+    tasks.addHessian(p, z, lambda + pathRowStart(p + 1) - tasks.rowCount(p), H[p]);
   }
   {
     const double lg = lambda[goal_row] / setup.goal_position_tolerance;
@@ -150,6 +151,10 @@ void CollocationTranscription::Impl::hessianEntries(Sink& out) const {
         out.add(base + rc[0], base + rc[1], h);
       }
     }
+    if (tasks.hasPoseCurvature())  // point_at: the x–y–θ block's off-diagonal entries
+      for (const auto& rc :
+           {std::make_pair(kY, kX), std::make_pair(kTheta, kX), std::make_pair(kTheta, kY)})
+        out.add(base + rc.first, base + rc.second, H[p](rc.first, rc.second));
     for (int col = kTheta; col < kPointSize; ++col) {
       if (col < kU) {
         out.add(durationIndex(), base + col, duration_cross[p](col));

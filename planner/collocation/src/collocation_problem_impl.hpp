@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "collocation_problem.hpp"
+#include "collocation_task_rows.hpp"
 
 namespace omniplan {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -77,6 +78,8 @@ struct CollocationTranscription::Impl {
   std::vector<CircleObstacle> circles;
   std::vector<std::vector<Vector2d>> hulls;  // boxes, then polygons
   Vec3 ball_scale;                           // per-wheel scale of the squared ball rows: D^N_i g
+  CollocationTaskRows tasks;                 // limits, heading rules, keep-in (none: single move)
+  double yaw_rate_bound = 0;                 // Λ max_yaw_rate on |v3| (0: none)
 
   int K = 0, P = 0, Q = 0;  // intervals, points, hulls
   int interval_rows = 12;   // 6 Simpson, 6 Hermite
@@ -142,6 +145,8 @@ struct CollocationTranscription::Impl {
   void clearanceRows(const double* x, const CollocationPoint& z, int p, int& row, Sink& out) const;
   template <class Sink>
   void goalRows(const double* x, Sink& out) const;
+  template <class Sink>
+  void taskRows(const CollocationPoint& z, int p, Sink& out) const;
   int countJacobianNonzeros() const;
   template <class Sink>
   void hessianEntries(Sink& out) const;

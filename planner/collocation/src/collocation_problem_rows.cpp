@@ -201,6 +201,17 @@ void CollocationTranscription::Impl::goalRows(const double* x, Sink& out) const 
   }
 }
 
+// Point p's task rows (the last of its path rows): every column is the point's own state.
+template <class Sink>
+void CollocationTranscription::Impl::taskRows(const CollocationPoint& z, int p, Sink& out) const {
+  int row = pathRowStart(p + 1) - tasks.rowCount(p);
+  for (int r = 0; r < tasks.rowCount(p); ++r, ++row) {
+    const CollocationTaskRows::Row t = tasks.row(p, r, z);
+    for (int i = 0; i < t.count; ++i) out.add(row, pointIndex(p) + t.columns[i], t.gradient[i]);
+    out.value(row, t.value);
+  }
+}
+
 // Every constraint row: out.value(row, g) and out.add(row, column, ∂g/∂x_column), in row order.
 template <class Sink>
 void CollocationTranscription::Impl::rows(const double* x, Sink& out) const {
@@ -211,6 +222,7 @@ void CollocationTranscription::Impl::rows(const double* x, Sink& out) const {
     int row = pathRowStart(p);
     wheelRows(z, p, row, out);
     if (p > 0) clearanceRows(x, z, p, row, out);
+    taskRows(z, p, out);
   }
   goalRows(x, out);
 }

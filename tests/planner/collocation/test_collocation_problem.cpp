@@ -25,6 +25,22 @@ CollocationGuess straightGuess(const Map& map, int intervals, double duration) {
   return test::straightGuess(map, intervals, duration);
 }
 
+// The test map with every task row: a speed limit, a yaw-rate limit, a heading rule of `kind`
+// (far from holding at the guess, so every term is active) and a keep-in square.
+Map taskMap(HeadingRuleKind kind) {
+  Map map = testMap(true);
+  map.limits.motion.max_speed = 1.2;
+  map.limits.motion.max_yaw_rate = 2.0;
+  map.heading.kind = kind;
+  map.heading.theta = 0.4;
+  map.heading.target = Eigen::Vector2d(1.0, 2.0);
+  map.heading.tolerance = 0.3;
+  PolygonObstacle square;
+  square.vertices = {{-10, -10}, {20, -10}, {20, 10}, {-10, 10}};
+  map.keep_in = {square};
+  return map;
+}
+
 CollocationSetup setupFor(const Map& map, int intervals, ReactionConstraintKind kind) {
   CollocationSetup setup;
   setup.interval_fractions.assign(intervals, 1.0 / intervals);
@@ -167,6 +183,46 @@ TEST_CASE("collocation: Jacobian and Hessian match finite differences", "[planne
   SECTION("clearance rows for some obstacles only") {
     checkDerivatives(testMap(true), ReactionConstraintKind::Exact, true);
   }
+  // The task rows (collocation_task_rows.hpp), one kind of heading rule each.
+  SECTION("max_speed, point_at heading, keep-in") {
+    checkDerivatives(taskMap(HeadingRuleKind::kPointAt), ReactionConstraintKind::Exact);
+  }
+  SECTION("tangent heading") {
+    checkDerivatives(taskMap(HeadingRuleKind::kTangent), ReactionConstraintKind::Exact);
+  }
+  SECTION("fixed heading, ball condition") {
+    checkDerivatives(taskMap(HeadingRuleKind::kFixed), ReactionConstraintKind::Ball);
+  }
+}
+
+TEST_CASE("collocation: task rows only on task maps; max_yaw_rate bounds v3",
+          "[planner][collocation]") {
+  const int K = 3;
+  const Map plain = testMap(true);
+  const Map tasks = taskMap(HeadingRuleKind::kPointAt);
+  const CollocationSetup setup = setupFor(plain, K, ReactionConstraintKind::Exact);
+  const CollocationTranscription a(plain, setup), b(tasks, setup);
+  REQUIRE(a.variables() == b.variables());
+  // Per point: a speed row and a heading row, and from p = 1 the keep-in square's 4 edges.
+  REQUIRE(b.constraints() - a.constraints() == 2 * (2 * K + 1) + 4 * (2 * K));
+  REQUIRE(b.hessianNonzeros() - a.hessianNonzeros() == 3 * (2 * K + 1));  // x–y–θ off-diagonal
+  std::vector<double> xl(b.variables()), xu(b.variables()), gl(b.constraints()),
+      gu(b.constraints());
+  b.bounds(xl.data(), xu.data(), gl.data(), gu.data());
+  const double bound = tasks.vehicle->lambda() * *tasks.limits.motion.max_yaw_rate;
+  REQUIRE(xu[15 + 5] == bound);  // knot 1's v3 (knot 0 is the fixed start)
+  REQUIRE(xl[15 + 5] == -bound);
+  // The task rows are inequalities ≥ 0, as every path row.
+  std::vector<double> al(a.variables()), au(a.variables()), agl(a.constraints()),
+      agu(a.constraints());
+  a.bounds(al.data(), au.data(), agl.data(), agu.data());
+  auto inequalities = [](const std::vector<double>& lo, const std::vector<double>& hi) {
+    int count = 0;
+    for (std::size_t r = 0; r < lo.size(); ++r) count += lo[r] == 0.0 && hi[r] > 1e18;
+    return count;
+  };
+  REQUIRE(inequalities(gl, gu) - inequalities(agl, agu) == b.constraints() - a.constraints());
+  REQUIRE(al[15 + 5] < -1e18);  // no yaw-rate bound on the single move
 }
 
 TEST_CASE("collocation: clearance rows for some obstacles are those rows of the full problem",

@@ -1,0 +1,49 @@
+#pragma once
+// The task rows of the transcription (docs/planning.md §4): at every point the motion limits
+// (max_speed as a row; max_yaw_rate is a bound on v3, see bounds()), the segment's heading rule
+// and, at points p ≥ 1, its keep-in edges, all ≥ 0 where they hold, from the one copy in
+// constraints/ (motion_limits, heading_rule, keep_in). A map that is a single move has none, and
+// its transcription is the same as before these rows existed. Private to the stage.
+#include <memory>
+#include <vector>
+
+#include "collocation_problem.hpp"
+#include "omniplan/constraints/heading_rule.hpp"
+#include "omniplan/constraints/keep_in.hpp"
+#include "omniplan/constraints/motion_limits.hpp"
+
+namespace omniplan {
+
+class CollocationTaskRows {
+ public:
+  CollocationTaskRows() = default;
+  // `point_segments`: the segment of each point (empty: all in segment 0).
+  CollocationTaskRows(const Map& map, double clearance_margin, int points,
+                      const std::vector<int>& point_segments);
+  bool active() const { return active_; }
+  bool hasPoseCurvature() const { return pose_curvature_; }  // point_at: x–y–θ Hessian terms
+  int rowCount(int p) const;
+  // Row r of point p at z: value, and ∂/∂z on the columns `columns[0..count)` (indices into z).
+  struct Row {
+    double value = 0;
+    int count = 0;
+    int columns[3] = {0, 0, 0};
+    double gradient[3] = {0, 0, 0};
+  };
+  Row row(int p, int r, const CollocationPoint& z) const;
+  // Σ_r λ_r ∇²row_r into point p's 9×9 block (the speed row's v–v, the heading rule's pose block).
+  void addHessian(int p, const CollocationPoint& z, const double* multipliers,
+                  Eigen::Matrix<double, 9, 9>& H) const;
+
+ private:
+  int segmentOf(int p) const { return point_segments_.empty() ? 0 : point_segments_[p]; }
+  std::shared_ptr<const Vehicle> vehicle_;
+  bool active_ = false, pose_curvature_ = false;
+  double max_speed_ = 0;  // 0: no speed row
+  double clearance_margin_ = 0;
+  std::vector<HeadingRule> headings_;     // per segment
+  std::vector<KeepInCondition> keep_in_;  // per segment
+  std::vector<int> point_segments_;
+};
+
+}  // namespace omniplan
