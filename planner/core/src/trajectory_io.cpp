@@ -57,7 +57,8 @@ const json_fields::KeyList kKeys = {
     "map",      "vehicle",         "stage",         "control_interpolation",
     "t",        "states",          "controls",      "reactions",
     "duration", "reaction_margin", "voltage_limit", "planner",
-    "seed",     "planning_time",   "verification",  "feedback"};
+    "seed",     "planning_time",   "verification",  "waypoint_times",
+    "feedback"};
 
 json feedbackToJson(const TrajectoryFeedback& f) {
   json gains = json::array();
@@ -176,6 +177,7 @@ json trajectoryToJson(const Trajectory& tr) {
             {"seed", tr.seed},
             {"planning_time", tr.planning_time},
             {"verification", tr.verification}};
+  if (!tr.waypoint_times.empty()) j["waypoint_times"] = tr.waypoint_times;
   if (tr.feedback) j["feedback"] = feedbackToJson(*tr.feedback);
   return j;
 }
@@ -238,6 +240,18 @@ Trajectory trajectoryFromJson(const json& j, const std::string& path) {
   tr.planning_time = jf::nonNegative(member("planning_time"), field("planning_time"));
   tr.verification = member("verification");
   jf::requireObject(tr.verification, field("verification"));
+  if (jf::has(j, "waypoint_times")) {
+    const json& times = j["waypoint_times"];
+    jf::requireArray(times, field("waypoint_times"), 0);
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      const std::string path = jf::index(field("waypoint_times"), k);
+      const double t = jf::number(times[k], path);
+      if (t < tr.t.front() || t > tr.t.back()) throw InputError(path, "outside [t[0], t[last]]");
+      if (k > 0 && !(t > tr.waypoint_times.back()))
+        throw InputError(path, "times must increase strictly");
+      tr.waypoint_times.push_back(t);
+    }
+  }
   if (jf::has(j, "feedback")) tr.feedback = feedbackFromJson(j["feedback"], field("feedback"), n);
   return tr;
 }
