@@ -20,6 +20,7 @@ struct ProfileOptions {
   std::optional<double> voltage_limit;
   std::optional<double> margin;
   std::optional<double> friction;
+  std::optional<double> max_speed, max_yaw_rate, max_acceleration, max_yaw_acceleration;
   bool json = false;
   std::string out;
   std::string report;
@@ -42,6 +43,16 @@ int runProfile(const ProfileOptions& o) {
       throw InputError("--friction", "must be a positive number");
     problem.limits.friction = *o.friction;
   }
+  auto cap = [](const std::optional<double>& option, const char* name, std::optional<double>& out) {
+    if (!option) return;
+    if (!(*option > 0) || !std::isfinite(*option))
+      throw InputError(name, "must be a positive number");
+    out = *option;
+  };
+  cap(o.max_speed, "--max-speed", problem.limits.max_speed);
+  cap(o.max_yaw_rate, "--max-yaw-rate", problem.limits.max_yaw_rate);
+  cap(o.max_acceleration, "--max-acceleration", problem.limits.max_acceleration);
+  cap(o.max_yaw_acceleration, "--max-yaw-acceleration", problem.limits.max_yaw_acceleration);
   const Vehicle& vehicle = *problem.vehicle;
   const Path path = Path::fromPoses(problem.samples, problem.closed, vehicle.lambda(),
                                     problem.from_trajectory ? "trajectory.states" : "path.samples");
@@ -56,8 +67,9 @@ int runProfile(const ProfileOptions& o) {
   if (!check.passed) {
     std::cerr
         << "omniplan profile: the profile failed verification by re-simulation (min N - eps = "
-        << check.min_reaction_margin << " N, max |U| = " << check.max_voltage
-        << " V); nothing was written\n";
+        << check.min_reaction_margin << " N, max |U| = " << check.max_voltage << " V"
+        << (check.motion_limits_held ? "" : ", a motion limit exceeded")
+        << "); nothing was written\n";
     return kVerificationFailed;
   }
   // Time share of each binding constraint (by knot intervals).
@@ -95,6 +107,15 @@ int runProfile(const ProfileOptions& o) {
   std::printf("limits: Umax = %g V, eps = %g N, friction %s\n", problem.limits.voltage_limit,
               problem.limits.reaction_margin,
               problem.limits.friction ? std::to_string(*problem.limits.friction).c_str() : "none");
+  auto printCap = [](const char* name, const std::optional<double>& cap, double peak,
+                     const char* unit) {
+    if (cap) std::printf("  %s = %g %s (replayed peak %.5g)\n", name, *cap, unit, peak);
+  };
+  printCap("max_speed", problem.limits.max_speed, check.max_speed, "m/s");
+  printCap("max_yaw_rate", problem.limits.max_yaw_rate, check.max_yaw_rate, "rad/s");
+  printCap("max_acceleration", problem.limits.max_acceleration, check.max_acceleration, "m/s^2");
+  printCap("max_yaw_acceleration", problem.limits.max_yaw_acceleration, check.max_yaw_acceleration,
+           "rad/s^2");
   std::printf("minimum time rest to rest: %.6f s (discrete reachability), peak rate %.5f\n",
               profile.duration(), j["peak_rate"].get<double>());
   std::printf("binding constraint, share of the time:\n");
@@ -124,6 +145,13 @@ void addProfileCommand(CLI::App& app, Runner& run) {
   sub->add_option("--voltage-limit", o->voltage_limit, "U_max [V] (overrides the file; inf: none)");
   sub->add_option("--margin", o->margin, "reaction margin eps [N] (overrides the file)");
   sub->add_option("--friction", o->friction, "friction coefficient mu (overrides the file)");
+  sub->add_option("--max-speed", o->max_speed, "cap on |v_S| [m/s] (overrides the file)");
+  sub->add_option("--max-yaw-rate", o->max_yaw_rate,
+                  "cap on |yaw rate| [rad/s] (overrides the file)");
+  sub->add_option("--max-acceleration", o->max_acceleration,
+                  "cap on |a_S| [m/s^2] (overrides the file)");
+  sub->add_option("--max-yaw-acceleration", o->max_yaw_acceleration,
+                  "cap on |yaw acceleration| [rad/s^2] (overrides the file)");
   sub->add_flag("--json", o->json, "print one JSON object");
   sub->add_option("--out", o->out, "also write the JSON object to this file");
   sub->add_option("--report", o->report, "write an SVG report");

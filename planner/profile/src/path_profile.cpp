@@ -15,6 +15,9 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // A change of the voltages at a knot above this [V] is a switch and gets its own table row.
 constexpr double kSwitchVoltageJump = 1e-2;
+// verifyProfile: a replayed peak may exceed its motion limit by this share of the limit (the
+// discrete profile holds the limits at the knots; between them it may exceed them by O(Δs)).
+constexpr double kMotionLimitTolerance = 0.01;
 
 // Solves the tridiagonal system lower[i] x[i-1] + diag[i] x[i] + upper[i] x[i+1] = rhs[i]
 // (Thomas algorithm; the spline systems are diagonally dominant). Overwrites rhs with x.
@@ -215,6 +218,17 @@ PathVelocityMap pathVelocityMap(const Vehicle& vehicle, const PathPoint& point) 
 
 // ---- Constraints ----
 
+MotionQuantities motionQuantities(const Vehicle& vehicle, const Vec3& v, const Vec3& U) {
+  const Vec3 dv = vdot(vehicle, v, U);
+  MotionQuantities q;
+  q.speed = std::hypot(v(0), v(1));
+  q.yaw_rate = v(2) / vehicle.lambda();
+  // d/dt R(θ)(v1, v2) = R(θ)[(v̇1, v̇2) + θ̇ (−v2, v1)] (docs/model.md §2).
+  q.acceleration = Eigen::Vector2d(dv(0) - q.yaw_rate * v(1), dv(1) + q.yaw_rate * v(0));
+  q.yaw_acceleration = dv(2) / vehicle.lambda();
+  return q;
+}
+
 ProfileConstraintSet::ProfileConstraintSet(const Vehicle& vehicle, const ProfileLimits& limits)
     : vehicle_(&vehicle),
       limits_(limits),
@@ -230,6 +244,19 @@ ProfileConstraintSet::ProfileConstraintSet(const Vehicle& vehicle, const Profile
     slip_.emplace(vehicle, *limits.friction);
     count_ += 6;
   }
+  motion_first_ = count_;
+  auto checkCap = [](const std::optional<double>& cap, const char* field) {
+    if (cap && !(*cap > 0 && std::isfinite(*cap)))
+      throw InputError(std::string("limits.") + field, "must be a positive number");
+  };
+  checkCap(limits.max_speed, "max_speed");
+  checkCap(limits.max_yaw_rate, "max_yaw_rate");
+  checkCap(limits.max_acceleration, "max_acceleration");
+  checkCap(limits.max_yaw_acceleration, "max_yaw_acceleration");
+  if (limits.max_speed) count_ += 1;
+  if (limits.max_yaw_rate) count_ += 2;
+  if (limits.max_acceleration) count_ += kAccelerationFacets;
+  if (limits.max_yaw_acceleration) count_ += 2;
 }
 
 std::string ProfileConstraintSet::name(int k) const {
@@ -239,7 +266,23 @@ std::string ProfileConstraintSet::name(int k) const {
     if (k < 6) return rowName(k % 3, k < 3 ? "U# <= Umax" : "U# >= -Umax");
     k -= 6;
   }
-  return rowName(k % 3, k < 3 ? "mu N# - F# >= 0" : "mu N# + F# >= 0");
+  if (slip_) {
+    if (k < 6) return rowName(k % 3, k < 3 ? "mu N# - F# >= 0" : "mu N# + F# >= 0");
+    k -= 6;
+  }
+  if (limits_.max_speed) {
+    if (k == 0) return "speed <= max_speed";
+    k -= 1;
+  }
+  if (limits_.max_yaw_rate) {
+    if (k < 2) return k == 0 ? "yaw rate <= max" : "yaw rate >= -max";
+    k -= 2;
+  }
+  if (limits_.max_acceleration) {
+    if (k < kAccelerationFacets) return "acceleration <= max";
+    k -= kAccelerationFacets;
+  }
+  return k == 0 ? "yaw acceleration <= max" : "yaw acceleration >= -max";
 }
 
 void ProfileConstraintSet::values(const Vec3& v, const Vec3& U,
@@ -254,6 +297,25 @@ void ProfileConstraintSet::values(const Vec3& v, const Vec3& U,
   if (slip_) {
     const Eigen::Matrix<double, 6, 1> g = slip_->smoothValue(v, U);
     for (int i = 0; i < 6; ++i) out[k++] = g(i);
+  }
+  if (k == count_) return;
+  const MotionQuantities q = motionQuantities(*vehicle_, v, U);
+  if (limits_.max_speed) out[k++] = *limits_.max_speed * *limits_.max_speed - q.speed * q.speed;
+  if (limits_.max_yaw_rate) {
+    out[k++] = *limits_.max_yaw_rate - q.yaw_rate;
+    out[k++] = *limits_.max_yaw_rate + q.yaw_rate;
+  }
+  if (limits_.max_acceleration) {
+    const double reach = *limits_.max_acceleration * std::cos(kPi / kAccelerationFacets);
+    for (int f = 0; f < kAccelerationFacets; ++f) {
+      const double angle = 2 * kPi * f / kAccelerationFacets;
+      out[k++] =
+          reach - (std::cos(angle) * q.acceleration(0) + std::sin(angle) * q.acceleration(1));
+    }
+  }
+  if (limits_.max_yaw_acceleration) {
+    out[k++] = *limits_.max_yaw_acceleration - q.yaw_acceleration;
+    out[k++] = *limits_.max_yaw_acceleration + q.yaw_acceleration;
   }
 }
 
@@ -551,6 +613,11 @@ ProfileVerification verifyProfile(const Vehicle& vehicle, const ProfileLimits& l
     const SimState& state = replay.states[i];
     const Vec3 v = state.segment<3>(3);
     checks.sample(t, state.head<2>(), v, replay.controls[i]);
+    const MotionQuantities q = motionQuantities(vehicle, v, replay.controls[i]);
+    out.max_speed = std::max(out.max_speed, q.speed);
+    out.max_yaw_rate = std::max(out.max_yaw_rate, std::abs(q.yaw_rate));
+    out.max_acceleration = std::max(out.max_acceleration, q.acceleration.norm());
+    out.max_yaw_acceleration = std::max(out.max_yaw_acceleration, std::abs(q.yaw_acceleration));
     // The profile between knots (s̈ constant on each knot interval; e and the pose linear in s),
     // for the deviation figures.
     while (knot + 2 < n && profile.t[knot + 1] <= t) ++knot;
@@ -576,7 +643,14 @@ ProfileVerification verifyProfile(const Vehicle& vehicle, const ProfileLimits& l
   if (checks.frictionChecked()) out.min_friction_margin = extremes.min_friction_margin;
   out.checks = extremes.checks;
   out.final_speed = replay.states.back().segment<3>(3).norm();
-  out.passed = checks.dynamicsWithinTolerance();
+  auto holds = [](double peak, const std::optional<double>& cap) {
+    return !cap || peak <= *cap * (1 + kMotionLimitTolerance);
+  };
+  out.motion_limits_held = holds(out.max_speed, limits.max_speed) &&
+                           holds(out.max_yaw_rate, limits.max_yaw_rate) &&
+                           holds(out.max_acceleration, limits.max_acceleration) &&
+                           holds(out.max_yaw_acceleration, limits.max_yaw_acceleration);
+  out.passed = checks.dynamicsWithinTolerance() && out.motion_limits_held;
   return out;
 }
 

@@ -50,7 +50,9 @@ PathProblem pathProblemFromJson(const json& j, const std::string& base_dir) {
   if (jf::has(j, "limits")) {
     const json& limits = j["limits"];
     jf::requireObject(limits, "path.limits");
-    jf::requireKnownKeys(limits, "path.limits", {"voltage", "reaction_margin", "friction"});
+    jf::requireKnownKeys(limits, "path.limits",
+                         {"voltage", "reaction_margin", "friction", "max_speed", "max_yaw_rate",
+                          "max_acceleration", "max_yaw_acceleration"});
     if (jf::has(limits, "voltage") && !limits["voltage"].is_null())
       problem.limits.voltage_limit = jf::positive(limits["voltage"], "path.limits.voltage");
     if (jf::has(limits, "reaction_margin"))
@@ -58,6 +60,14 @@ PathProblem pathProblemFromJson(const json& j, const std::string& base_dir) {
           jf::nonNegative(limits["reaction_margin"], "path.limits.reaction_margin");
     if (jf::has(limits, "friction") && !limits["friction"].is_null())
       problem.limits.friction = jf::positive(limits["friction"], "path.limits.friction");
+    auto cap = [&limits](const char* key, std::optional<double>& out) {
+      if (jf::has(limits, key) && !limits[key].is_null())
+        out = jf::positive(limits[key], std::string("path.limits.") + key);
+    };
+    cap("max_speed", problem.limits.max_speed);
+    cap("max_yaw_rate", problem.limits.max_yaw_rate);
+    cap("max_acceleration", problem.limits.max_acceleration);
+    cap("max_yaw_acceleration", problem.limits.max_yaw_acceleration);
   }
   // Checked here so the message names the file's field (Path::fromPoses checks the rest).
   if (problem.samples.size() < 4)

@@ -175,10 +175,20 @@ json finiteOrNull(double value) {
   return std::isfinite(value) ? json(value) : json(nullptr);
 }
 
+namespace {
+json optionalOrNull(const std::optional<double>& value) {
+  return value ? json(*value) : json(nullptr);
+}
+}  // namespace
+
 json limitsToJson(const ProfileLimits& limits) {
   return {{"voltage", finiteOrNull(limits.voltage_limit)},
           {"reaction_margin", limits.reaction_margin},
-          {"friction", limits.friction ? json(*limits.friction) : json(nullptr)}};
+          {"friction", limits.friction ? json(*limits.friction) : json(nullptr)},
+          {"max_speed", optionalOrNull(limits.max_speed)},
+          {"max_yaw_rate", optionalOrNull(limits.max_yaw_rate)},
+          {"max_acceleration", optionalOrNull(limits.max_acceleration)},
+          {"max_yaw_acceleration", optionalOrNull(limits.max_yaw_acceleration)}};
 }
 
 json speedProfileToJson(const SpeedProfile& profile) {
@@ -206,7 +216,12 @@ json verificationToJson(const ProfileVerification& v) {
               {"max_rate_error", v.max_rate_error},
               {"max_position_error", v.max_position_error},
               {"final_speed", v.final_speed}};
-  out["min_friction_margin"] = v.min_friction_margin ? json(*v.min_friction_margin) : json(nullptr);
+  out["min_friction_margin"] = optionalOrNull(v.min_friction_margin);
+  out["max_speed"] = v.max_speed;
+  out["max_yaw_rate"] = v.max_yaw_rate;
+  out["max_acceleration"] = v.max_acceleration;
+  out["max_yaw_acceleration"] = v.max_yaw_acceleration;
+  out["motion_limits_held"] = v.motion_limits_held;
   return out;
 }
 

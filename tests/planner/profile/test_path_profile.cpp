@@ -16,20 +16,7 @@
 using namespace omniplan;
 using test::limitsWith;
 using test::paperVehicle;
-
-namespace {
-
-// An S-shaped path with a turning heading: x = t, y = 0.4 sin(πt), θ = 0.6 sin(πt/2), t ∈ [0, 2].
-std::vector<Vec3> sCurvePoses(int n) {
-  std::vector<Vec3> poses;
-  for (int k = 0; k < n; ++k) {
-    const double t = 2.0 * k / (n - 1);
-    poses.emplace_back(t, 0.4 * std::sin(M_PI * t), 0.6 * std::sin(0.5 * M_PI * t));
-  }
-  return poses;
-}
-
-}  // namespace
+using test::sCurvePoses;
 
 TEST_CASE("path velocity map: v = e ṡ and e′ is the derivative of e", "[profile]") {
   const Vehicle& vehicle = paperVehicle();

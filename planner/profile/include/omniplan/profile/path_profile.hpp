@@ -76,7 +76,24 @@ struct ProfileLimits {
   double voltage_limit = std::numeric_limits<double>::infinity();  // U_max [V] (∞: none)
   double reaction_margin = 0;                                      // ε [N]
   std::optional<double> friction;                                  // μ (adds |F_i| ≤ μ N_i)
+  // Motion limits (docs/profiles.md §2.7), each only when set: |(v1, v2)| [m/s], |θ̇| [rad/s],
+  // |a_S| (acceleration of S) [m/s²] and |θ̈| [rad/s²].
+  std::optional<double> max_speed, max_yaw_rate, max_acceleration, max_yaw_acceleration;
 };
+
+// |a_S| ≤ a_max enters the phase plane as kAccelerationFacets half-planes n_k · a_S ≤ a_max
+// cos(π/kAccelerationFacets): the polygon lies inside the disk, so the cap holds exactly at the
+// knots and binds at most 2 % below it.
+inline constexpr int kAccelerationFacets = 16;
+
+// The quantities the motion limits bound, at pseudovelocity v with voltages U.
+struct MotionQuantities {
+  double speed = 0;              // |(v1, v2)| [m/s]
+  double yaw_rate = 0;           // θ̇ = v3/Λ [rad/s]
+  Eigen::Vector2d acceleration;  // a_S in the platform frame: (v̇1 − θ̇ v2, v̇2 + θ̇ v1) [m/s²]
+  double yaw_acceleration = 0;  // θ̈ = v̇3/Λ [rad/s²]
+};
+MotionQuantities motionQuantities(const Vehicle& vehicle, const Vec3& v, const Vec3& U);
 
 // a s̈ + b ṡ² + c ṡ + d ≥ 0.
 struct PhaseConstraint {
@@ -85,7 +102,9 @@ struct PhaseConstraint {
   double value(double accel, double rate) const { return a * accel + steady(rate); }
 };
 
-inline constexpr int kMaxProfileConstraints = 15;  // 3 reactions + 6 voltage + 6 no-slip
+// 3 reactions + 6 voltage + 6 no-slip + 1 speed + 2 yaw rate + the acceleration facets + 2 yaw
+// acceleration.
+inline constexpr int kMaxProfileConstraints = 15 + 1 + 2 + kAccelerationFacets + 2;
 
 // Every constraint at one path point.
 struct PhaseConstraints {
@@ -106,7 +125,9 @@ struct AccelInterval {
 
 // The smooth constraints g_k(v, U) ≥ 0 of a profile, built from the shared constraint classes:
 // rows 0–2 N_i − ε (ReactionCondition); then, when U_max is finite, U_max − U_i and U_max + U_i
-// (VoltageBox); then, when μ is set, μN_i − F_i and μN_i + F_i (NoSlipCondition).
+// (VoltageBox); then, when μ is set, μN_i − F_i and μN_i + F_i (NoSlipCondition); then each
+// motion limit that is set: max_speed² − |(v1, v2)|², ω_max ∓ θ̇, the acceleration facets
+// a_max cos(π/M) − n_k · a_S, α_max ∓ θ̈ (all affine in (s̈, ṡ², ṡ, 1) along a path).
 class ProfileConstraintSet {
  public:
   ProfileConstraintSet(const Vehicle& vehicle, const ProfileLimits& limits);
@@ -130,6 +151,7 @@ class ProfileConstraintSet {
   VoltageBox box_;
   std::optional<NoSlipCondition> slip_;
   int count_ = 3;
+  int motion_first_ = 3;  // index of the first motion-limit row
 };
 
 // U from inverse dynamics at (ṡ, s̈) on the path.
@@ -224,6 +246,9 @@ struct ProfileVerification {
   double final_speed = 0;                     // |v| at the end of the replay
   std::size_t checks = 0;
   std::string control = "table, linear interpolation";
+  // Peaks of the replay, checked against the motion limits that are set.
+  double max_speed = 0, max_yaw_rate = 0, max_acceleration = 0, max_yaw_acceleration = 0;
+  bool motion_limits_held = true;
 };
 
 // The replay verifiers' one tolerance struct (core/verify.hpp); the profile check reads its
@@ -231,7 +256,9 @@ struct ProfileVerification {
 using ProfileVerificationOptions = VerificationOptions;
 
 // Replays the profile's voltages (linear interpolation between knots) with the adaptive
-// integrator from the profile's start state and checks N_i − ε, |U_i| and μN_i − |F_i|.
+// integrator from the profile's start state and checks N_i − ε, |U_i| and μN_i − |F_i|, and the
+// motion limits that are set (each within 1 % of itself: between knots the discrete profile may
+// exceed a cap it holds at the knots by O(Δs)).
 ProfileVerification verifyProfile(const Vehicle& vehicle, const ProfileLimits& limits,
                                   const SpeedProfile& profile,
                                   const ProfileVerificationOptions& options = {});

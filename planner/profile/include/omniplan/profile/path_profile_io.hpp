@@ -21,7 +21,9 @@ struct PathProblem {
 
 // {"name"?, "vehicle": file (relative to the path file's folder) or object, "samples":
 // [[x, y, θ], …], "closed"?, "limits"?: {"voltage"?: V or null, "reaction_margin"?: N,
-// "friction"?: μ or null}}. Errors name the field under "path", e.g. "path.samples[3]: ...".
+// "friction"?: μ or null, "max_speed"?, "max_yaw_rate"?, "max_acceleration"?,
+// "max_yaw_acceleration"?: a positive cap or null}}. Errors name the field under "path", e.g.
+// "path.samples[3]: ...".
 PathProblem pathProblemFromJson(const nlohmann::json& j, const std::string& base_dir);
 // Reads a path file, or a trajectory file (recognised by its "states").
 PathProblem loadPathProblem(const std::string& file);
