@@ -4,6 +4,8 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/control/PathControl.h>
@@ -106,26 +108,70 @@ Trajectory rolloutTrajectory(const KinodynamicModel& model, const std::vector<Ve
   return trajectory;
 }
 
-KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& options) {
-  KinodynamicResult result;
-  result.planner = canonicalPlannerName(options.planner);
-  OmplLogLevel quiet(ompl::msg::LOG_WARN);
-  seedOmpl(options.seed);  // before any OMPL object of this run exists
-  ko::Problem problem = ko::makeProblem(map, options);
-  ompl::base::PlannerPtr planner = ko::makePlanner(problem, result.planner, options);
+namespace {
+
+// A heading tolerance that accepts every heading (goal errors are in [0, π]; also after the
+// planner scales the tolerance by goal_tolerance_scale).
+constexpr double kAnyHeading = 4.0;
+
+// The map of segment k (docs/planning.md §3.2): from `start` to the segment's end as the goal,
+// with the segment's heading rule and keep-in and no waypoints, so that the one-move machinery
+// plans it. For a map without waypoints and segment 0 it equals the map.
+Map segmentMap(const Map& map, std::size_t segment, const PlanarState& start) {
+  Map out = map;
+  out.waypoints.clear();
+  out.start.x = start(0);
+  out.start.y = start(1);
+  out.start.theta = start(2);
+  out.start.v = start.tail<3>();
+  const MapWaypoint end = segmentEnd(map, segment);
+  out.goal.x = end.x;
+  out.goal.y = end.y;
+  out.goal.theta = end.theta.value_or(0.0);
+  out.goal.position_tolerance = end.position_tolerance;
+  out.goal.theta_tolerance = end.theta ? end.theta_tolerance : kAnyHeading;
+  out.goal.stop = end.stop;
+  out.heading = segmentHeading(map, segment);
+  out.goal.heading.reset();
+  out.keep_in = segmentKeepIn(map, segment);
+  out.goal.keep_in.clear();
+  return out;
+}
+
+// The search of one segment: its own OMPL problem, seed and budgets.
+struct SegmentSearch {
+  bool solved = false;
+  bool approximate = false;
+  bool stopped_by_time = false;
+  unsigned long iterations = 0, first_solution_iteration = 0;
+  double first_solution_time = 0;  // s since the whole search started
+  double goal_distance = std::numeric_limits<double>::infinity();
+  PlanarState approximate_end;  // closest approach when not solved but approximate
+  Trajectory trajectory;        // when solved
+  std::size_t controls = 0;
+  MotionMargins margins;
+};
+
+SegmentSearch searchSegment(const Map& segment_map, const KinodynamicOptions& options,
+                            unsigned long seed, double time_limit, unsigned long max_iterations,
+                            std::chrono::steady_clock::time_point start,
+                            const std::string& planner_name, double progress_offset_iterations) {
+  SegmentSearch out;
+  seedOmpl(seed);  // before any OMPL object of this segment exists
+  ko::Problem problem = ko::makeProblem(segment_map, options);
+  ompl::base::PlannerPtr planner = ko::makePlanner(problem, planner_name, options);
 
   ko::SearchCounters& counters = *problem.counters;
-  counters.start = std::chrono::steady_clock::now();
+  counters.start = start;
   auto elapsed = [&counters] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - counters.start).count();
   };
-  const bool improves = result.planner == "SST";  // the others stop at their first solution
+  const bool improves = planner_name == "SST";  // the others stop at their first solution
   double next_progress = options.progress_interval;
-  bool stopped_by_time = false;
   // Deterministic stops first (iteration budgets), then the wall clock.
   ompl::base::PlannerTerminationCondition ptc([&]() -> bool {
     const unsigned long iteration = ++counters.iterations;
-    if (options.max_iterations > 0 && iteration >= options.max_iterations) return true;
+    if (max_iterations > 0 && iteration >= max_iterations) return true;
     if (counters.first_solution_iteration > 0) {
       if (!improves) return true;
       const auto extra =
@@ -135,15 +181,15 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
       if (iteration >= counters.first_solution_iteration + extra) return true;
     }
     const double now = elapsed();
-    if (now >= options.time_limit) {
-      stopped_by_time = true;
+    if (now >= time_limit) {
+      out.stopped_by_time = true;
       return true;
     }
     if (options.progress && now >= next_progress) {
       next_progress = now + options.progress_interval;
       KinodynamicProgress progress;
       progress.elapsed = now;
-      progress.iterations = iteration;
+      progress.iterations = static_cast<unsigned long>(progress_offset_iterations) + iteration;
       progress.solved = counters.first_solution_iteration > 0;
       progress.best_duration = progress.solved ? counters.best_duration : 0;
       options.progress(progress);
@@ -151,26 +197,19 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
     return false;
   });
   planner->solve(ptc);
-  result.planning_time = elapsed();
-  result.iterations = counters.iterations;
-  result.stopped_by_time_limit = stopped_by_time;
-  result.first_solution_iteration = counters.first_solution_iteration;
-  result.first_solution_time = counters.first_solution_time;
+  out.iterations = counters.iterations;
+  out.first_solution_iteration = counters.first_solution_iteration;
+  out.first_solution_time = counters.first_solution_time;
 
   const auto& pdef = problem.pdef;
-  result.goal_distance = std::numeric_limits<double>::infinity();
-  if (pdef->getSolutionCount() > 0) {
-    const ompl::base::PlannerSolution best = pdef->getSolutions().front();
-    result.goal_distance = best.difference_;
-  }
+  if (pdef->getSolutionCount() > 0) out.goal_distance = pdef->getSolutions().front().difference_;
   if (!pdef->hasExactSolution()) {
     if (pdef->getSolutionCount() > 0) {  // the closest approach, for the message
-      result.approximate = true;
+      out.approximate = true;
       auto* approx = pdef->getSolutionPath()->as<ompl::control::PathControl>();
-      result.goal_error =
-          goalError(*map.vehicle, map.goal, ko::readPlanar(approx->getStates().back()));
+      out.approximate_end = ko::readPlanar(approx->getStates().back());
     }
-    return result;
+    return out;
   }
 
   auto* path = pdef->getSolutionPath()->as<ompl::control::PathControl>();
@@ -182,31 +221,124 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
     controls.emplace_back(u[0], u[1], u[2]);
     durations.push_back(path->getControlDuration(k));
   }
-  result.trajectory = rolloutTrajectory(*problem.model, controls, durations,
-                                        options.propagation_step, &result.margins);
-  result.segments = controls.size();
-  for (std::size_t k = 1; k < result.trajectory.states.size(); ++k)
-    result.path_length +=
-        (result.trajectory.states[k].head<2>() - result.trajectory.states[k - 1].head<2>()).norm();
-  const PlanarState& end = result.trajectory.states.back();
-  result.goal_error = goalError(*map.vehicle, map.goal, end);
+  out.trajectory = rolloutTrajectory(*problem.model, controls, durations, options.propagation_step,
+                                     &out.margins);
+  out.controls = controls.size();
+  const PlanarState& end = out.trajectory.states.back();
+  const GoalError goal_error = goalError(*segment_map.vehicle, segment_map.goal, end);
   // The rollout repeats the planner's own propagation, so it must land where the planner did
   // (up to rounding: the planner's states hold θ wrapped, the rollout's θ is continuous).
   const PlanarState planner_end = ko::readPlanar(path->getStates().back());
   const double mismatch = std::hypot(end(0) - planner_end(0), end(1) - planner_end(1));
   constexpr double kRounding = 1e-9;
-  const bool margins_hold = result.margins.reaction >= -kRounding &&
-                            result.margins.friction >= -kRounding &&
-                            result.margins.clearance >= -kRounding;
+  const bool margins_hold = out.margins.reaction >= -kRounding &&
+                            out.margins.friction >= -kRounding &&
+                            out.margins.clearance >= -kRounding && out.margins.task >= -kRounding;
   if (!(mismatch < 1e-6) || !margins_hold ||
-      !goalSatisfied(result.goal_error, problem.goal->tolerance(), map.goal.stop))
+      !goalSatisfied(goal_error, problem.goal->tolerance(), segment_map.goal.stop))
     throw std::logic_error(
         "kinodynamic: the rollout of the planner's controls disagrees with the planner (end "
         "position off by " +
-        std::to_string(mismatch) + " m, margins " + std::to_string(result.margins.reaction) +
-        " N, " + std::to_string(result.margins.friction) + " N, " +
-        std::to_string(result.margins.clearance) + " m, goal error " +
-        std::to_string(result.goal_error.position) + " m)");
+        std::to_string(mismatch) + " m, margins " + std::to_string(out.margins.reaction) + " N, " +
+        std::to_string(out.margins.friction) + " N, " + std::to_string(out.margins.clearance) +
+        " m, task " + std::to_string(out.margins.task) + ", goal error " +
+        std::to_string(goal_error.position) + " m)");
+  out.solved = true;
+  return out;
+}
+
+// Appends `piece` (which starts where `whole` ends) to `whole`: the junction knot once, with the
+// piece's first control (ZOH: the control that acts from there on).
+void appendPiece(Trajectory& whole, const Trajectory& piece) {
+  if (whole.t.empty()) {
+    whole = piece;
+    return;
+  }
+  const double offset = whole.t.back();
+  whole.t.pop_back();
+  whole.states.pop_back();
+  whole.controls.pop_back();
+  whole.reactions.pop_back();
+  for (std::size_t k = 0; k < piece.t.size(); ++k) {
+    whole.t.push_back(offset + piece.t[k]);
+    whole.states.push_back(piece.states[k]);
+    whole.controls.push_back(piece.controls[k]);
+    whole.reactions.push_back(piece.reactions[k]);
+  }
+}
+
+}  // namespace
+
+KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& options) {
+  KinodynamicResult result;
+  result.planner = canonicalPlannerName(options.planner);
+  OmplLogLevel quiet(ompl::msg::LOG_WARN);
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&start] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  const std::size_t segments = segmentCount(map);
+  PlanarState from;
+  from << map.start.x, map.start.y, map.start.theta, map.start.v;
+  Trajectory whole;
+  std::vector<double> passage_times;
+  unsigned long iterations = 0;
+  result.goal_distance = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < segments; ++k) {
+    const Map segment_map = segmentMap(map, k, from);
+    // What is left of the budgets, shared equally by the segments still to plan: time a segment
+    // does not use goes to the later ones.
+    const std::size_t left = segments - k;
+    const double time_limit = elapsed() + (options.time_limit - elapsed()) / left;
+    const unsigned long used = std::min(iterations, options.max_iterations);
+    const unsigned long max_iterations =
+        options.max_iterations > 0 ? std::max(1ul, (options.max_iterations - used) / left) : 0;
+    // Segment 0 keeps the run's own seed: a map without waypoints plans exactly as before.
+    const unsigned long seed = options.seed + 7919ul * k;
+    SegmentSearch search;
+    try {
+      search = searchSegment(segment_map, options, seed, time_limit, max_iterations, start,
+                             result.planner, static_cast<double>(iterations));
+    } catch (const InputError& e) {
+      if (k == 0) throw;
+      throw InputError("waypoints[" + std::to_string(k - 1) + "]",
+                       std::string("the next segment cannot start from the state reached there (") +
+                           e.what() + ")");
+    }
+    if (search.first_solution_iteration > 0 && k + 1 == segments) {
+      result.first_solution_iteration = iterations + search.first_solution_iteration;
+      result.first_solution_time = search.first_solution_time;
+    }
+    iterations += search.iterations;
+    result.stopped_by_time_limit = result.stopped_by_time_limit || search.stopped_by_time;
+    result.goal_distance = search.goal_distance;
+    if (!search.solved) {
+      result.planning_time = elapsed();
+      result.iterations = iterations;
+      result.first_solution_iteration = 0;
+      result.first_solution_time = 0;
+      result.failed_segment = k;
+      if (search.approximate) {
+        result.approximate = true;
+        result.goal_error = goalError(*map.vehicle, segment_map.goal, search.approximate_end);
+      }
+      return result;
+    }
+    appendPiece(whole, search.trajectory);
+    if (k + 1 < segments) passage_times.push_back(whole.t.back());
+    result.segments += search.controls;
+    result.margins.include(search.margins);
+    from = search.trajectory.states.back();
+  }
+  result.planning_time = elapsed();
+  result.iterations = iterations;
+  result.trajectory = std::move(whole);
+  result.trajectory.map = map.name;
+  result.trajectory.waypoint_times = passage_times;
+  for (std::size_t k = 1; k < result.trajectory.states.size(); ++k)
+    result.path_length +=
+        (result.trajectory.states[k].head<2>() - result.trajectory.states[k - 1].head<2>()).norm();
+  result.goal_error = goalError(*map.vehicle, map.goal, result.trajectory.states.back());
   result.status = KinodynamicStatus::kSolved;
   result.trajectory.planner = result.planner;
   result.trajectory.seed = options.seed;

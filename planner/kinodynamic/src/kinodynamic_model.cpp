@@ -12,6 +12,7 @@ void MotionMargins::include(const MotionMargins& other) {
   reaction = std::min(reaction, other.reaction);
   friction = std::min(friction, other.friction);
   clearance = std::min(clearance, other.clearance);
+  task = std::min(task, other.task);
 }
 
 KinodynamicModel::KinodynamicModel(const Map& map, double substep, const KinodynamicSlack& slack)
@@ -23,7 +24,12 @@ KinodynamicModel::KinodynamicModel(const Map& map, double substep, const Kinodyn
       reaction_(*map.vehicle, map.limits.reaction_margin),
       box_(map.limits.voltage),
       has_friction_(map.limits.friction.has_value()),
-      no_slip_(*map.vehicle, map.limits.friction.value_or(0.0)) {}
+      no_slip_(*map.vehicle, map.limits.friction.value_or(0.0)),
+      motion_limits_(map.limits.motion),
+      heading_(map.heading),
+      keep_in_(map.vehicle->params().footprint_radius, map.keep_in),
+      has_task_rules_(map.limits.motion.any() || map.heading.kind != HeadingRuleKind::kFree ||
+                      !keep_in_.empty()) {}
 
 PlanarState KinodynamicModel::derivative(const PlanarState& s, const Vec3& U) const {
   const Vec3 v = s.tail<3>();
@@ -43,7 +49,48 @@ MotionMargins KinodynamicModel::margins(const PlanarState& s, const Vec3& U) con
   m.reaction = reaction_.minValue(v, U) - slack_.reaction;
   if (has_friction_) m.friction = no_slip_.minValue(v, U) - slack_.friction;
   m.clearance = clearanceMargin(s);
+  if (has_task_rules_) m.task = taskMargin(s, U);
   return m;
+}
+
+namespace {
+
+constexpr MotionLimitKind kStateLimits[] = {MotionLimitKind::kSpeed, MotionLimitKind::kYawRate};
+constexpr MotionLimitKind kAccelerationLimits[] = {MotionLimitKind::kAcceleration,
+                                                   MotionLimitKind::kYawAcceleration};
+
+}  // namespace
+
+double KinodynamicModel::stateTaskMargin(const PlanarState& s) const {
+  double margin = MotionMargins::kNone;
+  if (!has_task_rules_) return margin;
+  const Vec3 v = s.tail<3>();
+  for (MotionLimitKind kind : kStateLimits)
+    if (const std::optional<double> max = motionLimitValue(motion_limits_, kind))
+      margin = std::min(margin, (1 - slack_.motion_fraction) * *max -
+                                    motionQuantity(vehicle(), kind, v, Vec3::Zero()));
+  if (heading_.kind != HeadingRuleKind::kFree)
+    margin = std::min(margin,
+                      heading_.tolerance - slack_.heading - headingError(heading_, s.head<3>(), v));
+  if (!keep_in_.empty())
+    margin = std::min(margin, keep_in_.value(s.head<2>()).value - slack_.clearance);
+  return margin;
+}
+
+double KinodynamicModel::taskMargin(const PlanarState& s, const Vec3& U) const {
+  double margin = stateTaskMargin(s);
+  for (MotionLimitKind kind : kAccelerationLimits)
+    if (const std::optional<double> max = motionLimitValue(motion_limits_, kind))
+      margin = std::min(margin, (1 - slack_.motion_fraction) * *max -
+                                    motionQuantity(vehicle(), kind, s.tail<3>(), U));
+  return margin;
+}
+
+bool KinodynamicModel::accelerationWithinLimits(const Vec3& v, const Vec3& U) const {
+  for (MotionLimitKind kind : kAccelerationLimits)
+    if (const std::optional<double> max = motionLimitValue(motion_limits_, kind))
+      if (motionQuantity(vehicle(), kind, v, U) > (1 - slack_.motion_fraction) * *max) return false;
+  return true;
 }
 
 PlanarState KinodynamicModel::propagate(const PlanarState& s, const Vec3& U, double duration,

@@ -70,7 +70,7 @@ class BookkeepingSampler : public ob::StateSampler {
  private:
   static void fill(ob::State* state) {
     double* b = state->as<ob::RealVectorStateSpace::StateType>()->values;
-    b[kReactionMargin] = b[kFrictionMargin] = b[kClearanceMargin] = kUnset;
+    b[kReactionMargin] = b[kFrictionMargin] = b[kClearanceMargin] = b[kTaskMargin] = kUnset;
     b[kElapsedTime] = 0;
   }
 };
@@ -182,6 +182,10 @@ void velocityBounds(const Map& map, double& planar, double& yaw) {
   const double diagonal = (map.bounds_max - map.bounds_min).norm();
   planar = std::max(0.5, std::sqrt(2 * accel * diagonal));
   yaw = vehicle.lambda() * std::max(1.0, std::sqrt(2 * yaw_accel * 2 * kPi));
+  // No state beyond a speed or yaw-rate cap is valid: the box need not reach further.
+  const MotionLimits& caps = map.limits.motion;
+  if (caps.max_speed) planar = std::min(planar, *caps.max_speed);
+  if (caps.max_yaw_rate) yaw = std::min(yaw, vehicle.lambda() * *caps.max_yaw_rate);
 }
 
 void requirePositive(double x, const char* field) {
@@ -239,6 +243,7 @@ MotionMargins readMargins(const ob::State* state) {
   m.reaction = b[kReactionMargin];
   m.friction = b[kFrictionMargin];
   m.clearance = b[kClearanceMargin];
+  m.task = b[kTaskMargin];
   return m;
 }
 
@@ -247,6 +252,7 @@ void writeMargins(ob::State* state, const MotionMargins& margins) {
   b[kReactionMargin] = clampUnset(margins.reaction);
   b[kFrictionMargin] = clampUnset(margins.friction);
   b[kClearanceMargin] = clampUnset(margins.clearance);
+  b[kTaskMargin] = clampUnset(margins.task);
 }
 
 double elapsedTime(const ob::State* state) {
@@ -290,7 +296,8 @@ bool ValidityChecker::isValid(const ob::State* state) const {
   // Inside the state space's box (the map's bounds, and the velocity box the planners sample),
   // which OMPL's samplers assume of every tree state.
   if (!si_->satisfiesBounds(state)) return false;
-  return model_->clearanceMargin(s) >= 0;  // the state itself (sampled states have no step)
+  // The state itself (sampled states have no step).
+  return model_->clearanceMargin(s) >= 0 && model_->stateTaskMargin(s) >= 0;
 }
 
 // ---- Control sampler ----
@@ -317,7 +324,8 @@ void AdmissibleControlSampler::sample(oc::Control* control, const ob::State* sta
   if (rng_.uniform01() < settings_.goal_fraction) {
     const MapGoal& goal = model_->map().goal;
     PlanarState target;
-    target << goal.x, goal.y, goal.theta, 0, 0, 0;
+    // A goal of any heading (a waypoint without theta) asks for no turn.
+    target << goal.x, goal.y, goal.theta_tolerance >= kPi ? s(2) : goal.theta, 0, 0, 0;
     const double horizon =
         settings_.step * rng_.uniformInt(settings_.min_steps, settings_.max_steps);
     steered = clampToPolytope(polytope, model_->steeringControl(s, target, horizon), U);
@@ -325,6 +333,13 @@ void AdmissibleControlSampler::sample(oc::Control* control, const ob::State* sta
   if (!steered) {
     OmplUniform uniform(rng_);
     sampleAdmissibleControl(polytope, uniform, U);
+    // With acceleration caps, a few more polytope samples for one within them (the validity
+    // checker rejects the rest).
+    constexpr int kAccelerationTries = 8;
+    for (int attempt = 0;
+         attempt < kAccelerationTries && !model_->accelerationWithinLimits(s.tail<3>(), U);
+         ++attempt)
+      sampleAdmissibleControl(polytope, uniform, U);
   }
   double* u = control->as<oc::RealVectorControlSpace::ControlType>()->values;
   for (int i = 0; i < 3; ++i) u[i] = U(i);
@@ -443,8 +458,10 @@ void Goal::sampleGoal(ob::State* state) const {
   const double r = 0.5 * tolerance_.position * std::sqrt(rng_.uniform01());
   const double a = rng_.uniformReal(-kPi, kPi);
   PlanarState s;
-  s << goal.x + r * std::cos(a), goal.y + r * std::sin(a),
-      goal.theta + rng_.uniformReal(-0.5, 0.5) * tolerance_.theta, 0, 0, 0;
+  const double theta = tolerance_.theta >= kPi
+                           ? rng_.uniformReal(-kPi, kPi)  // any heading
+                           : goal.theta + rng_.uniformReal(-0.5, 0.5) * tolerance_.theta;
+  s << goal.x + r * std::cos(a), goal.y + r * std::sin(a), theta, 0, 0, 0;
   if (!goal.stop) {
     const auto* bounds = &si_->getStateSpace()
                               ->as<ob::CompoundStateSpace>()
@@ -455,7 +472,7 @@ void Goal::sampleGoal(ob::State* state) const {
   }
   writePlanar(state, s);
   double* b = bookkeeping(state);
-  b[kReactionMargin] = b[kFrictionMargin] = b[kClearanceMargin] = kUnset;
+  b[kReactionMargin] = b[kFrictionMargin] = b[kClearanceMargin] = b[kTaskMargin] = kUnset;
   b[kElapsedTime] = 0;
 }
 
@@ -561,9 +578,16 @@ Problem makeProblem(const Map& map, const KinodynamicOptions& options) {
   if (model->clearanceMargin(goal_state) < 0)
     throw InputError("goal", "footprint is not clear of the obstacles and bounds");
 
+  // The start's task margin is its state's (its voltage U0 is no choice of the plan).
+  MotionMargins start_margins = model->margins(start, U0);
+  start_margins.task = model->stateTaskMargin(start);
+  if (start_margins.task < 0)
+    throw InputError("start",
+                     "breaks the first segment's speed or yaw-rate limit, heading rule "
+                     "or keep-in region");
   ob::State* s = si->allocState();
   writePlanar(s, start);
-  writeMargins(s, model->margins(start, U0));
+  writeMargins(s, start_margins);
   setElapsedTime(s, 0);
   problem.pdef = std::make_shared<ob::ProblemDefinition>(si);
   problem.pdef->addStartState(s);

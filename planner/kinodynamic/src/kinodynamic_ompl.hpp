@@ -1,9 +1,10 @@
 #pragma once
 // The OMPL pieces of the kinodynamic stage (docs/planning.md §3).
 //
-// A state is the compound SE(2) × R³ × R⁴: (x, y, θ), v = (v1, v2, v3) and four bookkeeping
+// A state is the compound SE(2) × R³ × R⁵: (x, y, θ), v = (v1, v2, v3) and five bookkeeping
 // numbers written by the propagator: the reaction, friction and clearance margins of the step that
-// produced the state (minimum over its RK4 sub-steps, slack subtracted) and the elapsed time.
+// produced the state (minimum over its RK4 sub-steps, slack subtracted), the elapsed time and the
+// margin of the map's task rules (motion limits, heading rule, keep-in; docs/planning.md §3.2).
 // OMPL's validity checker sees only the state, and SST's control sampler sees no state at all in
 // OMPL 1.5.2, so the margins travel in the state: the checker rejects a state whose step violated
 // a constraint, and no planner can accept such a segment. The bookkeeping part has weight 0 in the
@@ -41,7 +42,8 @@ enum BookkeepingIndex : int {
   kFrictionMargin = 1,
   kClearanceMargin = 2,
   kElapsedTime = 3,
-  kBookkeepingSize = 4,
+  kTaskMargin = 4,  // MotionMargins::task: motion limits, heading rule, keep-in
+  kBookkeepingSize = 5,
 };
 
 // The metric on (x, y, θ, v1, v2, v3): |Δ(x, y)| + 0.5 |Δθ| + w |Δv| (θ on the circle). It is the

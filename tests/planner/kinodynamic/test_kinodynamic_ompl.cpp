@@ -14,30 +14,19 @@
 #include "omniplan/core/map_io.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "ompl_kd_nearest_neighbors.hpp"
+#include "planner/kinodynamic/kinodynamic_fixtures.hpp"
 
 using namespace omniplan;
 namespace ko = omniplan::kinodynamic_ompl;
 namespace ob = ompl::base;
 namespace oc = ompl::control;
+using test::makeState;
+using test::setControl;
 
 namespace {
 
 Map testMap(const char* name) {
   return loadMap(std::string(OMNIPLAN_TEST_DATA_DIR) + "/kinodynamic/" + name);
-}
-
-void setControl(oc::Control* control, const Vec3& U) {
-  double* u = control->as<oc::RealVectorControlSpace::ControlType>()->values;
-  for (int i = 0; i < 3; ++i) u[i] = U(i);
-}
-
-// A state at `s` that the propagator produced with margins `margins` (time 0).
-ob::State* makeState(const ko::Problem& p, const PlanarState& s, const MotionMargins& margins) {
-  ob::State* state = p.si->allocState();
-  ko::writePlanar(state, s);
-  ko::writeMargins(state, margins);
-  ko::setElapsedTime(state, 0);
-  return state;
 }
 
 PlanarState atRest(double x, double y) {

@@ -29,6 +29,8 @@ struct Trajectory {
   unsigned long seed = 0;
   double planning_time = 0;  // s
   nlohmann::json verification = nlohmann::json::object();
+  // Passage time of each map waypoint [s] (empty: none recorded; then written not at all).
+  std::vector<double> waypoint_times;
 
   double duration() const { return t.empty() ? 0.0 : t.back() - t.front(); }
 };

@@ -74,10 +74,12 @@ struct KinodynamicResult {
   unsigned long first_solution_iteration = 0;
   bool stopped_by_time_limit = false;  // the wall clock, not the seed, ended the search
   double goal_distance = 0;  // planner's goal distance of the best (approximate) end state
-  GoalError goal_error;      // of the trajectory's end state (of the closest approach if unsolved)
-  std::size_t segments = 0;  // control segments of the solution
-  double path_length = 0;    // m, of the solution's knots
-  MotionMargins margins;     // min over the RK4 rollout of the result (slack subtracted)
+  GoalError goal_error;      // of the trajectory's end state (of the closest approach if unsolved,
+                             // to the end of the segment that failed)
+  std::size_t failed_segment = 0;  // when kNoSolution: the segment (0: to the first waypoint)
+  std::size_t segments = 0;        // control segments of the solution
+  double path_length = 0;          // m, of the solution's knots
+  MotionMargins margins;           // min over the RK4 rollout of the result (slack subtracted)
 };
 
 // The planners, in order: SST (default), RRT, KPIECE1, EST, PDST.
@@ -85,8 +87,14 @@ const std::vector<std::string>& kinodynamicPlannerNames();
 // Canonical name for a case-insensitive name; InputError("--planner", ...) when unknown.
 std::string canonicalPlannerName(const std::string& name);
 
-// Plans from the map's start to its goal. Throws InputError for an unknown planner, an invalid
-// start (footprint not clear, or no admissible control) or invalid options.
+// Plans from the map's start to its goal, segment by segment through the map's waypoints
+// (docs/planning.md §3.2): each segment is its own search from where the previous one ended,
+// towards the waypoint's goal region, with the segment's heading rule and keep-in and the map's
+// motion limits in validity; each gets an equal share of what is left of time_limit and
+// max_iterations, and seed + 7919 k. The trajectory is the segments' rollouts joined, with
+// waypoint_times the junctions. Without waypoints: one segment, exactly the search of before.
+// Throws InputError for an unknown planner, an invalid start (footprint not clear, a task rule
+// broken, or no admissible control) or invalid options.
 // Determinism: the result depends only on (map, options, seed) unless stopped_by_time_limit.
 KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& options = {});
 

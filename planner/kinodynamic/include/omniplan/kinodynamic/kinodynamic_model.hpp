@@ -6,6 +6,9 @@
 #include <limits>
 
 #include "omniplan/constraints/clearance.hpp"
+#include "omniplan/constraints/heading_rule.hpp"
+#include "omniplan/constraints/keep_in.hpp"
+#include "omniplan/constraints/motion_limits.hpp"
 #include "omniplan/constraints/no_slip_condition.hpp"
 #include "omniplan/constraints/reaction_condition.hpp"
 #include "omniplan/constraints/voltage_box.hpp"
@@ -18,9 +21,11 @@ namespace omniplan {
 // The planner demands a little more than the map's limits at its RK4 sub-steps, so that the dense
 // replay with the adaptive integrator (which also looks between the sub-steps) passes.
 struct KinodynamicSlack {
-  double reaction = 0.05;    // N: N_i − ε ≥ this
-  double friction = 0.05;    // N: μN_i − |F_i| ≥ this (only with μ)
-  double clearance = 0.005;  // m: footprint clearance ≥ this
+  double reaction = 0.05;         // N: N_i − ε ≥ this
+  double friction = 0.05;         // N: μN_i − |F_i| ≥ this (only with μ)
+  double clearance = 0.005;       // m: footprint clearance ≥ this (also inside keep-in polygons)
+  double motion_fraction = 0.01;  // motion limits: |q| ≤ (1 − this) · max
+  double heading = 0.01;          // rad: heading error ≤ tolerance − this
 };
 
 // Constraint margins of a motion, each minus its slack: the motion is admissible iff all are ≥ 0.
@@ -29,8 +34,11 @@ struct MotionMargins {
   double reaction = kNone;   // min over time and wheels of N_i − ε − slack [N]
   double friction = kNone;   // min of μN_i − |F_i| − slack [N]; +∞ without μ
   double clearance = kNone;  // min footprint clearance − slack [m] (obstacles and bounds)
+  // The map's task rules (motion limits, heading rule, keep-in): the smallest of their margins,
+  // each in its own unit (only the sign is compared); +∞ when the map has none.
+  double task = kNone;
 
-  bool holds() const { return reaction >= 0 && friction >= 0 && clearance >= 0; }
+  bool holds() const { return reaction >= 0 && friction >= 0 && clearance >= 0 && task >= 0; }
   void include(const MotionMargins& other);
 };
 
@@ -60,7 +68,8 @@ bool clampToPolytope(const ControlPolytope& polytope, const Vec3& U, Vec3& clamp
 
 class KinodynamicModel {
  public:
-  // `substep`: longest RK4 step [s].
+  // `substep`: longest RK4 step [s]. The map is one segment's (no waypoints): its
+  // limits.motion, heading and keep_in are the segment's task rules.
   KinodynamicModel(const Map& map, double substep, const KinodynamicSlack& slack = {});
 
   const Map& map() const { return *map_; }
@@ -77,6 +86,14 @@ class KinodynamicModel {
   MotionMargins margins(const PlanarState& s, const Vec3& U) const;
   // Footprint clearance − slack at s (the part of margins() that needs no control).
   double clearanceMargin(const PlanarState& s) const;
+  // The map's task rules at s under U, slack subtracted (MotionMargins::task): each motion limit
+  // that is set, the heading rule and the keep-in polygons. +∞ without rules.
+  double taskMargin(const PlanarState& s, const Vec3& U) const;
+  // The part of taskMargin that needs no control: speed, yaw rate, heading rule and keep-in.
+  double stateTaskMargin(const PlanarState& s) const;
+  // The limits on v̇ (acceleration, yaw acceleration) hold under U at velocity v, slack included.
+  bool accelerationWithinLimits(const Vec3& v, const Vec3& U) const;
+  bool hasTaskRules() const { return has_task_rules_; }
 
   // Integrates from s under constant U for `duration` with equal RK4 sub-steps no longer than
   // substep(). When `margins` is given, it receives the minimum over the start and every sub-step
@@ -101,6 +118,10 @@ class KinodynamicModel {
   VoltageBox box_;
   bool has_friction_;
   NoSlipCondition no_slip_;
+  MotionLimits motion_limits_;
+  HeadingRule heading_;
+  KeepInCondition keep_in_;
+  bool has_task_rules_;
 };
 
 // Goal test shared by the planner (with tightened tolerances) and the report.
