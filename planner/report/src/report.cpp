@@ -21,6 +21,9 @@ const char* const kSubscripts[3] = {"\u2081", "\u2082", "\u2083"};
 const char* const kLimitColour = "#c62828";
 const char* const kObstacleFill = "#a7a9ac";
 const char* const kObstacleStroke = "#6d6e71";
+const char* const kWaypointColour = "#ef6c00";
+const char* const kKeepInColour = "#00838f";
+const char* const kRuleColour = "#c2185b";  // the heading a rule asks for
 
 // A figure with its unit, "−" for negative numbers.
 std::string figure(double x, int decimals, const std::string& unit) {
@@ -38,6 +41,13 @@ void drawViolationBands(Plot& plot, const VerificationReport& verification) {
   for (const Violation& v : verification.violations)
     plot.band(v.t_start, std::max(v.t_end, v.t_start + 1e-3 * plot.xRange().span()),
               Style::filled(kLimitColour).withOpacity(0.12));
+}
+
+// The segment that time t belongs to (its end is the first passage time after t).
+std::size_t segmentAt(const Trajectory& trajectory, double t) {
+  return static_cast<std::size_t>(
+      std::lower_bound(trajectory.waypoint_times.begin(), trajectory.waypoint_times.end(), t) -
+      trajectory.waypoint_times.begin());
 }
 
 void wheelLines(Plot& plot, const Series& s) {
@@ -76,6 +86,44 @@ void drawMap(svg::Plot& plot, const Map& map) {
     plot.polygon(points, obstacle);
   }
   const double radius = map.vehicle ? map.vehicle->params().footprint_radius : 0.2;
+  // Keep-in regions: the map's and each segment's, outlined.
+  auto keepIn = [&](const std::vector<PolygonObstacle>& polygons) {
+    for (const PolygonObstacle& p : polygons) {
+      std::vector<svg::Point> points;
+      for (const auto& v : p.vertices) points.push_back({v(0), v(1)});
+      plot.polygon(points, Style::line(kKeepInColour, 1.4).dashed("8 4"));
+    }
+  };
+  keepIn(map.keep_in);
+  for (const MapWaypoint& w : map.waypoints) keepIn(w.keep_in);
+  keepIn(map.goal.keep_in);
+  // Waypoints: the position tolerance, the heading when set (with its tolerance as a wedge), a
+  // square for a stop.
+  for (std::size_t k = 0; k < map.waypoints.size(); ++k) {
+    const MapWaypoint& w = map.waypoints[k];
+    plot.circle(w.x, w.y, std::max(w.position_tolerance, 0.02),
+                Style::filled(kWaypointColour, kWaypointColour, 1).withOpacity(0.35),
+                fmt::format("waypoint {}: ({:.2f}, {:.2f}), tolerance {:.2f} m{}{}", k + 1, w.x,
+                            w.y, w.position_tolerance,
+                            w.theta ? fmt::format(", theta {:.2f} \u00b1 {:.2f} rad", *w.theta,
+                                                  w.theta_tolerance)
+                                    : "",
+                            w.stop ? ", stop" : ""));
+    if (w.stop) {
+      const double half = 0.5 * std::max(w.position_tolerance, 0.02);
+      plot.rect(w.x - half, w.y - half, w.x + half, w.y + half, Style::line(kWaypointColour, 1.6));
+    }
+    if (w.theta) {
+      const double arrow = 1.6 * radius;
+      for (double side : {-1.0, 1.0})
+        plot.doc().line(plot.px(w.x), plot.py(w.y),
+                        plot.px(w.x + arrow * std::cos(*w.theta + side * w.theta_tolerance)),
+                        plot.py(w.y + arrow * std::sin(*w.theta + side * w.theta_tolerance)),
+                        Style::line(kWaypointColour, 1).dashed("3 2"));
+      plot.doc().line(plot.px(w.x), plot.py(w.y), plot.px(w.x + arrow * std::cos(*w.theta)),
+                      plot.py(w.y + arrow * std::sin(*w.theta)), Style::line(kWaypointColour, 2));
+    }
+  }
   // Goal: the position tolerance, the heading, the footprint there.
   plot.circle(map.goal.x, map.goal.y, radius, Style::line("#2e7d32", 1.2).dashed("4 3"));
   plot.circle(map.goal.x, map.goal.y, std::max(map.goal.position_tolerance, 0.02),
@@ -94,7 +142,7 @@ void drawMap(svg::Plot& plot, const Map& map) {
                   Style::line("#0d47a1", 2));
 }
 
-void drawMapLabels(svg::Plot& plot, const Map& map) {
+void drawMapLabels(svg::Plot& plot, const Map& map, const std::vector<double>& passage_times) {
   const double radius = map.vehicle ? map.vehicle->params().footprint_radius : 0.2;
   TextStyle label;
   label.size = 12;
@@ -107,6 +155,19 @@ void drawMapLabels(svg::Plot& plot, const Map& map) {
   label.fill = "#1b5e20";
   plot.doc().text(plot.px(map.goal.x), plot.py(map.goal.y) - radius * plot.scaleY() - 6, "goal",
                   label);
+  label.size = 11;
+  label.bold = true;
+  label.anchor = "middle";
+  label.halo = true;
+  label.fill = kWaypointColour;
+  for (std::size_t k = 0; k < map.waypoints.size(); ++k) {
+    const MapWaypoint& w = map.waypoints[k];
+    std::string text = "W" + std::to_string(k + 1);
+    if (k < passage_times.size()) text += fmt::format(" t = {:.2f} s", passage_times[k]);
+    plot.doc().text(plot.px(w.x),
+                    plot.py(w.y) + std::max(w.position_tolerance, 0.02) * plot.scaleY() + 13, text,
+                    label);
+  }
 }
 
 std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
@@ -213,6 +274,14 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
               Style::filled(colourOf(margin[j]), "#37474f", 0.8).withOpacity(0.8), tip);
     doc.line(mp.px(s(0)), mp.py(s(1)), mp.px(s(0) + radius * std::cos(s(2))),
              mp.py(s(1) + radius * std::sin(s(2))), Style::line("#263238", 1.2));
+    // Where the segment has a heading rule, the heading it asks for, longer and in its colour.
+    const HeadingRule& rule = segmentHeading(map, segmentAt(trajectory, replay.t[j]));
+    double wanted = 0;
+    if (rule.kind != HeadingRuleKind::kFree &&
+        wantedHeading(rule, s.head<3>(), s.tail<3>(), wanted))
+      doc.line(mp.px(s(0)), mp.py(s(1)), mp.px(s(0) + 1.8 * radius * std::cos(wanted)),
+               mp.py(s(1) + 1.8 * radius * std::sin(wanted)),
+               Style::line(kRuleColour, 1.6).dashed("4 2"));
   }
   mp.line(xs, ys, Style::line("#212121", 1.6));
   // Where the reactions come closest to the limit, and where checks fail.
@@ -229,7 +298,7 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
     doc.line(cx - 6, cy - 6, cx + 6, cy + 6, Style::line(kLimitColour, 2.5));
     doc.line(cx - 6, cy + 6, cx + 6, cy - 6, Style::line(kLimitColour, 2.5));
   }
-  drawMapLabels(mp, map);
+  drawMapLabels(mp, map, trajectory.waypoint_times);
   doc.endClip();
   TextStyle small;
   small.size = 11;
@@ -348,12 +417,23 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
     fp.legend(wheelLegend(""), "above");
   }
 
-  const svg::Range speed_range = svg::rangeOf({speed, yaw_rate}).including(0);
+  const MotionLimits& caps = map.limits.motion;
+  svg::Range speed_range = svg::rangeOf({speed, yaw_rate}).including(0);
+  if (caps.max_speed) speed_range = speed_range.including(*caps.max_speed);
+  if (caps.max_yaw_rate) speed_range = speed_range.including(*caps.max_yaw_rate);
   Plot sp(doc, nextFrame(), time, {0, speed_range.hi > 0 ? speed_range.hi * 1.08 : 1});
   sp.axes("t [s]", "m/s, rad/s", "Speed |(v\u2081, v\u2082)| and yaw rate |\u03b8\u0307|");
   drawViolationBands(sp, verification);
   sp.line(N.t, speed, Style::line("#37474f", 1.6));
   sp.line(N.t, yaw_rate, Style::line("#8e24aa", 1.3).dashed("6 3"));
+  if (caps.max_speed)
+    sp.horizontal(*caps.max_speed, Style::line(kLimitColour, 1.4).dashed(),
+                  "max_speed = " + figure(*caps.max_speed, 2, "m/s"));
+  if (caps.max_yaw_rate)
+    sp.horizontal(*caps.max_yaw_rate, Style::line("#8e24aa", 1.2).dashed("2 2"),
+                  "max_yaw_rate = " + figure(*caps.max_yaw_rate, 2, "rad/s"));
+  for (double t : trajectory.waypoint_times)
+    sp.vertical(t, Style::line(kWaypointColour, 1).dashed("2 3"));
   sp.legend({{"speed [m/s]", Style::line("#37474f", 2)},
              {"yaw rate [rad/s]", Style::line("#8e24aa", 2).dashed("6 3")}},
             "above");

@@ -213,3 +213,49 @@ TEST_CASE("the report file is written atomically", "[report]") {
     REQUIRE(entry.path().filename() == "report.svg");
   fs::remove_all(dir);
 }
+
+TEST_CASE("the report shows waypoints, passage times, heading rules and the caps", "[report]") {
+  const Map plain = loadMap(resolveMapFile("open_field"));
+  Trajectory tr = shortRun(plain, 1.0, 3.0, 0.02);
+  ReportOptions options;
+  options.footprints = 17;
+  const std::string before = trajectoryReportSvg(plain, tr, verifyTrajectory(plain, tr), options);
+  REQUIRE(before.find("W1") == std::string::npos);
+  REQUIRE(before.find("max_speed") == std::string::npos);
+  REQUIRE(count(before, "#c2185b") == 0);  // no heading rule, no rule arrows
+
+  Map map = plain;
+  MapWaypoint first, second;
+  first.x = map.start.x + 1.0;
+  first.y = map.start.y;
+  first.position_tolerance = 0.2;
+  second.x = map.start.x + 2.0;
+  second.y = map.start.y + 0.5;
+  second.theta = 0.5;
+  second.theta_tolerance = 0.25;
+  second.stop = true;
+  map.waypoints = {first, second};
+  map.heading.kind = HeadingRuleKind::kFixed;
+  map.heading.theta = 0.2;
+  map.heading.tolerance = 0.3;
+  map.limits.motion.max_speed = 0.5;
+  map.limits.motion.max_yaw_rate = 0.7;
+  PolygonObstacle lane;
+  lane.vertices = {{map.bounds_min(0) + 0.5, map.bounds_min(1) + 0.5},
+                   {map.bounds_max(0) - 0.5, map.bounds_min(1) + 0.5},
+                   {map.bounds_max(0) - 0.5, map.bounds_max(1) - 0.5}};
+  map.keep_in.push_back(lane);
+  tr.waypoint_times = {1.0, 2.0};
+  const std::string doc = trajectoryReportSvg(map, tr, verifyTrajectory(map, tr), options);
+  requireWellFormed(doc);
+  REQUIRE(doc.find("W1 t = 1.00 s") != std::string::npos);  // the passage times
+  REQUIRE(doc.find("W2 t = 2.00 s") != std::string::npos);
+  REQUIRE(doc.find("waypoint 1: (") != std::string::npos);  // the tolerance disks' titles
+  REQUIRE(doc.find("tolerance 0.20 m") != std::string::npos);
+  REQUIRE(doc.find("theta 0.50 \u00b1 0.25 rad, stop") != std::string::npos);
+  REQUIRE(doc.find("max_speed = 0.50 m/s") != std::string::npos);  // the caps' lines
+  REQUIRE(doc.find("max_yaw_rate = 0.70 rad/s") != std::string::npos);
+  // A fixed rule asks for a heading everywhere: one rule arrow per footprint.
+  REQUIRE(count(doc, "#c2185b") == 17);
+  REQUIRE(count(doc, "<polygon") == count(before, "<polygon") + 1);  // the keep-in outline
+}

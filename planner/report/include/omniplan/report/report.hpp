@@ -1,9 +1,12 @@
 #pragma once
-// The trajectory report (docs/planning.md §6): one self-contained SVG with the map, the path with
-// the footprint drawn at intervals and coloured by reaction margin, and beside it N_i(t) with
-// the ε line, U_i(t) with the limits, the friction needed against μ (when the map sets μ) and
-// the speed, all from the dense replay of the controls.
+// The trajectory report (docs/planning.md §6): one self-contained SVG with the map (waypoints with
+// their tolerances and passage times, keep-in regions), the path with the footprint drawn at
+// intervals and coloured by reaction margin (and the heading a rule asks for, where one applies),
+// and beside it N_i(t) with the ε line, U_i(t) with the limits, the friction needed against μ
+// (when the map sets μ) and the speed and yaw rate with their caps, all from the dense replay of
+// the controls.
 #include <string>
+#include <vector>
 
 #include "omniplan/core/map.hpp"
 #include "omniplan/core/trajectory.hpp"
@@ -27,8 +30,9 @@ void writeReport(const std::string& path, const Map& map, const Trajectory& traj
 // The map into a plot whose data ranges are the map's bounds (equal aspect): bounds, obstacles,
 // start footprint and goal region. For every report that shows a map.
 void drawMap(svg::Plot& plot, const Map& map);
-// The "start" and "goal" labels, to be drawn after whatever is drawn over the map.
-void drawMapLabels(svg::Plot& plot, const Map& map);
+// The "start", "goal" and waypoint ("W1", ...) labels, to be drawn after whatever is drawn over
+// the map; the waypoints' with their passage times when given.
+void drawMapLabels(svg::Plot& plot, const Map& map, const std::vector<double>& passage_times = {});
 // A plot frame fitted to the map's bounds inside `area` (equal aspect, small margin).
 svg::Plot mapPlot(svg::Document& doc, const svg::Rect& area, const Map& map);
 
