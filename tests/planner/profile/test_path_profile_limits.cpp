@@ -144,7 +144,7 @@ TEST_CASE("an S-curve profile honours every cap, and the replay catches one that
   REQUIRE(verifyProfile(vehicle, free, fast).passed);
 }
 
-TEST_CASE("path files carry the caps; bad caps name their field", "[profile][limits]") {
+TEST_CASE("path files carry the caps, and bad caps name their field", "[profile][limits]") {
   const std::string dir = OMNIPLAN_SOURCE_DIR "/maps/paths";
   nlohmann::json j = nlohmann::json::parse(test::readText(dir + "/s_curve.json"));
   j["limits"]["max_speed"] = 0.5;
