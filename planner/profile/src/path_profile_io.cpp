@@ -78,6 +78,14 @@ PathProblem pathProblemFromJson(const json& j, const std::string& base_dir) {
     if (jf::has(limits, "friction") && !limits["friction"].is_null())
       problem.limits.friction = ranges::friction(
           jf::number(limits["friction"], "path.limits.friction"), "path.limits.friction");
+    auto cap = [&limits](const char* key, std::optional<double>& out) {
+      if (jf::has(limits, key) && !limits[key].is_null())
+        out = jf::positive(limits[key], std::string("path.limits.") + key);
+    };
+    cap("max_speed", problem.limits.max_speed);
+    cap("max_yaw_rate", problem.limits.max_yaw_rate);
+    cap("max_acceleration", problem.limits.max_acceleration);
+    cap("max_yaw_acceleration", problem.limits.max_yaw_acceleration);
   }
   // Checked here so the message names the file's field (Path::fromPoses checks the rest).
   if (problem.samples.size() < 4)
