@@ -23,7 +23,8 @@ struct Range {
 };
 constexpr Range kMass{1e-3, 1e5, false};           // m [kg]
 constexpr Range kLength{1e-4, 100, false};         // h, R [m]
-constexpr Range kOffset{0, 100, true};             // Δ, δ_i, footprint radius [m]
+constexpr Range kOffset{0, 100, true};             // δ_i, footprint radius [m]
+constexpr double kMaxComOffset = 100;              // |Δ_ξ|, |Δ_η| [m]
 constexpr Range kYawInertia{1e-8, 1e6, false};     // Λ² [kg m²]
 constexpr Range kSpinInertia{1e-12, 1e4, false};   // λ² [kg m²]
 constexpr Range kTorquePerVolt{1e-6, 1e4, false};  // c1 [N m / V]
@@ -46,6 +47,12 @@ void requireIn(double x, const Range& r, const std::string& field) {
     throw InputError("vehicle." + field, "must be in " + rangeText(r) + " (SI units)");
 }
 
+void requireSignedOffset(double x, const std::string& field) {
+  if (!std::isfinite(x)) throw InputError("vehicle." + field, "must be finite");
+  if (std::abs(x) > kMaxComOffset)
+    throw InputError("vehicle." + field, "must be in [-100, 100] (SI units)");
+}
+
 void requireAngle(double x, const std::string& field) {
   if (!std::isfinite(x)) throw InputError("vehicle." + field, "must be finite");
   if (std::abs(x) > kMaxAngle) throw InputError("vehicle." + field, "must be in [-1e4, 1e4] rad");
@@ -54,7 +61,8 @@ void requireAngle(double x, const std::string& field) {
 void validate(const VehicleParams& p) {
   requireIn(p.mass, kMass, "mass");
   requireIn(p.com_height, kLength, "com_height");
-  requireIn(p.com_offset, kOffset, "com_offset");
+  requireSignedOffset(p.com_offset, "com_offset");
+  requireSignedOffset(p.com_offset_xi, "com_offset_xi");
   requireIn(p.wheel_radius, kLength, "wheel_radius");
   requireIn(p.yaw_inertia, kYawInertia, "yaw_inertia");
   requireIn(p.wheel_spin_inertia, kSpinInertia, "wheel_spin_inertia");
@@ -111,7 +119,8 @@ Vehicle::Vehicle(const VehicleParams& params) : params_(params) {
   double scale = 0;  // size of the wheel base, for relative singularity tests
   for (int i = 0; i < 3; ++i) {
     const WheelParams& w = p.wheels[i];
-    contact_a_(i) = w.distance * std::cos(w.position_angle);
+    // SM_i = a_i e_ξ + b_i e_η − h e_z with QS = Δ_ξ e_ξ + Δ_η e_η (docs/model.md §10).
+    contact_a_(i) = w.distance * std::cos(w.position_angle) - p.com_offset_xi;
     contact_b_(i) = w.distance * std::sin(w.position_angle) - p.com_offset;
     cos_beta_(i) = std::cos(w.axle_angle);
     sin_beta_(i) = std::sin(w.axle_angle);
@@ -120,8 +129,13 @@ Vehicle::Vehicle(const VehicleParams& params) : params_(params) {
     const double phi = w.axle_angle + w.roller_angle;  // φ_i: roller axis direction
     sigma_(i, 0) = std::cos(phi) * roller_scale_(i);
     sigma_(i, 1) = std::sin(phi) * roller_scale_(i);
-    sigma_(i, 2) = (p.com_offset * std::cos(phi) + w.distance * std::sin(phi - w.position_angle)) *
-                   roller_scale_(i) / lambda_;
+    // σ_i3 = (a_i sin φ_i − b_i cos φ_i)/(Λ R sin γ_i); at Δ_ξ = 0 the §2 form, kept so that
+    // the nominal numbers stay bit-identical.
+    const double yaw_arm =
+        p.com_offset_xi == 0
+            ? p.com_offset * std::cos(phi) + w.distance * std::sin(phi - w.position_angle)
+            : contact_a_(i) * std::sin(phi) - contact_b_(i) * std::cos(phi);
+    sigma_(i, 2) = yaw_arm * roller_scale_(i) / lambda_;
     scale = std::max(scale, std::hypot(contact_a_(i), contact_b_(i)));
   }
 

@@ -15,6 +15,9 @@ VehicleParams vehicleParamsFromJson(const json& j, const std::string& path) {
   num("mass", p.mass);
   num("com_height", p.com_height);
   num("com_offset", p.com_offset);
+  // |QS| along Qη in the file (docs/model.md §1); the Vehicle accepts either sign (perturbations).
+  if (p.com_offset < 0) throw InputError(jf::join(path, "com_offset"), "must not be negative");
+  if (jf::has(j, "com_offset_xi")) num("com_offset_xi", p.com_offset_xi);
   num("wheel_radius", p.wheel_radius);
   num("yaw_inertia", p.yaw_inertia);
   num("wheel_spin_inertia", p.wheel_spin_inertia);
@@ -47,18 +50,21 @@ json vehicleParamsToJson(const VehicleParams& p) {
                       {"position_angle", w.position_angle},
                       {"axle_angle", w.axle_angle},
                       {"roller_angle", w.roller_angle}});
-  return {{"name", p.name},
-          {"mass", p.mass},
-          {"com_height", p.com_height},
-          {"com_offset", p.com_offset},
-          {"wheel_radius", p.wheel_radius},
-          {"yaw_inertia", p.yaw_inertia},
-          {"wheel_spin_inertia", p.wheel_spin_inertia},
-          {"motor_c1", p.motor_c1},
-          {"motor_c2", p.motor_c2},
-          {"gravity", p.gravity},
-          {"footprint_radius", p.footprint_radius},
-          {"wheels", wheels}};
+  json j = {{"name", p.name},
+            {"mass", p.mass},
+            {"com_height", p.com_height},
+            {"com_offset", p.com_offset},
+            {"wheel_radius", p.wheel_radius},
+            {"yaw_inertia", p.yaw_inertia},
+            {"wheel_spin_inertia", p.wheel_spin_inertia},
+            {"motor_c1", p.motor_c1},
+            {"motor_c2", p.motor_c2},
+            {"gravity", p.gravity},
+            {"footprint_radius", p.footprint_radius},
+            {"wheels", wheels}};
+  // Written only when set, so that files of today's vehicles stay byte-identical.
+  if (p.com_offset_xi != 0) j["com_offset_xi"] = p.com_offset_xi;
+  return j;
 }
 
 namespace {

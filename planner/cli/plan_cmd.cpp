@@ -5,6 +5,8 @@
 
 #include "commands.hpp"
 #include "omniplan/core/map_io.hpp"
+#include "omniplan/dynamics/json_fields.hpp"
+#include "omniplan/dynamics/parameter_uncertainty.hpp"
 #include "omniplan/planner/plan_summary.hpp"
 
 namespace omniplan::cli {
@@ -12,6 +14,7 @@ namespace {
 
 struct PlanArguments {
   std::string map = "slalom", condition = "exact", linear_solver = "ldlt", guess = "shortcut";
+  std::string uncertainty;  // a JSON object as the map's "uncertainty" block; "": the map's
   PlanOptions plan;
   PlanOutputs outputs{"out/trajectory.json", "out/report.svg"};
   bool no_refine = false, json = false, quiet = false;
@@ -40,6 +43,12 @@ void printResult(const PlanResult& r, const PlanOutputs& outputs, bool written) 
               << " % shorter; reaction constraint active (N_i - eps < 0.05 N) at "
               << fixed(100 * f.active_fraction, 0) << " % of the knots\n";
     printVerification("verification (refined)", r.verification.summaryText());
+    if (f.robust)
+      std::cout << fmt::format(
+          "robust check (open loop, {} corner vehicles of the uncertainty box): min N_i - eps = "
+          "{:.4f} N, max |U_i| = {:.3f} V of {:.3f} V: {}\n",
+          f.robust->vehicles, f.robust->min_reaction_margin, f.robust->max_voltage,
+          f.robust->voltage_allowance, f.robust->passed() ? "passed" : "FAILED");
   }
   for (const auto& [label, file] :
        {std::pair{"trajectory", outputs.trajectory_file}, std::pair{"report", outputs.report_file}})
@@ -52,6 +61,9 @@ int runPlan(PlanArguments& a) {
   o.condition = reactionConstraintFromName(a.condition);
   o.linear_solver = parseLinearSolver(a.linear_solver, "--linear-solver");
   o.initial_guess = parseInitialGuess(a.guess, "--initial-guess");
+  if (!a.uncertainty.empty())
+    o.uncertainty = parseUncertainty(
+        json_fields::parseText(a.uncertainty, "--uncertainty", "--uncertainty"), "--uncertainty");
   validate(o);
   checkPlanOutputs(a.outputs);  // before the search: a refused path costs no planning
   const Map map = loadMap(resolveMapFile(a.map));
@@ -108,6 +120,9 @@ void addPlanCommand(CLI::App& app, Runner& run) {
   sub->add_option(
       "--initial-guess", a->guess,
       "refinement's first guess: shortcut (the route shortcut, default), route, resampled");
+  sub->add_option("--uncertainty", a->uncertainty,
+                  "parameter tolerances as a JSON object, replacing the map's \"uncertainty\" "
+                  "block, e.g. '{\"mass\": 0.1, \"com_offset\": 0.01}' (docs/robust.md)");
   sub->add_option("--deviation-tolerance", o.verification.state_deviation_tolerance,
                   "verification: largest replay-vs-stored state difference at the knots (0.05)");
   sub->add_flag("--json", a->json, "print one JSON summary object");

@@ -11,9 +11,11 @@
 #include "omniplan/constraints/concise_conditions.hpp"
 #include "omniplan/constraints/no_slip_condition.hpp"
 #include "omniplan/constraints/reaction_condition.hpp"
+#include "omniplan/constraints/robust_conditions.hpp"
 #include "omniplan/constraints/voltage_polytope.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "test_support/random_vehicle.hpp"
+#include "test_support/uncertainty_box.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define OMNIPLAN_COUNT_MALLOC 0  // the sanitizer owns malloc
@@ -196,4 +198,26 @@ TEST_CASE("the voltage polytope at a state allocates nothing", "[constraints][al
   }
   CHECK(std::isfinite(sink));
   CHECK(allocations == 0);
+}
+
+TEST_CASE("the robust rows at a state allocate nothing", "[constraints][allocation][robust]") {
+  std::mt19937 rng(92);
+  const Vehicle vehicle = test::randomVehicle(rng);
+  const RobustConditions robust(vehicle, test::everyToleranceBox(), 1.0, 24, 2.4);
+  std::vector<Vec3> vs, Us;
+  for (int s = 0; s < 100; ++s) {
+    vs.push_back(test::randomVelocity(rng, vehicle));
+    Us.push_back(test::randomVoltage(rng));
+  }
+  RobustRows rows;
+  double sum = 0;
+  AllocationCounter counter;
+  for (int s = 0; s < 100; ++s) {
+    robust.evaluate(vs[s], vdot(vehicle, vs[s], Us[s]), rows);
+    double reaction = 0, voltage = 0;
+    robust.worstMargins(vs[s], vdot(vehicle, vs[s], Us[s]), reaction, voltage);
+    sum += rows.value[0] + reaction + voltage;
+  }
+  CHECK(counter.count() == 0);
+  CHECK(std::isfinite(sum));
 }

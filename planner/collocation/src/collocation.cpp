@@ -219,6 +219,7 @@ void concludeRefinement(const Trajectory& initial, const RefinementOptions& opti
     };
     if (result.mumps_fallback)
       out.verification["refinement"]["fallback_reason"] = result.fallback_reason;
+    if (result.robust) out.verification["refinement"]["robust_vertices"] = result.robust->toJson();
   } else if (!result.message.empty()) {
     // the time limit: said above
   } else if (result.ipopt_status == "Solve_Succeeded" ||
@@ -299,6 +300,7 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
     result.rounds.push_back(summary);
     if (result.verification.passed) {
       result.success = true;
+      if (!map.uncertainty.empty()) result.robust = checkRobustVertices(map, candidate);
       result.trajectory = std::move(candidate);
       break;
     }

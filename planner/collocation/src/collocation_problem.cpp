@@ -47,7 +47,7 @@ void layOutPathRows(CollocationTranscription::Impl& d) {
   d.row_start.assign(d.P + 1, 0);
   d.row_start[0] = d.interval_rows * d.K;
   for (int p = 0; p < d.P; ++p) {
-    int rows = d.reaction_rows + d.friction_rows;
+    int rows = d.reaction_rows + d.friction_rows + d.robust_rows;
     if (p > 0) {
       std::vector<int> all(C + d.Q);
       for (int o = 0; o < C + d.Q; ++o) all[o] = o;
@@ -98,6 +98,11 @@ CollocationTranscription::CollocationTranscription(const Map& map, const Colloca
   d.Q = static_cast<int>(d.hulls.size());
   d.reaction_rows = setup.condition == ReactionConstraintKind::Exact ? 3 : 6;
   d.friction_rows = d.friction ? 6 : 0;
+  if (!map.uncertainty.empty()) {
+    d.robust.emplace(*map.vehicle, map.uncertainty, d.reaction_floor, d.voltage_limit,
+                     voltageReserve(map.uncertainty, d.voltage_limit));
+    d.robust_rows = d.robust->rows();
+  }
   layOutPathRows(d);
   d.n = d.durationIndex() + 1 + (d.P - 1) * d.Q;
   d.goal_row = d.row_start[d.P];
@@ -150,6 +155,11 @@ void CollocationTranscription::scaling(double* x_scaling, double* g_scaling) con
   for (int p = 0; p < d.P; ++p) {
     const int row = d.pathRowStart(p);
     for (int r = 0; r < d.reaction_rows + d.friction_rows; ++r) g_scaling[row + r] = 1.0 / load;
+    if (d.robust) {  // robust reaction rows in newtons, voltage rows in volts
+      const int first = row + d.reaction_rows + d.friction_rows;
+      for (int r = 0; r < d.robust_rows; ++r)
+        g_scaling[first + r] = r < d.robust->reactionRows() ? 1.0 / load : 1.0 / d.voltage_limit;
+    }
   }
 }
 

@@ -114,6 +114,7 @@ void CollocationTranscription::Impl::accumulateHessian(const double* x, double s
   for (int p = 0; p < P; ++p) {
     const CollocationPoint z = point(x, p);
     const double* l = addWheelHessian(p, z.segment<3>(kV), lambda + pathRowStart(p));
+    if (robust) l = addRobustHessian(p, l);
     if (p > 0) addClearanceHessian(x, z, p, l);
   }
   {

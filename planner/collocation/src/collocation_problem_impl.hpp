@@ -5,9 +5,11 @@
 // Hessian). Private to the stage.
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "collocation_problem.hpp"
+#include "omniplan/constraints/robust_conditions.hpp"
 
 namespace omniplan {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -77,10 +79,12 @@ struct CollocationTranscription::Impl {
   std::vector<CircleObstacle> circles;
   std::vector<std::vector<Vector2d>> hulls;  // boxes, then polygons
   Vec3 ball_scale;                           // per-wheel scale of the squared ball rows: D^N_i g
+  // The map's uncertainty box (docs/robust.md): its rows follow the no-slip rows at every point.
+  std::optional<RobustConditions> robust;
 
   int K = 0, P = 0, Q = 0;  // intervals, points, hulls
   int interval_rows = 12;   // 6 Simpson, 6 Hermite
-  int reaction_rows = 3, friction_rows = 0;
+  int reaction_rows = 3, friction_rows = 0, robust_rows = 0;
   int n = 0, m = 0, jac_nonzeros = 0, hess_nonzeros = 0;
   int goal_row = 0;
   int circle_first_point = 0, circle_last_point = -1;  // points with the tangent-circle rows
@@ -139,6 +143,8 @@ struct CollocationTranscription::Impl {
   template <class Sink>
   void wheelRows(const CollocationPoint& z, int p, int& row, Sink& out) const;
   template <class Sink>
+  void robustRows(const CollocationPoint& z, int p, int& row, Sink& out) const;
+  template <class Sink>
   void clearanceRows(const double* x, const CollocationPoint& z, int p, int& row, Sink& out) const;
   template <class Sink>
   void goalRows(const double* x, Sink& out) const;
@@ -149,6 +155,7 @@ struct CollocationTranscription::Impl {
   void accumulateHessian(const double* x, double sigma, const double* lambda) const;
   void addDefectHessian(const double* x, const double* lambda) const;
   const double* addWheelHessian(int p, const Vec3& v, const double* l) const;
+  const double* addRobustHessian(int p, const double* l) const;
   void addClearanceHessian(const double* x, const CollocationPoint& z, int p,
                            const double* l) const;
 };

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "collocation_problem_impl.hpp"
+#include "collocation_problem_robust.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "omniplan/dynamics/model_hessians.hpp"
 
@@ -210,6 +211,7 @@ void CollocationTranscription::Impl::rows(const double* x, Sink& out) const {
     const CollocationPoint z = point(x, p);
     int row = pathRowStart(p);
     wheelRows(z, p, row, out);
+    if (robust) robustRows(z, p, row, out);
     if (p > 0) clearanceRows(x, z, p, row, out);
   }
   goalRows(x, out);

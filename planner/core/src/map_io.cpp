@@ -163,14 +163,44 @@ void checkStartDynamics(const Map& map) {
                          fmt::format("{:.6g}", mu) + ")");
 }
 
+// Every vehicle of the box must be a valid vehicle whose centre of mass stays above the plane,
+// and the reserve must leave some voltage.
+void checkUncertainty(const Map& map, const std::string& field_path) {
+  const ParameterUncertainty& u = map.uncertainty;
+  const VehicleParams& nominal = map.vehicle->params();
+  if (!(u.com_height < nominal.com_height))
+    throw InputError(jf::join(field_path, "com_height"),
+                     "must be below the vehicle's com_height (" +
+                         fmt::format("{:.6g}", nominal.com_height) + " m)");
+  if (u.voltage_reserve && !(*u.voltage_reserve < map.limits.voltage))
+    throw InputError(
+        jf::join(field_path, "voltage_reserve"),
+        "must be below map.limits.voltage (" + fmt::format("{:.6g}", map.limits.voltage) + " V)");
+  const std::vector<ParameterDeviation> vertices = boxVertices(u);
+  for (std::size_t k = 0; k < vertices.size(); ++k) {
+    std::string reason;
+    try {
+      const Vehicle vertex(perturbedParams(nominal, vertices[k]));
+      if (vertex.staticMargin() < map.limits.reaction_margin)
+        reason = "some wheel carries less than the reaction margin at rest (min N_i = " +
+                 fmt::format("{:.6g}", vertex.staticMargin()) + " N)";
+    } catch (const InputError& e) {
+      reason = e.what();
+    }
+    if (!reason.empty())
+      throw InputError(field_path,
+                       "the vehicle at box vertex " + std::to_string(k) + " is invalid: " + reason);
+  }
+}
+
 }  // namespace
 
 Map mapFromJson(const json& j, const std::string& base_dir) {
   const std::string root = "map";
   jf::requireObject(j, root);
-  requireKnownKeys(
-      j, root,
-      {"name", "description", "vehicle", "bounds", "obstacles", "start", "goal", "limits"});
+  requireKnownKeys(j, root,
+                   {"name", "description", "vehicle", "bounds", "obstacles", "start", "goal",
+                    "limits", "uncertainty"});
   Map map;
   map.name = jf::string(jf::member(j, root, "name"), "map.name");
   if (map.name.empty()) throw InputError("map.name", "must not be empty");
@@ -234,6 +264,11 @@ Map mapFromJson(const json& j, const std::string& base_dir) {
                                                "map.limits.reaction_margin");
   if (jf::has(limits, "friction") && !limits["friction"].is_null())
     map.limits.friction = jf::positive(limits["friction"], "map.limits.friction");
+
+  if (jf::has(j, "uncertainty")) {
+    map.uncertainty = parseUncertainty(j["uncertainty"], "map.uncertainty");
+    checkUncertainty(map, "map.uncertainty");
+  }
 
   const json& start = jf::member(j, root, "start");
   jf::requireObject(start, "map.start");
@@ -305,7 +340,17 @@ json mapToJson(const Map& map) {
               {"reaction_margin", map.limits.reaction_margin},
               {"friction", map.limits.friction ? json(*map.limits.friction) : json(nullptr)}}}};
   if (!map.description.empty()) j["description"] = map.description;
+  if (!map.uncertainty.empty() || map.uncertainty.voltage_reserve)
+    j["uncertainty"] = toJson(map.uncertainty);
   return j;
+}
+
+Map withUncertainty(const Map& map, const ParameterUncertainty& uncertainty,
+                    const std::string& field_path) {
+  Map out = map;
+  out.uncertainty = uncertainty;
+  checkUncertainty(out, field_path);
+  return out;
 }
 
 ClearanceCondition clearanceCondition(const Map& map) {

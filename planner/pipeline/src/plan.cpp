@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "omniplan/core/map_io.hpp"
 #include "omniplan/core/trajectory_io.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/report/report.hpp"
@@ -80,8 +81,10 @@ void validate(const PlanOptions& o) {
   canonicalPlannerName(o.planner);
 }
 
-PlanResult planTrajectory(const Map& map, const PlanOptions& o) {
+PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
   validate(o);
+  // `--uncertainty` replaces the map's block (docs/robust.md §1); the search stays nominal.
+  const Map map = o.uncertainty ? withUncertainty(map_in, *o.uncertainty, "--uncertainty") : map_in;
   PlanResult result;
   result.map_name = map.name;
   result.map_file = map.source;

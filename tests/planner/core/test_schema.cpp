@@ -337,5 +337,5 @@ TEST_CASE("the vehicle schema's ranges are the loader's", "[schema]") {
     }
     ++checked;
   }
-  CHECK(checked == 10);
+  CHECK(checked == 11);
 }

@@ -1,5 +1,6 @@
 #pragma once
-// Vehicle description (docs/model.md §1, §7) and every constant derived from it (docs/model.md §2–§4), computed once.
+// Vehicle description (docs/model.md §1, §7) and every constant derived from it (docs/model.md
+// §2–§4), computed once.
 #include <array>
 #include <string>
 
@@ -18,7 +19,8 @@ struct VehicleParams {
   std::string name = "vehicle";
   double mass = 0;                // m
   double com_height = 0;          // h, height of S above the plane
-  double com_offset = 0;          // Δ = |QS|
+  double com_offset = 0;          // Δ_η: S along Qη (the file's |QS|, ≥ 0 there)
+  double com_offset_xi = 0;       // Δ_ξ: S along Qξ (docs/model.md §10); 0 in the paper
   double wheel_radius = 0;        // R
   double yaw_inertia = 0;         // Λ², whole system about the vertical through S
   double wheel_spin_inertia = 0;  // λ², each wheel about its axle
@@ -32,7 +34,9 @@ struct VehicleParams {
 // The paper's symmetric vehicle (docs/model.md §6, §7).
 VehicleParams paperSymmetricParams();
 
-// A validated vehicle with its derived matrices. Construction throws InputError
+// A validated vehicle with its derived matrices. The offsets Δ_ξ, Δ_η may have either sign here
+// (a perturbed vehicle, docs/robust.md); a vehicle file's `com_offset` must not be negative.
+// Construction throws InputError
 // ("vehicle.<field>: <reason>") for invalid parameters, a singular vehicle (collinear contact
 // points, det A = 0) or a singular Σ.
 class Vehicle {
@@ -43,10 +47,10 @@ class Vehicle {
   double lambda() const { return lambda_; }  // Λ = sqrt(yaw_inertia)
 
   // Contact points relative to S: SM_i = a_i e_ξ + b_i e_η − h e_z.
-  const Vec3& contactXi() const { return contact_a_; }   // a_i
-  const Vec3& contactEta() const { return contact_b_; }  // b_i
-  const Vec3& axleCos() const { return cos_beta_; }      // cos β_i
-  const Vec3& axleSin() const { return sin_beta_; }      // sin β_i
+  const Vec3& contactXi() const { return contact_a_; }       // a_i
+  const Vec3& contactEta() const { return contact_b_; }      // b_i
+  const Vec3& axleCos() const { return cos_beta_; }          // cos β_i
+  const Vec3& axleSin() const { return sin_beta_; }          // sin β_i
   const Vec3& rollerScale() const { return roller_scale_; }  // 1 / (R sin γ_i)
 
   const Mat3& sigma() const { return sigma_; }  // Σ: χ̇ = Σ v
@@ -54,7 +58,7 @@ class Vehicle {
   const Mat3& kinetic() const { return kinetic_; }  // K = M + λ² ΣᵀΣ
   const Mat3& kineticInverse() const { return kinetic_inv_; }
   const Mat3& kineticCholeskyL() const { return kinetic_l_; }  // K = L Lᵀ
-  const Mat3& sigmaGram() const { return sigma_gram_; }  // ΣᵀΣ
+  const Mat3& sigmaGram() const { return sigma_gram_; }        // ΣᵀΣ
 
   const Mat3& supportMatrix() const { return support_; }  // A in A N = r
   double supportDeterminant() const { return support_det_; }

@@ -1,9 +1,11 @@
 #pragma once
 // Minimum-time refinement by Hermite–Simpson direct collocation with Ipopt (docs/planning.md §4).
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "omniplan/collocation/robust_check.hpp"
 #include "omniplan/core/map.hpp"
 #include "omniplan/core/trajectory.hpp"
 #include "omniplan/core/verify.hpp"
@@ -117,6 +119,9 @@ struct RefinementResult {
   double solve_time = 0;        // s, wall
   double active_fraction = 0;   // fraction of nodes with min_i N_i − ε < 0.05 N
   std::vector<RefinementRound> rounds;
+  // With an uncertainty block in the map: the rows were robust (docs/robust.md), and this is the
+  // open-loop check of the refined trajectory at the box's corners (when success).
+  std::optional<RobustVertexReport> robust;
 };
 
 RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "omniplan/constraints/clearance.hpp"
+#include "omniplan/dynamics/parameter_uncertainty.hpp"
 #include "omniplan/dynamics/vehicle.hpp"
 
 namespace omniplan {
@@ -43,6 +44,8 @@ struct Map {
   MapStart start;
   MapGoal goal;
   MapLimits limits;
+  // The vehicle's parameters known to this tolerance (docs/robust.md §1); empty: exact.
+  ParameterUncertainty uncertainty;
 };
 
 }  // namespace omniplan

@@ -20,6 +20,11 @@ Map mapFromJson(const nlohmann::json& j, const std::string& base_dir);
 // The map with its vehicle inline (obstacles listed circles, boxes, then polygons).
 nlohmann::json mapToJson(const Map& map);
 
+// The map with another uncertainty block (`plan --uncertainty`), checked against its vehicle and
+// limits as the loader checks the map's own; InputError under `field_path`.
+Map withUncertainty(const Map& map, const ParameterUncertainty& uncertainty,
+                    const std::string& field_path);
+
 // The footprint clearance of the map: its obstacles and bounds, the vehicle's footprint radius.
 ClearanceCondition clearanceCondition(const Map& map);
 

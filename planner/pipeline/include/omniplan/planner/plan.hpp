@@ -24,8 +24,10 @@ struct PlanOptions {
   int intervals = 100;               // collocation intervals K
   double refine_time_limit = 120;    // s, wall clock of the whole refinement
   ReactionConstraintKind condition = ReactionConstraintKind::Exact;  // in the refinement
-  LinearSolverKind linear_solver = LinearSolverKind::Ldlt;  // of the refinement's KKT systems
+  LinearSolverKind linear_solver = LinearSolverKind::Ldlt;      // of the refinement's KKT systems
   InitialGuessKind initial_guess = InitialGuessKind::Shortcut;  // the refinement's first guess
+  // Replaces the map's "uncertainty" block when set (`plan --uncertainty`, docs/robust.md §1).
+  std::optional<ParameterUncertainty> uncertainty;
   // Of both trajectories' checks (the refinement's rounds too); the defaults are docs/planning.md
   // §5.1's.
   VerificationOptions verification;

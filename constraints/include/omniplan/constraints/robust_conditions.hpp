@@ -1,0 +1,81 @@
+#pragma once
+// Robust no-overturn and voltage rows (docs/robust.md §2–§3): the motion (pose, v, v̇) of the
+// nominal vehicle is fixed; every vehicle p of the uncertainty box that follows it needs U(p) and
+// has N(p). The rows are ≥ 0 when N_i(p) ≥ ε and |U_i(p)| ≤ U_max − U_reserve for every p of the
+// box: exact worst cases over the box for N, and for U up to a bound of r² size (docs/robust.md
+// §3). Per state: fixed-size, allocation-free, with the gradient in (v, v̇).
+#include <Eigen/Core>
+#include <array>
+
+#include "omniplan/dynamics/parameter_uncertainty.hpp"
+#include "omniplan/dynamics/vehicle.hpp"
+
+namespace omniplan {
+
+// One row's value and gradient in (v, v̇) = (v1, v2, v3, v̇1, v̇2, v̇3).
+using RobustGradient = Eigen::Matrix<double, 1, 6>;
+
+constexpr int kMaxRobustReactionRows = 3 * 2 * 2;         // wheels × mass × height corners
+constexpr int kMaxRobustVoltageRows = 3 * 2 * 2 * 2 * 2;  // wheels × sign × m × Λ² × c2
+constexpr int kMaxRobustRows = kMaxRobustReactionRows + kMaxRobustVoltageRows;
+
+struct RobustRows {
+  int count = 0;  // reaction rows first (newtons), then voltage rows (volts)
+  std::array<double, kMaxRobustRows> value{};
+  std::array<RobustGradient, kMaxRobustRows> gradient{};
+};
+
+class RobustConditions {
+ public:
+  // `voltage_limit` is U_max, `voltage_reserve` U_reserve (< U_max), `reaction_margin` ε.
+  RobustConditions(const Vehicle& nominal, const ParameterUncertainty& uncertainty,
+                   double reaction_margin, double voltage_limit, double voltage_reserve);
+
+  int reactionRows() const { return 3 * mass_count_ * height_count_; }
+  int voltageRows() const { return 6 * mass_count_ * yaw_count_ * damping_count_; }
+  int rows() const { return reactionRows() + voltageRows(); }
+  // Wheel of row r (0, 1, 2).
+  int wheelOfRow(int r) const { return r % 3; }
+
+  // The rows at (v, v̇) of the nominal vehicle; gradients when `with_gradient`.
+  void evaluate(const Vec3& v, const Vec3& vdot, RobustRows& out, bool with_gradient = true) const;
+  // min over the reaction rows (worst N_i(p) − ε over the box) and over the voltage rows
+  // (U_max − U_reserve − worst |U_i(p)|).
+  void worstMargins(const Vec3& v, const Vec3& vdot, double& reaction, double& voltage) const;
+
+  const Vehicle& nominal() const { return *nominal_; }
+  double voltageAllowance() const { return allowance_; }  // U_max − U_reserve
+
+ private:
+  const Vehicle* nominal_;
+  ParameterUncertainty u_;
+  double margin_, allowance_;
+  int mass_count_, height_count_, yaw_count_, damping_count_;
+  std::array<double, 2> masses_{}, heights_{}, yaw_inertias_{}, dampings_{};  // corner values
+  double c1_min_ = 0;
+  Mat3 support_inv_;  // A⁻¹ of the nominal geometry
+  Mat3 force_map_;    // M = Σ⁻ᵀ diag(1, 1, 1/Λ): R sinγ_i F_i = e_iᵀ M w
+  Eigen::RowVector3d spin_cos_, spin_sin_;  // λ² cos βᵀ Σ, λ² sin βᵀ Σ
+};
+
+// Worst N_i − ε and worst U_max − U_reserve − |U_i| over a list of vehicles following the nominal
+// motion, each evaluated by its own Vehicle (inverse dynamics, then reactions): the independent
+// check of the rows (tests, and the open-loop vertex check of a plan). Builds the vehicles once.
+class PerturbedVehicleCheck {
+ public:
+  PerturbedVehicleCheck(const Vehicle& nominal, const std::vector<ParameterDeviation>& deviations);
+  // The motion of the nominal vehicle's S (pseudovelocities v, v̇) as pseudovelocities of
+  // vehicle k's own centre of mass.
+  void motionOf(int k, const Vec3& v, const Vec3& vdot, Vec3& v_k, Vec3& vdot_k) const;
+  // Min over the vehicles of min_i N_i and max over them of max_i |U_i|.
+  void extremes(const Vec3& v, const Vec3& vdot, double& min_reaction, double& max_voltage) const;
+  int size() const { return static_cast<int>(vehicles_.size()); }
+  const Vehicle& vehicle(int k) const { return vehicles_[k]; }
+
+ private:
+  const Vehicle* nominal_;
+  std::vector<ParameterDeviation> deviations_;
+  std::vector<Vehicle> vehicles_;
+};
+
+}  // namespace omniplan

@@ -1,0 +1,226 @@
+#include "omniplan/constraints/robust_conditions.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "omniplan/dynamics/model.hpp"
+
+namespace omniplan {
+
+namespace {
+
+// A scalar with its gradient in (v, v̇): forward-mode chain rule, fixed size.
+struct Dual {
+  double value = 0;
+  RobustGradient d = RobustGradient::Zero();
+};
+Dual operator+(const Dual& a, const Dual& b) {
+  return {a.value + b.value, a.d + b.d};
+}
+Dual operator-(const Dual& a, const Dual& b) {
+  return {a.value - b.value, a.d - b.d};
+}
+Dual operator*(double s, const Dual& a) {
+  return {s * a.value, s * a.d};
+}
+Dual operator*(const Dual& a, const Dual& b) {
+  return {a.value * b.value, a.value * b.d + b.value * a.d};
+}
+// √(a² + b² + κ²) ≥ √(a² + b²): smooth where the norm alone is not (κ > 0).
+Dual smoothNorm(const Dual& a, const Dual& b, double kappa) {
+  const double n = std::sqrt(a.value * a.value + b.value * b.value + kappa * kappa);
+  return {n, (a.value * a.d + b.value * b.d) / n};
+}
+Dual variable(double value, int index) {
+  Dual x{value, RobustGradient::Zero()};
+  x.d(index) = 1;
+  return x;
+}
+Dual constant(double value) {
+  return {value, RobustGradient::Zero()};
+}
+
+// {nominal (1 − t), nominal (1 + t)}, or {nominal} when t = 0.
+int relativeCorners(double nominal, double t, std::array<double, 2>& out) {
+  if (t == 0) {
+    out = {nominal, nominal};
+    return 1;
+  }
+  out = {nominal * (1 - t), nominal * (1 + t)};
+  return 2;
+}
+int absoluteCorners(double nominal, double t, std::array<double, 2>& out) {
+  if (t == 0) {
+    out = {nominal, nominal};
+    return 1;
+  }
+  out = {nominal - t, nominal + t};
+  return 2;
+}
+
+// Smoothing of the norms, as the excess it may add to a row: 1e-3 N and 1e-3 V.
+constexpr double kReactionSmoothing = 1e-3;  // N
+constexpr double kVoltageSmoothing = 1e-3;   // V
+
+}  // namespace
+
+RobustConditions::RobustConditions(const Vehicle& nominal, const ParameterUncertainty& uncertainty,
+                                   double reaction_margin, double voltage_limit,
+                                   double voltage_reserve)
+    : nominal_(&nominal),
+      u_(uncertainty),
+      margin_(reaction_margin),
+      allowance_(voltage_limit - voltage_reserve) {
+  const VehicleParams& p = nominal.params();
+  mass_count_ = relativeCorners(p.mass, u_.mass, masses_);
+  height_count_ = absoluteCorners(p.com_height, u_.com_height, heights_);
+  yaw_count_ = relativeCorners(p.yaw_inertia, u_.yaw_inertia, yaw_inertias_);
+  damping_count_ = relativeCorners(p.motor_c2, u_.motor_c2, dampings_);
+  c1_min_ = p.motor_c1 * (1 - u_.motor_c1);
+  support_inv_ = nominal.supportMatrix().inverse();
+  force_map_ = nominal.sigmaTransposeInverse() * Vec3(1, 1, 1 / nominal.lambda()).asDiagonal();
+  spin_cos_ = p.wheel_spin_inertia * nominal.axleCos().transpose() * nominal.sigma();
+  spin_sin_ = p.wheel_spin_inertia * nominal.axleSin().transpose() * nominal.sigma();
+}
+
+void RobustConditions::evaluate(const Vec3& v_in, const Vec3& vdot_in, RobustRows& out,
+                                bool with_gradient) const {
+  (void)with_gradient;  // the gradient costs little next to the rows; always computed
+  const Vehicle& veh = *nominal_;
+  const VehicleParams& p = veh.params();
+  const double inv_lambda = 1 / veh.lambda(), g = p.gravity, r = u_.com_offset;
+  Dual v[3], vd[3];
+  for (int k = 0; k < 3; ++k) {
+    v[k] = variable(v_in(k), k);
+    vd[k] = variable(vdot_in(k), 3 + k);
+  }
+  // The motion: yaw rate and acceleration, the acceleration of S in the platform frame, the
+  // wheel rates and accelerations (fixed by the platform's motion whatever the parameters).
+  const Dual yaw_rate = inv_lambda * v[2], yaw_accel = inv_lambda * vd[2];  // θ̇, θ̈
+  const Dual accel_xi = vd[0] - v[1] * yaw_rate, accel_eta = vd[1] + v[0] * yaw_rate;
+  Dual chi_rate[3], chi_accel[3];
+  for (int i = 0; i < 3; ++i) {
+    chi_rate[i] = constant(0);
+    chi_accel[i] = constant(0);
+    for (int k = 0; k < 3; ++k) {
+      chi_rate[i] = chi_rate[i] + veh.sigma()(i, k) * v[k];
+      chi_accel[i] = chi_accel[i] + veh.sigma()(i, k) * vd[k];
+    }
+  }
+  // λ² Σ_i (χ̈_i cos β_i − χ̇_i θ̇ sin β_i) and λ² Σ_i (χ̈_i sin β_i + χ̇_i θ̇ cos β_i).
+  Dual cos_rate = constant(0), sin_rate = constant(0), cos_accel = constant(0),
+       sin_accel = constant(0);
+  for (int k = 0; k < 3; ++k) {
+    cos_rate = cos_rate + spin_cos_(k) * v[k];
+    sin_rate = sin_rate + spin_sin_(k) * v[k];
+    cos_accel = cos_accel + spin_cos_(k) * vd[k];
+    sin_accel = sin_accel + spin_sin_(k) * vd[k];
+  }
+  const Dual spin_eta = cos_accel - yaw_rate * sin_rate;
+  const Dual spin_xi = sin_accel + yaw_rate * cos_rate;
+  const Dual yaw_rate_sq = yaw_rate * yaw_rate;
+
+  int row = 0;
+  // Reactions (docs/robust.md §2): N(p) = m' A⁻¹ q(h', d) − A⁻¹ (0, s_2, s_3), affine in m',
+  // in h' and in the offset d; the disk's worst d gives −r ‖∂N_i/∂d‖.
+  const double mass_max = masses_[mass_count_ - 1];
+  const double kappa_n = r > 0 ? kReactionSmoothing / (r * mass_max) : 0;
+  for (int mi = 0; mi < mass_count_; ++mi) {
+    const double m = masses_[mi];
+    for (int hi = 0; hi < height_count_; ++hi) {
+      const double h = heights_[hi];
+      // q(h', 0) = (g, −h' a_η, h' a_ξ); ∂q/∂d_ξ = (0, −h'θ̈, −h'θ̇² − g),
+      // ∂q/∂d_η = (0, h'θ̇² + g, −h'θ̈).
+      const Dual q1 = constant(g), q2 = -h * accel_eta, q3 = h * accel_xi;
+      const Dual dxi2 = -h * yaw_accel, dxi3 = constant(-g) - h * yaw_rate_sq;
+      const Dual deta2 = constant(g) + h * yaw_rate_sq, deta3 = -h * yaw_accel;
+      for (int i = 0; i < 3; ++i, ++row) {
+        const double w1 = support_inv_(i, 0), w2 = support_inv_(i, 1), w3 = support_inv_(i, 2);
+        Dual n = m * (w1 * q1 + w2 * q2 + w3 * q3) - (w2 * spin_eta + w3 * spin_xi);
+        if (r > 0) {
+          const Dual grad_xi = w2 * dxi2 + w3 * dxi3, grad_eta = w2 * deta2 + w3 * deta3;
+          n = n - (m * r) * smoothNorm(grad_xi, grad_eta, kappa_n);
+        }
+        out.value[row] = n.value - margin_;
+        out.gradient[row] = n.d;
+      }
+    }
+  }
+  // Voltages (docs/robust.md §3): c1' U_i(p) = m' e_iᵀM[(a_ξ, a_η, 0) + W d + (0, 0, θ̈|d|²)]
+  // + Λ'² θ̈ M_i3 + c2' χ̇_i + λ² χ̈_i; the worst c1' is the smallest.
+  const double kappa_u = r > 0 ? kVoltageSmoothing * c1_min_ / (r * mass_max) : 0;
+  const double kappa_c = r > 0 ? kVoltageSmoothing * c1_min_ / (r * r * mass_max) : 0;
+  const double spin = p.wheel_spin_inertia;
+  for (int i = 0; i < 3; ++i) {
+    const double M1 = force_map_(i, 0), M2 = force_map_(i, 1), M3 = force_map_(i, 2);
+    const Dual alpha = M1 * accel_xi + M2 * accel_eta;
+    const Dual yaw_term = M3 * yaw_accel;  // θ̈ M_i3
+    Dual disk = constant(0);               // max over the disk of ±(g_iᵀd + c_i|d|²), a bound
+    if (r > 0) {
+      // g_i = e_iᵀ M W, W = [[−θ̇², −θ̈], [θ̈, −θ̇²], [a_η, −a_ξ]].
+      const Dual g_xi = M2 * yaw_accel + M3 * accel_eta - M1 * yaw_rate_sq;
+      const Dual g_eta = -M1 * yaw_accel - M2 * yaw_rate_sq - M3 * accel_xi;
+      disk = r * smoothNorm(g_xi, g_eta, kappa_u) +
+             (r * r) * smoothNorm(yaw_term, constant(0), kappa_c);
+    }
+    for (int sign = 1; sign >= -1; sign -= 2) {
+      for (int mi = 0; mi < mass_count_; ++mi)
+        for (int yi = 0; yi < yaw_count_; ++yi)
+          for (int ci = 0; ci < damping_count_; ++ci) {
+            const Dual numerator =
+                masses_[mi] * (sign * alpha + disk) + (sign * yaw_inertias_[yi]) * yaw_term +
+                (sign * dampings_[ci]) * chi_rate[i] + (sign * spin) * chi_accel[i];
+            out.value[row] = allowance_ - numerator.value / c1_min_;
+            out.gradient[row] = -numerator.d / c1_min_;
+            ++row;
+          }
+    }
+  }
+  out.count = row;
+}
+
+void RobustConditions::worstMargins(const Vec3& v, const Vec3& vdot, double& reaction,
+                                    double& voltage) const {
+  RobustRows rows;
+  evaluate(v, vdot, rows, false);
+  const int n = reactionRows();
+  reaction = *std::min_element(rows.value.begin(), rows.value.begin() + n);
+  voltage = *std::min_element(rows.value.begin() + n, rows.value.begin() + rows.count);
+}
+
+PerturbedVehicleCheck::PerturbedVehicleCheck(const Vehicle& nominal,
+                                             const std::vector<ParameterDeviation>& deviations)
+    : nominal_(&nominal), deviations_(deviations) {
+  vehicles_.reserve(deviations.size());
+  for (const ParameterDeviation& d : deviations)
+    vehicles_.emplace_back(perturbedParams(nominal.params(), d));
+}
+
+void PerturbedVehicleCheck::motionOf(int k, const Vec3& v, const Vec3& vdot, Vec3& v_k,
+                                     Vec3& vdot_k) const {
+  // S_k = S + d in the platform frame: v_S_k = v_S + θ̇ e_z × d, and d is fixed in that frame.
+  const ParameterDeviation& d = deviations_[k];
+  const double yaw_rate = v(2) / nominal_->lambda(), yaw_accel = vdot(2) / nominal_->lambda();
+  const double lambda_k = vehicles_[k].lambda();
+  v_k = Vec3(v(0) - yaw_rate * d.com_offset_eta, v(1) + yaw_rate * d.com_offset_xi,
+             lambda_k * yaw_rate);
+  vdot_k = Vec3(vdot(0) - yaw_accel * d.com_offset_eta, vdot(1) + yaw_accel * d.com_offset_xi,
+                lambda_k * yaw_accel);
+}
+
+void PerturbedVehicleCheck::extremes(const Vec3& v, const Vec3& vdot, double& min_reaction,
+                                     double& max_voltage) const {
+  min_reaction = std::numeric_limits<double>::infinity();
+  max_voltage = 0;
+  for (int k = 0; k < size(); ++k) {
+    Vec3 v_k, vdot_k;
+    motionOf(k, v, vdot, v_k, vdot_k);
+    const Vec3 U = inverseDynamics(vehicles_[k], v_k, vdot_k);
+    min_reaction = std::min(min_reaction, reactions(vehicles_[k], v_k, U).minCoeff());
+    max_voltage = std::max(max_voltage, U.cwiseAbs().maxCoeff());
+  }
+}
+
+}  // namespace omniplan

@@ -1,0 +1,143 @@
+// The robust rows (docs/robust.md §2–§3) against an independent evaluation: each vehicle of the
+// box built as its own Vehicle, following the nominal motion (inverse dynamics, then reactions).
+// Sampling the box never finds a worse case than the rows claim, and the reaction rows' worst
+// case is attained (exact); gradients against finite differences.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "omniplan/constraints/robust_conditions.hpp"
+#include "omniplan/dynamics/angles.hpp"
+#include "omniplan/dynamics/model.hpp"
+#include "test_support/finite_difference.hpp"
+#include "test_support/random_vehicle.hpp"
+#include "test_support/uncertainty_box.hpp"
+
+using namespace omniplan;
+
+namespace {
+
+constexpr double kLimit = 24, kReserve = 2.4, kMargin = 1.0;
+
+// Per wheel: the smallest reaction row, and the smallest voltage row (the allowance minus the
+// largest |U_i| claimed).
+void rowMinima(const RobustConditions& robust, const Vec3& v, const Vec3& vd, Vec3& reaction,
+               Vec3& voltage) {
+  RobustRows rows;
+  robust.evaluate(v, vd, rows);
+  reaction.setConstant(1e300);
+  voltage.setConstant(1e300);
+  for (int r = 0; r < rows.count; ++r) {
+    Vec3& target = r < robust.reactionRows() ? reaction : voltage;
+    target(robust.wheelOfRow(r)) = std::min(target(robust.wheelOfRow(r)), rows.value[r]);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("robust rows without uncertainty are the nominal rows", "[constraints][robust]") {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Vehicle vehicle = test::randomVehicle(rng);
+    const RobustConditions robust(vehicle, ParameterUncertainty{}, kMargin, kLimit, kReserve);
+    REQUIRE(robust.rows() == 9);  // 3 reaction rows, 6 voltage rows
+    const Vec3 v = test::randomVelocity(rng, vehicle), U = test::randomVoltage(rng);
+    RobustRows rows;
+    robust.evaluate(v, vdot(vehicle, v, U), rows);
+    const Vec3 N = reactions(vehicle, v, U);
+    for (int i = 0; i < 3; ++i) {
+      REQUIRE(rows.value[i] == Approx(N(i) - kMargin).margin(1e-9));
+      REQUIRE(rows.value[3 + i] == Approx(kLimit - kReserve - U(i)).margin(1e-9));
+      REQUIRE(rows.value[6 + i] == Approx(kLimit - kReserve + U(i)).margin(1e-9));
+    }
+  }
+}
+
+TEST_CASE("robust rows bound every sampled vehicle of the box; the reaction bound is attained",
+          "[constraints][robust]") {
+  std::mt19937 rng(14);
+  std::mt19937_64 sampler(15);
+  const ParameterUncertainty u = test::everyToleranceBox();
+  double tightest_reaction_gap = 1e300, largest_voltage_gap = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const Vehicle vehicle = test::randomVehicle(rng, test::cycleOptions(trial));
+    const RobustConditions robust(vehicle, u, kMargin, kLimit, kReserve);
+    std::vector<ParameterDeviation> samples;
+    for (int s = 0; s < 400; ++s) samples.push_back(sampleDeviation(u, sampler));
+    const PerturbedVehicleCheck random_vehicles(vehicle, samples);
+    const PerturbedVehicleCheck rim(vehicle, boxCornersOnRim(u, 720));
+    for (int state = 0; state < 5; ++state) {
+      const Vec3 v = test::randomVelocity(rng, vehicle), U = test::randomVoltage(rng);
+      const Vec3 vd = vdot(vehicle, v, U);
+      Vec3 reaction_row, voltage_row;
+      rowMinima(robust, v, vd, reaction_row, voltage_row);
+      const double claimed_reaction = reaction_row.minCoeff() + kMargin;          // min N_i(p)
+      const double claimed_voltage = kLimit - kReserve - voltage_row.minCoeff();  // max |U_i(p)|
+      for (const PerturbedVehicleCheck* check : {&random_vehicles, &rim}) {
+        double min_reaction = 0, max_voltage = 0;
+        check->extremes(v, vd, min_reaction, max_voltage);
+        INFO("trial " << trial << " state " << state);
+        // The samples never beat the claim (the claimed worst case is a bound).
+        REQUIRE(min_reaction >= claimed_reaction - 1e-9);
+        REQUIRE(max_voltage <= claimed_voltage + 1e-9);
+        if (check == &rim) {
+          // Exact for N: the rim's corners reach the claim (up to the 720-angle grid and the
+          // 1e-3 N smoothing); for U a bound of r² size.
+          tightest_reaction_gap = std::min(tightest_reaction_gap, min_reaction - claimed_reaction);
+          REQUIRE(min_reaction - claimed_reaction < 2e-3);
+          largest_voltage_gap = std::max(largest_voltage_gap, claimed_voltage - max_voltage);
+          REQUIRE(claimed_voltage - max_voltage < 0.05);
+        }
+      }
+    }
+  }
+  INFO("reaction gap " << tightest_reaction_gap << " N, voltage gap " << largest_voltage_gap);
+  CHECK(tightest_reaction_gap >= 0);
+}
+
+TEST_CASE("robust rows per parameter: only the corners' worst case, exact without the offset",
+          "[constraints][robust]") {
+  // Without com_offset the rows are exact for every parameter: the box's vertices attain them.
+  std::mt19937 rng(21);
+  ParameterUncertainty u = test::everyToleranceBox();
+  u.com_offset = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    const Vehicle vehicle = test::randomVehicle(rng);
+    const RobustConditions robust(vehicle, u, kMargin, kLimit, kReserve);
+    const PerturbedVehicleCheck vertices(vehicle, boxVertices(u));
+    const Vec3 v = test::randomVelocity(rng, vehicle), U = test::randomVoltage(rng);
+    const Vec3 vd = vdot(vehicle, v, U);
+    Vec3 reaction_row, voltage_row;
+    rowMinima(robust, v, vd, reaction_row, voltage_row);
+    double min_reaction = 0, max_voltage = 0;
+    vertices.extremes(v, vd, min_reaction, max_voltage);
+    REQUIRE(min_reaction == Approx(reaction_row.minCoeff() + kMargin).epsilon(1e-10));
+    REQUIRE(max_voltage == Approx(kLimit - kReserve - voltage_row.minCoeff()).epsilon(1e-10));
+  }
+}
+
+TEST_CASE("robust rows: gradients against finite differences", "[constraints][robust]") {
+  std::mt19937 rng(33);
+  const ParameterUncertainty u = test::everyToleranceBox();
+  for (int trial = 0; trial < 10; ++trial) {
+    const Vehicle vehicle = test::randomVehicle(rng, test::cycleOptions(trial));
+    const RobustConditions robust(vehicle, u, kMargin, kLimit, kReserve);
+    const Vec3 v = test::randomVelocity(rng, vehicle), U = test::randomVoltage(rng);
+    Eigen::Matrix<double, 6, 1> x;
+    x << v, vdot(vehicle, v, U);
+    RobustRows rows;
+    robust.evaluate(x.head<3>(), x.tail<3>(), rows);
+    REQUIRE(rows.count == robust.rows());
+    REQUIRE(rows.count == kMaxRobustRows);
+    for (int r = 0; r < rows.count; ++r) {
+      auto row = [&](const Eigen::Matrix<double, 6, 1>& y) {
+        RobustRows at;
+        robust.evaluate(y.head<3>(), y.tail<3>(), at);
+        return Eigen::Matrix<double, 1, 1>(at.value[r]);
+      };
+      const Eigen::Matrix<double, 1, 6> fd = test::centralJacobian<1, 6>(row, x);
+      INFO("trial " << trial << " row " << r << ": " << rows.gradient[r] << " vs " << fd);
+      REQUIRE((rows.gradient[r] - fd).norm() <= 1e-6 * std::max(1.0, fd.norm()));
+    }
+  }
+}

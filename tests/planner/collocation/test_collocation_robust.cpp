@@ -1,0 +1,129 @@
+// The robust rows in the transcription (docs/robust.md §5): exact Jacobian against finite
+// differences, the nominal problem unchanged without a block, and a robust refinement whose
+// corner vehicles keep their wheels loaded and their voltages within U_max − U_reserve.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "collocation_problem.hpp"
+#include "omniplan/collocation/collocation.hpp"
+#include "omniplan/collocation/robust_check.hpp"
+#include "omniplan/constraints/robust_conditions.hpp"
+#include "test_collocation_support.hpp"
+#include "test_support/uncertainty_box.hpp"
+
+using namespace omniplan;
+
+namespace {
+
+CollocationSetup robustSetup(const Map& map, int intervals) {
+  CollocationSetup setup;
+  setup.interval_fractions.assign(intervals, 1.0 / intervals);
+  setup.goal_theta = map.goal.theta;
+  setup.reaction_margin_extra = 0.01;
+  return setup;
+}
+
+std::vector<double> values(const CollocationTranscription& problem, const std::vector<double>& x) {
+  std::vector<double> g(problem.constraints());
+  problem.constraintValues(x.data(), g.data());
+  return g;
+}
+
+}  // namespace
+
+TEST_CASE("robust collocation rows: Jacobian against finite differences", "[planner][robust]") {
+  Map map = test::collocationTestMap(true, true);
+  map.uncertainty = test::everyToleranceBox();
+  const int K = 3;
+  const CollocationTranscription problem(map, robustSetup(map, K));
+  const Map nominal_map = test::collocationTestMap(true, true);
+  const CollocationTranscription nominal(nominal_map, robustSetup(nominal_map, K));
+  const RobustConditions rows(*map.vehicle, map.uncertainty, 1, map.limits.voltage, 1);
+  REQUIRE(problem.constraints() == nominal.constraints() + (2 * K + 1) * rows.rows());
+
+  std::vector<double> x = problem.pack(test::straightGuess(map, K, 3.0));
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (double& xi : x) xi += 0.1 * u(rng) * (1.0 + 0.1 * std::abs(xi));
+  const int nnz = problem.jacobianNonzeros();
+  std::vector<int> r(nnz), c(nnz);
+  std::vector<double> v(nnz);
+  problem.jacobianStructure(r.data(), c.data());
+  problem.jacobianValues(x.data(), v.data());
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(problem.constraints(), problem.variables());
+  for (int i = 0; i < nnz; ++i) J(r[i], c[i]) += v[i];
+  double worst = 0;
+  for (int j = 0; j < problem.variables(); ++j) {
+    const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
+    std::vector<double> xp = x, xm = x;
+    xp[j] += h;
+    xm[j] -= h;
+    const std::vector<double> gp = values(problem, xp), gm = values(problem, xm);
+    for (int i = 0; i < problem.constraints(); ++i)
+      worst = std::max(worst,
+                       std::abs((gp[i] - gm[i]) / (2 * h) - J(i, j)) / (1.0 + std::abs(J(i, j))));
+  }
+  CHECK(worst < 1e-6);
+}
+
+TEST_CASE("robust collocation rows: without a block the problem is the nominal one",
+          "[planner][robust]") {
+  const Map nominal_map = test::collocationTestMap(true, false);
+  Map reserve_only = nominal_map;
+  reserve_only.uncertainty.voltage_reserve = 3.0;  // a reserve alone makes no box
+  const CollocationTranscription a(nominal_map, robustSetup(nominal_map, 4));
+  const CollocationTranscription b(reserve_only, robustSetup(reserve_only, 4));
+  REQUIRE(a.constraints() == b.constraints());
+  REQUIRE(a.jacobianNonzeros() == b.jacobianNonzeros());
+  REQUIRE(a.hessianNonzeros() == b.hessianNonzeros());
+  const std::vector<double> x = a.pack(test::straightGuess(nominal_map, 4, 3.0));
+  REQUIRE(values(a, x) == values(b, x));
+  // With a block, the nominal rows keep their values: each point's robust rows come after them.
+  Map robust = nominal_map;
+  robust.uncertainty = test::everyToleranceBox();
+  const CollocationTranscription c(robust, robustSetup(robust, 4));
+  const std::vector<double> ga = values(a, x), gc = values(c, x);
+  REQUIRE(gc.size() > ga.size());
+  for (int row = 0; row < 12 * 4; ++row) REQUIRE(ga[row] == gc[row]);  // the defects
+}
+
+TEST_CASE("robust refinement: every corner vehicle keeps N_i >= eps, and it costs time",
+          "[planner][robust][collocation]") {
+  const Map nominal_map = test::collocationTestMap(false, false);
+  Map map = nominal_map;
+  map.uncertainty.mass = 0.1;
+  map.uncertainty.com_height = 0.02;
+  map.uncertainty.com_offset = 0.01;
+  map.uncertainty.motor_c1 = 0.05;
+  const Trajectory initial = test::straightInitialTrajectory(map, 8.0, 81);
+  RefinementOptions options;
+  options.intervals = 40;
+  const RefinementResult nominal = refineTrajectory(nominal_map, initial, options);
+  const RefinementResult robust = refineTrajectory(map, initial, options);
+  INFO(robust.ipopt_status << " " << robust.message);
+  REQUIRE(nominal.success);
+  REQUIRE(robust.success);
+  REQUIRE_FALSE(nominal.robust);
+  REQUIRE(robust.robust);
+  // The open-loop corner check at the knots: the rows hold there (to the solver's tolerance).
+  const RobustVertexReport& check = *robust.robust;
+  INFO("robust check: min N - eps " << check.min_reaction_margin << " N, max |U| "
+                                    << check.max_voltage << " V of " << check.voltage_allowance);
+  CHECK(check.min_reaction_margin > -1e-6);
+  CHECK(check.max_voltage <= check.voltage_allowance + 1e-6);
+  CHECK(robust.trajectory.verification["refinement"]["robust_vertices"]["passed"] ==
+        check.passed());
+  // The nominal plan fails the same check: it sits on N_i = eps for the file's vehicle.
+  const RobustVertexReport nominal_check = checkRobustVertices(map, nominal.trajectory);
+  CHECK(nominal_check.min_reaction_margin < -0.1);
+  // Robustness costs time, but not much on a straight move.
+  const double price = robust.trajectory.duration() / nominal.trajectory.duration() - 1;
+  WARN("straight move: nominal " << nominal.trajectory.duration() << " s, robust "
+                                 << robust.trajectory.duration() << " s (+" << 100 * price
+                                 << " %); nominal plan at the corners: min N - eps "
+                                 << nominal_check.min_reaction_margin << " N");
+  CHECK(price > 0);
+  CHECK(price < 0.5);
+}
