@@ -153,31 +153,33 @@ void RobustConditions::evaluate(const Vec3& v_in, const Vec3& vdot_in, RobustRow
   const double kappa_u = r > 0 ? kVoltageSmoothing * c1_min_ / (r * mass_max) : 0;
   const double kappa_c = r > 0 ? kVoltageSmoothing * c1_min_ / (r * r * mass_max) : 0;
   const double spin = p.wheel_spin_inertia;
+  Dual alpha[3], yaw_term[3], disk[3];  // per wheel
   for (int i = 0; i < 3; ++i) {
     const double M1 = force_map_(i, 0), M2 = force_map_(i, 1), M3 = force_map_(i, 2);
-    const Dual alpha = M1 * accel_xi + M2 * accel_eta;
-    const Dual yaw_term = M3 * yaw_accel;  // θ̈ M_i3
-    Dual disk = constant(0);               // max over the disk of ±(g_iᵀd + c_i|d|²), a bound
+    alpha[i] = M1 * accel_xi + M2 * accel_eta;
+    yaw_term[i] = M3 * yaw_accel;  // θ̈ M_i3
+    disk[i] = constant(0);         // max over the disk of ±(g_iᵀd + c_i|d|²), a bound
     if (r > 0) {
       // g_i = e_iᵀ M W, W = [[−θ̇², −θ̈], [θ̈, −θ̇²], [a_η, −a_ξ]].
       const Dual g_xi = M2 * yaw_accel + M3 * accel_eta - M1 * yaw_rate_sq;
       const Dual g_eta = -M1 * yaw_accel - M2 * yaw_rate_sq - M3 * accel_xi;
-      disk = r * smoothNorm(g_xi, g_eta, kappa_u) +
-             (r * r) * smoothNorm(yaw_term, constant(0), kappa_c);
-    }
-    for (int sign = 1; sign >= -1; sign -= 2) {
-      for (int mi = 0; mi < mass_count_; ++mi)
-        for (int yi = 0; yi < yaw_count_; ++yi)
-          for (int ci = 0; ci < damping_count_; ++ci) {
-            const Dual numerator =
-                masses_[mi] * (sign * alpha + disk) + (sign * yaw_inertias_[yi]) * yaw_term +
-                (sign * dampings_[ci]) * chi_rate[i] + (sign * spin) * chi_accel[i];
-            out.value[row] = allowance_ - numerator.value / c1_min_;
-            out.gradient[row] = -numerator.d / c1_min_;
-            ++row;
-          }
+      disk[i] = r * smoothNorm(g_xi, g_eta, kappa_u) +
+                (r * r) * smoothNorm(yaw_term[i], constant(0), kappa_c);
     }
   }
+  // Wheel innermost, as for the reaction rows: row r belongs to wheel r % 3.
+  for (int sign = 1; sign >= -1; sign -= 2)
+    for (int mi = 0; mi < mass_count_; ++mi)
+      for (int yi = 0; yi < yaw_count_; ++yi)
+        for (int ci = 0; ci < damping_count_; ++ci)
+          for (int i = 0; i < 3; ++i, ++row) {
+            const Dual numerator = masses_[mi] * (sign * alpha[i] + disk[i]) +
+                                   (sign * yaw_inertias_[yi]) * yaw_term[i] +
+                                   (sign * dampings_[ci]) * chi_rate[i] +
+                                   (sign * spin) * chi_accel[i];
+            out.value[row] = allowance_ - numerator.value / c1_min_;
+            out.gradient[row] = -numerator.d / c1_min_;
+          }
   out.count = row;
 }
 

@@ -85,8 +85,16 @@ TEST_CASE("robust rows bound every sampled vehicle of the box; the reaction boun
           // 1e-3 N smoothing); for U a bound of r² size.
           tightest_reaction_gap = std::min(tightest_reaction_gap, min_reaction - claimed_reaction);
           REQUIRE(min_reaction - claimed_reaction < 2e-3);
+          // The voltage bound's excess (docs/robust.md §3): 2 m' r² |θ̈ M_i3| / c1', M =
+          // Σ⁻ᵀ diag(1, 1, 1/Λ), plus the smoothing.
+          const VehicleParams& p = vehicle.params();
+          const Vec3 M3 = vehicle.sigmaTransposeInverse().col(2) / vehicle.lambda();
+          const double excess = 2 * p.mass * (1 + u.mass) * u.com_offset * u.com_offset *
+                                    std::abs(vd(2) / vehicle.lambda()) * M3.cwiseAbs().maxCoeff() /
+                                    (p.motor_c1 * (1 - u.motor_c1)) +
+                                2e-3;
           largest_voltage_gap = std::max(largest_voltage_gap, claimed_voltage - max_voltage);
-          REQUIRE(claimed_voltage - max_voltage < 0.05);
+          REQUIRE(claimed_voltage - max_voltage <= excess);
         }
       }
     }
