@@ -5,10 +5,12 @@
 // Hessian). Private to the stage.
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "collocation_problem.hpp"
 #include "collocation_task_rows.hpp"
+#include "omniplan/constraints/robust_conditions.hpp"
 
 namespace omniplan {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -80,10 +82,12 @@ struct CollocationTranscription::Impl {
   Vec3 ball_scale;                           // per-wheel scale of the squared ball rows: D^N_i g
   CollocationTaskRows tasks;                 // limits, heading rules, keep-in (none: single move)
   double yaw_rate_bound = 0;                 // Λ max_yaw_rate on |v3| (0: none)
+  // The map's uncertainty box (docs/robust.md): its rows follow the no-slip rows at every point.
+  std::optional<RobustConditions> robust;
 
   int K = 0, P = 0, Q = 0;  // intervals, points, hulls
   int interval_rows = 12;   // 6 Simpson, 6 Hermite
-  int reaction_rows = 3, friction_rows = 0;
+  int reaction_rows = 3, friction_rows = 0, robust_rows = 0;
   int n = 0, m = 0, jac_nonzeros = 0, hess_nonzeros = 0;
   int goal_row = 0;
   int circle_first_point = 0, circle_last_point = -1;  // points with the tangent-circle rows
@@ -142,6 +146,8 @@ struct CollocationTranscription::Impl {
   template <class Sink>
   void wheelRows(const CollocationPoint& z, int p, int& row, Sink& out) const;
   template <class Sink>
+  void robustRows(const CollocationPoint& z, int p, int& row, Sink& out) const;
+  template <class Sink>
   void clearanceRows(const double* x, const CollocationPoint& z, int p, int& row, Sink& out) const;
   template <class Sink>
   void goalRows(const double* x, Sink& out) const;
@@ -154,6 +160,7 @@ struct CollocationTranscription::Impl {
   void accumulateHessian(const double* x, double sigma, const double* lambda) const;
   void addDefectHessian(const double* x, const double* lambda) const;
   const double* addWheelHessian(int p, const Vec3& v, const double* l) const;
+  const double* addRobustHessian(int p, const double* l) const;
   void addClearanceHessian(const double* x, const CollocationPoint& z, int p,
                            const double* l) const;
 };

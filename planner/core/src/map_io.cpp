@@ -35,7 +35,7 @@ using jf::requireKnownKeys;  // a typo ("frction") is refused, not silently igno
 // maps/schema/map.schema.json and in docs/formats.md.
 const jf::KeyList kMapKeys = {"name",  "description", "vehicle", "bounds",  "obstacles",
                               "start", "waypoints",   "goal",    "limits",  "heading",
-                              "keep_in"};
+                              "keep_in", "uncertainty"};
 const jf::KeyList kMapBoundsKeys = {"x", "y"};
 const jf::KeyList kMapLimitsKeys = {"voltage",      "reaction_margin",  "friction",
                                     "max_speed",    "max_yaw_rate",     "max_acceleration",
@@ -302,6 +302,36 @@ void checkStartDynamics(const Map& map) {
                          fmt::format("{:.6g}", mu) + ")");
 }
 
+// Every vehicle of the box must be a valid vehicle whose centre of mass stays above the plane,
+// and the reserve must leave some voltage.
+void checkUncertainty(const Map& map, const std::string& field_path) {
+  const ParameterUncertainty& u = map.uncertainty;
+  const VehicleParams& nominal = map.vehicle->params();
+  if (!(u.com_height < nominal.com_height))
+    throw InputError(jf::join(field_path, "com_height"),
+                     "must be below the vehicle's com_height (" +
+                         fmt::format("{:.6g}", nominal.com_height) + " m)");
+  if (u.voltage_reserve && !(*u.voltage_reserve < map.limits.voltage))
+    throw InputError(
+        jf::join(field_path, "voltage_reserve"),
+        "must be below map.limits.voltage (" + fmt::format("{:.6g}", map.limits.voltage) + " V)");
+  const std::vector<ParameterDeviation> vertices = boxVertices(u);
+  for (std::size_t k = 0; k < vertices.size(); ++k) {
+    std::string reason;
+    try {
+      const Vehicle vertex(perturbedParams(nominal, vertices[k]));
+      if (vertex.staticMargin() < map.limits.reaction_margin)
+        reason = "some wheel carries less than the reaction margin at rest (min N_i = " +
+                 fmt::format("{:.6g}", vertex.staticMargin()) + " N)";
+    } catch (const InputError& e) {
+      reason = e.what();
+    }
+    if (!reason.empty())
+      throw InputError(field_path,
+                       "the vehicle at box vertex " + std::to_string(k) + " is invalid: " + reason);
+  }
+}
+
 }  // namespace
 
 Map mapFromJson(const json& j, const std::string& base_dir) {
@@ -384,6 +414,11 @@ Map mapFromJson(const json& j, const std::string& base_dir) {
      : kind == MotionLimitKind::kYawRate      ? m.max_yaw_rate
      : kind == MotionLimitKind::kAcceleration ? m.max_acceleration
                                               : m.max_yaw_acceleration) = value;
+  }
+
+  if (jf::has(j, "uncertainty")) {
+    map.uncertainty = parseUncertainty(j["uncertainty"], "map.uncertainty");
+    checkUncertainty(map, "map.uncertainty");
   }
 
   const json& start = jf::member(j, root, "start");
@@ -502,7 +537,17 @@ json mapToJson(const Map& map) {
   if (!map.keep_in.empty()) j["keep_in"] = keepInToJson(map.keep_in);
   if (map.goal.heading) j["goal"]["heading"] = headingRuleToJson(*map.goal.heading);
   if (!map.goal.keep_in.empty()) j["goal"]["keep_in"] = keepInToJson(map.goal.keep_in);
+  if (!map.uncertainty.empty() || map.uncertainty.voltage_reserve)
+    j["uncertainty"] = toJson(map.uncertainty);
   return j;
+}
+
+Map withUncertainty(const Map& map, const ParameterUncertainty& uncertainty,
+                    const std::string& field_path) {
+  Map out = map;
+  out.uncertainty = uncertainty;
+  checkUncertainty(out, field_path);
+  return out;
 }
 
 ClearanceCondition clearanceCondition(const Map& map) {

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "omniplan/core/map_io.hpp"
 #include "omniplan/core/trajectory_io.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/file_io.hpp"
@@ -272,8 +273,10 @@ void validate(const PlanOptions& o) {
   canonicalPlannerName(o.planner);
 }
 
-PlanResult planTrajectory(const Map& map, const PlanOptions& o) {
+PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
   validate(o);
+  // `--uncertainty` replaces the map's block (docs/robust.md §1); the search stays nominal.
+  const Map map = o.uncertainty ? withUncertainty(map_in, *o.uncertainty, "--uncertainty") : map_in;
   PlanResult result;
   result.map_name = map.name;
   result.map_file = map.source;

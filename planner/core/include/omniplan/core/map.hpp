@@ -11,6 +11,7 @@
 #include "omniplan/constraints/clearance.hpp"
 #include "omniplan/constraints/heading_rule.hpp"
 #include "omniplan/constraints/motion_limits.hpp"
+#include "omniplan/dynamics/parameter_uncertainty.hpp"
 #include "omniplan/dynamics/vehicle.hpp"
 
 namespace omniplan {
@@ -64,6 +65,8 @@ struct Map {
   MapLimits limits;
   HeadingRule heading;                   // every segment's rule unless its end sets one (free)
   std::vector<PolygonObstacle> keep_in;  // for every segment (convex, counterclockwise)
+  // The vehicle's parameters known to this tolerance (docs/robust.md §1); empty: exact.
+  ParameterUncertainty uncertainty;
 };
 
 // Segments: waypoints.size() + 1, segment k from the start or waypoint k − 1 to waypoint k or the

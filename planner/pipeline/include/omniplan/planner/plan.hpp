@@ -34,6 +34,8 @@ struct PlanOptions {
   // refinement kept. 1: one search, one refinement. Without `refine`, one search.
   int routes = 4;
   int jobs = 0;  // threads of the searches and refinements; 0: one per core, 1: the caller's
+  // Replaces the map's "uncertainty" block when set (`plan --uncertainty`, docs/robust.md §1).
+  std::optional<ParameterUncertainty> uncertainty;
   // Of both trajectories' checks (the refinement's rounds too); the defaults are docs/planning.md
   // §5.1's.
   VerificationOptions verification;
