@@ -206,8 +206,30 @@ def dump(m):
                   lambda g: "[" + ", ".join(s.strip() for s in g.group(1).split(",")) + "]", text) + "\n"
 
 
+ROBUST_UNCERTAINTY = {"mass": 0.1, "com_height": 0.02, "com_offset": 0.01, "motor_c1": 0.05}
+
+
+def robust_variant(m):
+    """maps/robust/<name>.json: the same problem for every vehicle of the box (docs/robust.md)."""
+    r = dict(m)
+    r["name"] = m["name"] + "_robust"
+    r["description"] = ("Robust variant of " + m["name"] + ".json (docs/robust.md): the same problem "
+                        "for every vehicle within 10 % mass, 2 cm centre-of-mass height, a 1 cm "
+                        "disk of centre-of-mass positions and 5 % motor torque constant. " +
+                        m["description"])
+    r["vehicle"] = "../" + m["vehicle"]
+    r["uncertainty"] = dict(ROBUST_UNCERTAINTY)
+    return r
+
+
 if __name__ == "__main__":
     for m in maps():
         with open(os.path.join(MAPS, m["name"] + ".json"), "w") as f:
             f.write(dump(m))
         print(m["name"], len(m["obstacles"]), "obstacles")
+    for name in sorted(os.listdir(MAPS)):
+        if name.endswith(".json"):
+            with open(os.path.join(MAPS, name)) as f:
+                m = json.load(f)
+            with open(os.path.join(MAPS, "robust", name), "w") as f:
+                f.write(dump(robust_variant(m)))

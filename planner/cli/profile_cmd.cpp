@@ -32,10 +32,10 @@ int runProfile(const ProfileOptions& o) {
   namespace ranges = input_ranges;
   if (o.voltage_limit) ranges::voltageLimit(*o.voltage_limit, "--voltage-limit", true);
   if (o.friction) ranges::friction(*o.friction, "--friction");
-  for (const auto& [option, name] :
-       {std::pair{&o.max_speed, "--max-speed"}, {&o.max_yaw_rate, "--max-yaw-rate"},
-        {&o.max_acceleration, "--max-acceleration"},
-        {&o.max_yaw_acceleration, "--max-yaw-acceleration"}})
+  for (const auto& [option, name] : {std::pair{&o.max_speed, "--max-speed"},
+                                     {&o.max_yaw_rate, "--max-yaw-rate"},
+                                     {&o.max_acceleration, "--max-acceleration"},
+                                     {&o.max_yaw_acceleration, "--max-yaw-acceleration"}})
     if (*option && (!(**option > 0) || !std::isfinite(**option)))
       throw InputError(name, "must be a positive number");
   checkOutputPath(o.out, "--out");  // before the work, so that a failed run replaces nothing

@@ -186,7 +186,7 @@ TEST_CASE("finding 8: no inf or nan printed for finite input", "[cli][findings]"
   REQUIRE(edge.out.find("inf") == std::string::npos);
 }
 
-TEST_CASE("finding 9: output paths checked before the work; a failed run replaces nothing",
+TEST_CASE("finding 9: output paths checked before the work, a failed run replaces nothing",
           "[cli][findings]") {
   const fs::path folder = temporaryPath("outputs", "");
   fs::create_directories(folder);
@@ -237,7 +237,7 @@ TEST_CASE("finding 11: a start velocity outside the planner's box is refused at 
   REQUIRE(r.err.rfind("omniplan: map.start", 0) == 0);
 }
 
-TEST_CASE("finding 10: profile passes its own check at any voltage limit; first passes unchanged",
+TEST_CASE("finding 10: profile passes its own check at any voltage limit, first passes unchanged",
           "[cli][findings]") {
   for (const std::string limit : {"inf", "60"}) {
     const CliResult r = runCli("profile '" + kSCurve + "' --json --voltage-limit " + limit);

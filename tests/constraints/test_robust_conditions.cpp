@@ -53,7 +53,7 @@ TEST_CASE("robust rows without uncertainty are the nominal rows", "[constraints]
   }
 }
 
-TEST_CASE("robust rows bound every sampled vehicle of the box; the reaction bound is attained",
+TEST_CASE("robust rows bound every sampled vehicle of the box, the reaction bound is attained",
           "[constraints][robust]") {
   std::mt19937 rng(14);
   std::mt19937_64 sampler(15);

@@ -33,16 +33,16 @@ using jf::requireKnownKeys;  // a typo ("frction") is refused, not silently igno
 
 // The keys of each map object (other keys are refused); a new map key is added here, in
 // maps/schema/map.schema.json and in docs/formats.md.
-const jf::KeyList kMapKeys = {"name",  "description", "vehicle", "bounds",  "obstacles",
-                              "start", "waypoints",   "goal",    "limits",  "heading",
-                              "keep_in", "uncertainty"};
+const jf::KeyList kMapKeys = {"name",      "description", "vehicle",   "bounds",
+                              "obstacles", "start",       "waypoints", "goal",
+                              "limits",    "heading",     "keep_in",   "uncertainty"};
 const jf::KeyList kMapBoundsKeys = {"x", "y"};
-const jf::KeyList kMapLimitsKeys = {"voltage",      "reaction_margin",  "friction",
-                                    "max_speed",    "max_yaw_rate",     "max_acceleration",
-                                    "max_yaw_acceleration"};
+const jf::KeyList kMapLimitsKeys = {
+    "voltage",          "reaction_margin",     "friction", "max_speed", "max_yaw_rate",
+    "max_acceleration", "max_yaw_acceleration"};
 const jf::KeyList kMapStartKeys = {"x", "y", "theta", "v"};
-const jf::KeyList kMapGoalKeys = {"x",    "y",       "theta",  "position_tolerance", "theta_tolerance",
-                                  "stop", "heading", "keep_in"};
+const jf::KeyList kMapGoalKeys = {
+    "x", "y", "theta", "position_tolerance", "theta_tolerance", "stop", "heading", "keep_in"};
 const jf::KeyList kCircleObstacleKeys = {"type", "center", "radius"};
 const jf::KeyList kBoxObstacleKeys = {"type", "min", "max"};
 const jf::KeyList kPolygonObstacleKeys = {"type", "vertices"};

@@ -142,11 +142,18 @@ class TaskQueue {
   bool closed_ = false;
 };
 
+// The candidate's refined trajectory is an answer: verified and, with an uncertainty block, held
+// at every corner vehicle of the box.
+bool keepsRefinement(const RouteCandidate& c) {
+  return c.refined() && c.refinement->verification.passed &&
+         (!c.refinement->robust || c.refinement->robust->passed());
+}
+
 // bestCandidate, else the first solved search (its verification failed).
-void choose(PlanResult& result, const PlanOptions& o) {
+void choose(PlanResult& result, const PlanOptions& o, bool robust_required) {
   std::vector<RouteCandidate>& candidates = result.candidates;
   int chosen = bestCandidate(candidates);
-  const bool refined = chosen >= 0 && candidates[static_cast<std::size_t>(chosen)].refined();
+  const bool refined = chosen >= 0 && keepsRefinement(candidates[static_cast<std::size_t>(chosen)]);
   if (chosen < 0)
     for (const RouteCandidate& c : candidates)
       if (c.search.status == KinodynamicStatus::kSolved) {
@@ -197,6 +204,13 @@ void choose(PlanResult& result, const PlanOptions& o) {
       result.verification.passed ? PlanStatus::kVerified : PlanStatus::kVerificationFailed;
   if (!result.verification.passed)
     result.message = "the trajectory failed verification; nothing was written";
+  // The search is nominal: with an uncertainty block only a robust refinement is an answer.
+  if (robust_required && !refined) {
+    result.status = PlanStatus::kVerificationFailed;
+    result.message =
+        "no refined trajectory held at every corner vehicle of the uncertainty box (docs/robust.md "
+        "§4); the nominal search's trajectory is not robust, so nothing was written";
+  }
 }
 
 ReportCandidate reportRow(const RouteCandidate& c) {
@@ -231,8 +245,7 @@ int bestCandidate(const std::vector<RouteCandidate>& candidates) {
   };
   constexpr double kNone = std::numeric_limits<double>::infinity();
   const int refined = fastest([](const RouteCandidate& c) {
-    return c.refined() && c.refinement->verification.passed ? c.refinement->trajectory.duration()
-                                                            : kNone;
+    return keepsRefinement(c) ? c.refinement->trajectory.duration() : kNone;
   });
   if (refined >= 0) return refined;
   // The kinodynamic trajectory of a candidate whose refinement ran (and failed) first, so that
@@ -397,7 +410,7 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
   }
   tasks.finish();
   if (failure) std::rethrow_exception(failure);
-  choose(result, o);
+  choose(result, o, !map.uncertainty.empty());
   addFeedback(o, result);  // the gains of a refined trajectory
   return result;
 }

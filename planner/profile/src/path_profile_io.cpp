@@ -19,7 +19,9 @@ namespace {
 // The keys of a path file and of its limits (other keys are refused; a new one goes here and in
 // docs/formats.md §5).
 const jf::KeyList kPathKeys = {"name", "description", "vehicle", "samples", "closed", "limits"};
-const jf::KeyList kPathLimitsKeys = {"voltage", "reaction_margin", "friction"};
+const jf::KeyList kPathLimitsKeys = {
+    "voltage",          "reaction_margin",     "friction", "max_speed", "max_yaw_rate",
+    "max_acceleration", "max_yaw_acceleration"};
 
 // A pose (x, y, θ) within the accepted coordinates and angles.
 Vec3 pose(const json& value, const std::string& path) {

@@ -195,7 +195,7 @@ TEST_CASE("collocation: Jacobian and Hessian match finite differences", "[planne
   }
 }
 
-TEST_CASE("collocation: task rows only on task maps; max_yaw_rate bounds v3",
+TEST_CASE("collocation: task rows only on task maps, max_yaw_rate bounds v3",
           "[planner][collocation]") {
   const int K = 3;
   const Map plain = testMap(true);

@@ -295,10 +295,12 @@ TEST_CASE("omniplan circle --json has the documented keys and values", "[profile
 TEST_CASE("omniplan circle: bad input is one line and exit 2 (option) or 1 (file), no file written",
           "[profile][circle][cli]") {
   const auto out = test::temporaryPath("circle_out", ".json");
-  for (const auto& [args, code] :
-       {std::pair<std::string, int>("--radius -2 --laps 1", 2), {"--heading sideways --laps 1", 2},
-        {"--direction up", 2}, {"--laps=-1", 2}, {"--voltage-limit 0 --laps 1", 2},
-        {"/nonexistent/vehicle.json --laps 1", 1}}) {
+  for (const auto& [args, code] : {std::pair<std::string, int>("--radius -2 --laps 1", 2),
+                                   {"--heading sideways --laps 1", 2},
+                                   {"--direction up", 2},
+                                   {"--laps=-1", 2},
+                                   {"--voltage-limit 0 --laps 1", 2},
+                                   {"/nonexistent/vehicle.json --laps 1", 1}}) {
     const test::CliResult r = test::runCli("circle " + args + " --out '" + out.string() + "'");
     INFO(args << ": " << r.err);
     REQUIRE(r.exit_code == code);
