@@ -36,4 +36,15 @@ double reactionMargin(double eps, const Vehicle& vehicle, const std::string& fie
   return eps;
 }
 
+double motionCap(double cap, const std::string& field) {
+  if (!(cap > 0 && std::isfinite(cap))) throw InputError(field, "must be a positive number");
+  return cap;
+}
+
+json_fields::KeyList limitsKeys(json_fields::KeyList base) {
+  for (int k = 0; k < kMotionLimitKinds; ++k)
+    base.emplace_back(motionLimitName(static_cast<MotionLimitKind>(k)));
+  return base;
+}
+
 }  // namespace omniplan::input_ranges

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "omniplan/constraints/input_ranges.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "omniplan/dynamics/model_hessians.hpp"
 
@@ -32,17 +33,7 @@ const char* motionLimitName(MotionLimitKind kind) {
 }
 
 std::optional<double> motionLimitValue(const MotionLimits& limits, MotionLimitKind kind) {
-  switch (kind) {
-    case MotionLimitKind::kSpeed:
-      return limits.max_speed;
-    case MotionLimitKind::kYawRate:
-      return limits.max_yaw_rate;
-    case MotionLimitKind::kAcceleration:
-      return limits.max_acceleration;
-    case MotionLimitKind::kYawAcceleration:
-      return limits.max_yaw_acceleration;
-  }
-  return std::nullopt;
+  return input_ranges::motionCapOf(limits, kind);
 }
 
 double speedOfS(const Vec3& v) {

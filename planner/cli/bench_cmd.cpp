@@ -59,6 +59,9 @@ std::string describe(const bench::RunRecord& r, const std::vector<std::string>& 
   if (r.outcome == bench::Outcome::Verified) {
     text += fmt::format(" (t1 {:.2f} s, T {:.2f} -> {:.2f} s, margin {:.3g} N)", r.time,
                         r.kinodynamic_duration, r.refined_duration, r.min_margin_refined);
+  } else if (r.outcome == bench::Outcome::NotRefined) {  // plan --no-refine: nothing failed
+    text += fmt::format(" (t1 {:.2f} s, T {:.2f} s, margin {:.3g} N)", r.time,
+                        r.kinodynamic_duration, r.min_margin_kinodynamic);
   } else if (!r.message.empty() && r.message != bench::outcomeName(r.outcome)) {
     text += " -- " + r.message;
   }
@@ -96,19 +99,19 @@ int runBench(const BenchArguments& a) {
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
-  const auto result =
-      bench::runBenchmark(options, selfExecutable(),
-                          [&](const bench::RunRecord& r, std::size_t done, std::size_t total) {
-                            const std::string bar = bench::progressText(done, total, elapsed());
-                            if (tty) {
-                              // Failures stay on screen above the bar; successes only move the bar.
-                              if (r.outcome != bench::Outcome::Verified)
-                                std::cerr << "\r\033[K" << describe(r, names) << "\n";
-                              std::cerr << "\r\033[K" << bar << std::flush;
-                            } else {
-                              std::cerr << bar << "  " << describe(r, names) << "\n";
-                            }
-                          });
+  const auto result = bench::runBenchmark(
+      options, selfExecutable(),
+      [&](const bench::RunRecord& r, std::size_t done, std::size_t total) {
+        const std::string bar = bench::progressText(done, total, elapsed());
+        if (tty) {
+          // Failures stay on screen above the bar; successes only move the bar.
+          if (r.outcome != bench::Outcome::Verified && r.outcome != bench::Outcome::NotRefined)
+            std::cerr << "\r\033[K" << describe(r, names) << "\n";
+          std::cerr << "\r\033[K" << bar << std::flush;
+        } else {
+          std::cerr << bar << "  " << describe(r, names) << "\n";
+        }
+      });
   if (tty) std::cerr << "\n";
 
   printSummary(result, elapsed());

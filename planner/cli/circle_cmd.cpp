@@ -160,7 +160,13 @@ int runCircle(const CircleOptions& o) {
   limits.friction = o.friction;
   CircleAnalysisOptions analysis_options;
   analysis_options.uniform_accel = 2 * kPi * o.uniform_accel;
-  const CircleAnalysis analysis = analyzeCircle(vehicle, spec, limits, analysis_options);
+  const CircleAnalysis analysis = [&] {
+    try {
+      return analyzeCircle(vehicle, spec, limits, analysis_options);
+    } catch (const SimulationError& e) {  // a speed-up too slow to run in time
+      throw InputError("--radius", std::string(e.what()) + ": too slow to analyse");
+    }
+  }();
   if (analysis.status != ProfileStatus::kSolved) {
     std::cerr << "omniplan circle: " << analysis.message << "\n";
     return kNoSolution;

@@ -36,8 +36,7 @@ int runProfile(const ProfileOptions& o) {
                                      {&o.max_yaw_rate, "--max-yaw-rate"},
                                      {&o.max_acceleration, "--max-acceleration"},
                                      {&o.max_yaw_acceleration, "--max-yaw-acceleration"}})
-    if (*option && (!(**option > 0) || !std::isfinite(**option)))
-      throw InputError(name, "must be a positive number");
+    if (*option) ranges::motionCap(**option, name);
   checkOutputPath(o.out, "--out");  // before the work, so that a failed run replaces nothing
   checkOutputPath(o.report, "--report");
   PathProblem problem = loadPathProblem(o.file);

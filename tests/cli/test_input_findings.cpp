@@ -256,3 +256,19 @@ TEST_CASE("finding 10: profile passes its own check at any voltage limit, first 
   REQUIRE(j.at("reaction_margin_added").get<double>() == 0);
   REQUIRE(j.at("min_time").get<double>() == Approx(3.0526).margin(5e-5));  // docs/profiles.md §4
 }
+
+TEST_CASE("property case 3728: a circle speed-up too slow to run in time is refused at --radius",
+          "[cli][findings]") {
+  // paper_mecanum with motor_c2 = 250 (10^6 times the shipped value, inside the vehicle range)
+  // crawls towards w*; the fixed heading's speed-up ran 10^7 RK4 steps of phase-dependent rows
+  // (past the property test's 120 s). Now every run in time stops at 1000 s of simulated time.
+  json vehicle = readJson(kSource + "/maps/vehicles/paper_mecanum.json");
+  vehicle["motor_c2"] = 250;
+  const std::string file = writeJson(vehicle);
+  for (const std::string heading : {"fixed", "tangent"}) {
+    const CliResult r = runCli("circle '" + file + "' --radius 1 --heading " + heading);
+    INFO(heading);
+    requireRefused(r, 2, "--radius");
+    REQUIRE(r.err.find("speed-up from rest has not reached 99% of w*") != std::string::npos);
+  }
+}

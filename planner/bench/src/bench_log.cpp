@@ -166,7 +166,7 @@ std::string lower(std::string s) {
 const std::vector<std::string>& outcomeNames() {
   static const std::vector<std::string> names = {
       "verified", "verification failed", "refinement failed", "no solution", "timeout", "crashed",
-      "error",    "invalid output"};
+      "error",    "invalid output",      "not refined"};
   return names;
 }
 

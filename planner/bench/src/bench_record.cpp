@@ -58,6 +58,8 @@ void recordPlanSummary(const PlanSummary& s, RunRecord& record) {
     record.outcome = Outcome::NoSolution;
   else if (!s.kinodynamic_verified)
     record.outcome = Outcome::VerificationFailed;
+  else if (!s.refinement_ran)  // plan --no-refine: nothing failed
+    record.outcome = Outcome::NotRefined;
   else if (!s.refinement_success)
     record.outcome = Outcome::RefinementFailed;
   else if (!s.refined_verified)

@@ -37,9 +37,8 @@ const jf::KeyList kMapKeys = {"name",      "description", "vehicle",   "bounds",
                               "obstacles", "start",       "waypoints", "goal",
                               "limits",    "heading",     "keep_in",   "uncertainty"};
 const jf::KeyList kMapBoundsKeys = {"x", "y"};
-const jf::KeyList kMapLimitsKeys = {
-    "voltage",          "reaction_margin",     "friction", "max_speed", "max_yaw_rate",
-    "max_acceleration", "max_yaw_acceleration"};
+const jf::KeyList kMapLimitsKeys =
+    ranges::limitsKeys({"voltage", "reaction_margin", "friction"});  // and the motion caps
 const jf::KeyList kMapStartKeys = {"x", "y", "theta", "v"};
 const jf::KeyList kMapGoalKeys = {
     "x", "y", "theta", "position_tolerance", "theta_tolerance", "stop", "heading", "keep_in"};
@@ -404,17 +403,7 @@ Map mapFromJson(const json& j, const std::string& base_dir) {
     map.limits.friction = ranges::friction(jf::number(limits["friction"], "map.limits.friction"),
                                            "map.limits.friction");
 
-  for (int k = 0; k < kMotionLimitKinds; ++k) {
-    const auto kind = static_cast<MotionLimitKind>(k);
-    const std::string key = motionLimitName(kind);
-    if (!jf::has(limits, key) || limits[key].is_null()) continue;
-    const double value = jf::positive(limits[key], "map.limits." + key);
-    MotionLimits& m = map.limits.motion;
-    (kind == MotionLimitKind::kSpeed          ? m.max_speed
-     : kind == MotionLimitKind::kYawRate      ? m.max_yaw_rate
-     : kind == MotionLimitKind::kAcceleration ? m.max_acceleration
-                                              : m.max_yaw_acceleration) = value;
-  }
+  ranges::readMotionCaps(limits, "map.limits", map.limits.motion);
 
   if (jf::has(j, "uncertainty")) {
     map.uncertainty = parseUncertainty(j["uncertainty"], "map.uncertainty");

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
+#include "omniplan/dynamics/simulate.hpp"
 
 namespace omniplan {
 
@@ -495,7 +497,7 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
       const double dt = 1e-3;
       const double rate_cap =
           4 * *std::max_element(out.max_rate_by_phase.begin(), out.max_rate_by_phase.end());
-      for (double t = 0; u.accel * t <= rate_cap && t < 1e4; t += dt) {
+      for (double t = 0; u.accel * t <= rate_cap && t < options.max_run_time; t += dt) {
         if (margin(t) < 0) {
           double lo = std::max(0.0, t - dt), hi = t;
           if (margin(lo) < 0) hi = lo;
@@ -518,7 +520,7 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
       if (std::isfinite(u.unsafe_rate)) {
         // The maximum-acceleration run reaches that rate unless its interval closes first.
         double s = 0, w = 0, t = 0;
-        while (w < u.unsafe_rate && t < 1e4) {
+        while (w < u.unsafe_rate && t < options.max_run_time) {
           const double w_before = w;
           if (admissibleAcceleration(rowsAt(s), w).empty()) break;
           rk4Step(upperAt, s, w, h);
@@ -539,7 +541,14 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
     double s = 0, w = 0, t = 0;
     const long every = std::max(1L, std::lround(5e-3 / h));
     long step = 0;
-    while (w < target && t < 1e4) {
+    while (w < target) {
+      if (t >= options.max_run_time)
+        throw SimulationError(SimulationError::Kind::kTooManySteps,
+                              (std::ostringstream() << "the speed-up from rest has not reached "
+                                                       "99% of w* = "
+                                                    << out.max_steady_rate << " rad/s after "
+                                                    << options.max_run_time << " s")
+                                  .str());
       if (step++ % every == 0) {
         out.speedup.t.push_back(t);
         out.speedup.s.push_back(s);

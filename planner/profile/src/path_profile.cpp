@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "omniplan/constraints/input_ranges.hpp"
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
@@ -245,14 +246,11 @@ ProfileConstraintSet::ProfileConstraintSet(const Vehicle& vehicle, const Profile
     count_ += 6;
   }
   motion_first_ = count_;
-  auto checkCap = [](const std::optional<double>& cap, const char* field) {
-    if (cap && !(*cap > 0 && std::isfinite(*cap)))
-      throw InputError(std::string("limits.") + field, "must be a positive number");
-  };
-  checkCap(limits.max_speed, "max_speed");
-  checkCap(limits.max_yaw_rate, "max_yaw_rate");
-  checkCap(limits.max_acceleration, "max_acceleration");
-  checkCap(limits.max_yaw_acceleration, "max_yaw_acceleration");
+  for (int k = 0; k < kMotionLimitKinds; ++k) {
+    const auto kind = static_cast<MotionLimitKind>(k);
+    if (const auto& cap = input_ranges::motionCapOf(limits, kind))
+      input_ranges::motionCap(*cap, std::string("limits.") + motionLimitName(kind));
+  }
   if (limits.max_speed) count_ += 1;
   if (limits.max_yaw_rate) count_ += 2;
   if (limits.max_acceleration) count_ += kAccelerationFacets;

@@ -19,9 +19,8 @@ namespace {
 // The keys of a path file and of its limits (other keys are refused; a new one goes here and in
 // docs/formats.md §5).
 const jf::KeyList kPathKeys = {"name", "description", "vehicle", "samples", "closed", "limits"};
-const jf::KeyList kPathLimitsKeys = {
-    "voltage",          "reaction_margin",     "friction", "max_speed", "max_yaw_rate",
-    "max_acceleration", "max_yaw_acceleration"};
+const jf::KeyList kPathLimitsKeys =
+    ranges::limitsKeys({"voltage", "reaction_margin", "friction"});  // and the motion caps
 
 // A pose (x, y, θ) within the accepted coordinates and angles.
 Vec3 pose(const json& value, const std::string& path) {
@@ -80,14 +79,7 @@ PathProblem pathProblemFromJson(const json& j, const std::string& base_dir) {
     if (jf::has(limits, "friction") && !limits["friction"].is_null())
       problem.limits.friction = ranges::friction(
           jf::number(limits["friction"], "path.limits.friction"), "path.limits.friction");
-    auto cap = [&limits](const char* key, std::optional<double>& out) {
-      if (jf::has(limits, key) && !limits[key].is_null())
-        out = jf::positive(limits[key], std::string("path.limits.") + key);
-    };
-    cap("max_speed", problem.limits.max_speed);
-    cap("max_yaw_rate", problem.limits.max_yaw_rate);
-    cap("max_acceleration", problem.limits.max_acceleration);
-    cap("max_yaw_acceleration", problem.limits.max_yaw_acceleration);
+    ranges::readMotionCaps(limits, "path.limits", problem.limits);
   }
   // Checked here so the message names the file's field (Path::fromPoses checks the rest).
   if (problem.samples.size() < 4)

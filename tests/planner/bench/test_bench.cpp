@@ -463,6 +463,20 @@ TEST_CASE("recordFromProcess takes every field the log needs from plan --json", 
     CHECK(std::isnan(r.min_margin_refined));
     CHECK(r.message == "refinement failed: Ipopt failed: Maximum_Iterations_Exceeded");
   }
+  SECTION("plan --no-refine: not refined, not a failed refinement (issue 12 finding 11)") {
+    PlanResult unrefined = planResult();
+    unrefined.refinement.reset();
+    unrefined.trajectory = unrefined.search.trajectory;
+    unrefined.verification = *unrefined.search_verification;
+    const RunRecord r = recordOf(planSummary(unrefined), 0);
+    CHECK(r.outcome == Outcome::NotRefined);
+    CHECK(outcomeName(r.outcome) == "not refined");
+    CHECK(r.message == "not refined");
+    CHECK(r.kinodynamic_duration == 12.5);
+    CHECK(r.ipopt_status == "not run");
+    CHECK(std::isnan(r.refined_duration));
+    CHECK_FALSE(r.verification_passed);
+  }
   SECTION("a wrong type is invalid output, with nothing half-read") {
     nlohmann::json j = planSummary();
     j["refinement"]["duration"] = "6.5";

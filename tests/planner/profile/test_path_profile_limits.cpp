@@ -157,7 +157,7 @@ TEST_CASE("path files carry the caps, and bad caps name their field", "[profile]
   REQUIRE_FALSE(problem.limits.max_yaw_acceleration);
   j["limits"]["max_yaw_acceleration"] = -1;
   REQUIRE_THROWS_WITH(pathProblemFromJson(j, dir),
-                      "path.limits.max_yaw_acceleration: must be positive");
+                      "path.limits.max_yaw_acceleration: must be a positive number");
   j["limits"].erase("max_yaw_acceleration");
   j["limits"]["max_jerk"] = 1;
   REQUIRE_THROWS_WITH(pathProblemFromJson(j, dir), Catch::Contains("path.limits.max_jerk"));

@@ -78,6 +78,7 @@ enum class Outcome {
   Crashed,             // the run's process died on a signal
   Error,               // the run's process exited with an error
   InvalidOutput,       // it exited, but its JSON summary is missing or malformed
+  NotRefined,          // verified kinodynamic trajectory, refinement not asked for (--no-refine)
 };
 const std::vector<std::string>& outcomeNames();
 std::string outcomeName(Outcome outcome);

@@ -49,6 +49,10 @@ struct CircleAnalysisOptions {
   int phase_samples = 36;                 // phases of the interval table (fixed heading)
   int steady_phase_samples = 720;         // phases searched for the lap-wide steady limit
   double speedup_step = 1e-3;             // s, RK4 step of the speed-up (fixed heading)
+  // s of simulated time for each run in time (the speed-up, the uniform run); a speed-up that
+  // has not reached 0.99 ω* by then throws SimulationError (kTooManySteps): every grid and run
+  // of the analysis stays bounded (a vehicle with motor_c2 = 250 crawls to ω* for hours).
+  double max_run_time = 1000;
 };
 
 struct CircleAnalysis {
