@@ -179,7 +179,7 @@ void addPlanCommand(CLI::App& app, Runner& run) {
   sub->add_option("--deviation-tolerance", o.verification.state_deviation_tolerance,
                   "verification: largest replay-vs-stored state difference at the knots (0.05)");
   sub->add_flag("--json", a->json, "print one JSON summary object");
-  sub->add_flag("--quiet", a->quiet, "no progress lines on stderr");
+  sub->add_flag("--quiet", a->quiet, "no progress lines or OMPL messages on stderr");
   sub->callback([a, &run] { run = [a] { return runPlan(*a); }; });
 }
 

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <istream>
+#include <limits>
 #include <map>
 #include <ostream>
 #include <set>
@@ -343,6 +344,14 @@ double leadingNumber(LineReader& r, const std::string& line, const std::string& 
   }
 }
 
+// A count (planners, properties, runs): a whole number in [0, INT_MAX], never cast from 1e90.
+int leadingCount(LineReader& r, const std::string& line, const std::string& suffix) {
+  const double n = leadingNumber(r, line, suffix);
+  if (!(n >= 0 && n <= std::numeric_limits<int>::max() && n == std::floor(n)))
+    r.fail("expected a whole number of " + suffix);
+  return static_cast<int>(n);
+}
+
 std::string multiline(LineReader& r) {
   std::string text, line;
   for (;;) {
@@ -365,7 +374,7 @@ std::vector<LoggedExperiment> readOmplLog(std::istream& in, const std::string& s
     x.experiment.name = afterPrefix(r, line, "Experiment ");
     line = r.require("Running on");
     if (endsWith(line, " experiment properties")) {
-      const int n = static_cast<int>(leadingNumber(r, line, "experiment properties"));
+      const int n = leadingCount(r, line, "experiment properties");
       for (int i = 0; i < n; ++i) {
         line = r.require("an experiment property");
         const auto eq = line.find(" = ");
@@ -395,14 +404,14 @@ std::vector<LoggedExperiment> readOmplLog(std::istream& in, const std::string& s
     leadingNumber(r, r.require("MB per run"), "MB per run");
     line = r.require("runs per planner");
     if (endsWith(line, " runs per planner")) {
-      x.header.runs_per_planner = static_cast<int>(leadingNumber(r, line, "runs per planner"));
+      x.header.runs_per_planner = leadingCount(r, line, "runs per planner");
       line = r.require("seconds spent to collect the data");
     }
     x.header.total_time = leadingNumber(r, line, "seconds spent to collect the data");
     line = r.require("planners");
     EnumLists enums;
     if (tokens(line).size() >= 2 && tokens(line)[1] == "enum") {
-      const int n = static_cast<int>(leadingNumber(r, line, tokens(line).back()));
+      const int n = leadingCount(r, line, tokens(line).back());
       for (int i = 0; i < n; ++i) {
         std::istringstream fields(r.require("an enum"));
         std::string name, value;
@@ -412,20 +421,19 @@ std::vector<LoggedExperiment> readOmplLog(std::istream& in, const std::string& s
       }
       line = r.require("planners");
     }
-    const int planners = static_cast<int>(leadingNumber(r, line, "planners"));
+    const int planners = leadingCount(r, line, "planners");
     for (int p = 0; p < planners; ++p) {
       std::string planner = r.require("a planner name");
       if (planner.rfind("control_", 0) == 0) planner = planner.substr(8);
       x.experiment.planners.push_back(planner);
-      const int common =
-          static_cast<int>(leadingNumber(r, r.require("common properties"), "common properties"));
+      const int common = leadingCount(r, r.require("common properties"), "common properties");
       for (int i = 0; i < common; ++i) {
         line = r.require("a common property");
         if (line.rfind("plan_arguments = ", 0) == 0) x.header.plan_arguments = line.substr(17);
         if (line == "plan_arguments =") x.header.plan_arguments.clear();
       }
-      const int count = static_cast<int>(
-          leadingNumber(r, r.require("properties for each run"), "properties for each run"));
+      const int count =
+          leadingCount(r, r.require("properties for each run"), "properties for each run");
       std::vector<const RunProperty*> columns;
       for (int i = 0; i < count; ++i) {
         line = r.require("a run property");
@@ -434,7 +442,7 @@ std::vector<LoggedExperiment> readOmplLog(std::istream& in, const std::string& s
           if (line == property.name) known = &property;
         columns.push_back(known);  // unknown columns are skipped
       }
-      const int runs = static_cast<int>(leadingNumber(r, r.require("runs"), "runs"));
+      const int runs = leadingCount(r, r.require("runs"), "runs");
       for (int i = 0; i < runs; ++i) {
         line = r.require("a run");
         RunRecord record;

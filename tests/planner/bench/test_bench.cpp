@@ -739,3 +739,19 @@ TEST_CASE("logs read back: round trip, concatenated shards merge, bad logs say w
     CHECK(std::string(e.what()).rfind("broken.log:", 0) == 0);
   }
 }
+
+TEST_CASE("a log's counts are whole numbers in range, never cast from 1e90 (fuzz_bench_log)",
+          "[bench]") {
+  // libFuzzer (UBSan) found "1.22222e+90 runs" cast to int; every count is now checked first.
+  const std::string log = omniplan::test::readText(std::string(OMNIPLAN_SOURCE_DIR) +
+                                                   "/benchmarks/results/results.corridor.log");
+  REQUIRE(log.find("\n10 runs\n") != std::string::npos);
+  for (const std::string count : {"1.22222e+90", "-1", "2.5"}) {
+    std::string broken = log;
+    broken.replace(broken.find("\n10 runs\n") + 1, 2, count);
+    std::istringstream in(broken);
+    INFO(count);
+    CHECK_THROWS_WITH(readOmplLog(in, "fuzz.log"),
+                      Catch::StartsWith("fuzz.log:") && Catch::Contains("whole number of runs"));
+  }
+}
