@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The price of robustness (docs/robust.md §6): `omniplan plan` on every shipped map and on its
 robust variant (maps/robust/), the same SST seeds, and the refined durations, the refinement's
-solve times and the open-loop corner check of the robust plans, as a Markdown table.
+solve times (the robust refinement's against the nominal one, the same routes and seeds, in one
+run) and the open-loop corner check of the robust plans, as a Markdown table.
 
 usage: benchmarks/robust_price.py build/planner/cli/omniplan [--seeds 1-5] [--time-limit 30]
 """
@@ -14,7 +15,8 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-MAPS = ["open_field", "pillar", "slalom", "corridor", "cluttered", "hairpin"]
+MAPS = ["open_field", "pillar", "slalom", "corridor", "cluttered", "hairpin", "warehouse",
+        "gate_run", "orbit"]
 
 
 def plan(omniplan, map_file, seed, time_limit, out):
@@ -31,6 +33,7 @@ def plan(omniplan, map_file, seed, time_limit, out):
                 "robust_vertices")
     return {"exit": run.returncode, "success": bool(refinement.get("success")),
             "duration": refinement.get("duration"), "solve_time": refinement.get("solve_time"),
+            "iterations": refinement.get("iterations"),
             "verified": summary.get("verification", {}).get("passed"), "robust": robust}
 
 

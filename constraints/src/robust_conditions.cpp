@@ -15,6 +15,12 @@ namespace {
 struct Dual {
   double value = 0;
   RobustGradient d = RobustGradient::Zero();
+  static Dual constant(double value) { return {value, RobustGradient::Zero()}; }
+  static Dual variable(double value, int index) {
+    Dual x = constant(value);
+    x.d(index) = 1;
+    return x;
+  }
 };
 Dual operator+(const Dual& a, const Dual& b) {
   return {a.value + b.value, a.d + b.d};
@@ -33,13 +39,43 @@ Dual smoothNorm(const Dual& a, const Dual& b, double kappa) {
   const double n = std::sqrt(a.value * a.value + b.value * b.value + kappa * kappa);
   return {n, (a.value * a.d + b.value * b.d) / n};
 }
-Dual variable(double value, int index) {
-  Dual x{value, RobustGradient::Zero()};
-  x.d(index) = 1;
-  return x;
+
+// The same with the Hessian too: second-order forward mode, for the Lagrangian Hessian.
+struct Dual2 {
+  double value = 0;
+  RobustGradient d = RobustGradient::Zero();
+  RobustHessian H = RobustHessian::Zero();
+  static Dual2 constant(double value) {
+    return {value, RobustGradient::Zero(), RobustHessian::Zero()};
+  }
+  static Dual2 variable(double value, int index) {
+    Dual2 x = constant(value);
+    x.d(index) = 1;
+    return x;
+  }
+};
+Dual2 operator+(const Dual2& a, const Dual2& b) {
+  return {a.value + b.value, a.d + b.d, a.H + b.H};
 }
-Dual constant(double value) {
-  return {value, RobustGradient::Zero()};
+Dual2 operator-(const Dual2& a, const Dual2& b) {
+  return {a.value - b.value, a.d - b.d, a.H - b.H};
+}
+Dual2 operator*(double s, const Dual2& a) {
+  return {s * a.value, s * a.d, s * a.H};
+}
+Dual2 operator*(const Dual2& a, const Dual2& b) {
+  const RobustHessian cross = a.d.transpose() * b.d;
+  return {a.value * b.value, a.value * b.d + b.value * a.d,
+          a.value * b.H + b.value * a.H + cross + cross.transpose()};
+}
+// n = √S, S = a² + b² + κ²: ∇n = (a∇a + b∇b)/n, ∇²n = (∇a∇aᵀ + a∇²a + ∇b∇bᵀ + b∇²b − ∇n∇nᵀ)/n.
+Dual2 smoothNorm(const Dual2& a, const Dual2& b, double kappa) {
+  const double n = std::sqrt(a.value * a.value + b.value * b.value + kappa * kappa);
+  const RobustGradient dn = (a.value * a.d + b.value * b.d) / n;
+  const RobustHessian H = (a.d.transpose() * a.d + a.value * a.H + b.d.transpose() * b.d +
+                           b.value * b.H - dn.transpose() * dn) /
+                          n;
+  return {n, dn, H};
 }
 
 // {nominal (1 − t), nominal (1 + t)}, or {nominal} when t = 0.
@@ -85,22 +121,25 @@ RobustConditions::RobustConditions(const Vehicle& nominal, const ParameterUncert
   spin_sin_ = p.wheel_spin_inertia * nominal.axleSin().transpose() * nominal.sigma();
 }
 
-void RobustConditions::evaluate(const Vec3& v_in, const Vec3& vdot_in, RobustRows& out,
-                                bool with_gradient) const {
-  (void)with_gradient;  // the gradient costs little next to the rows; always computed
+// Every row as a scalar T (Dual: gradient; Dual2: Hessian too), handed over as
+// reaction(row, N_i(p) of the row's corner) and voltage(row, c1' U_i(p) of its corner, signed).
+template <class T, class Reaction, class Voltage>
+void RobustConditions::forEachRow(const Vec3& v_in, const Vec3& vdot_in, Reaction&& reaction,
+                                  Voltage&& voltage) const {
+  const auto constant = [](double value) { return T::constant(value); };
   const Vehicle& veh = *nominal_;
   const VehicleParams& p = veh.params();
   const double inv_lambda = 1 / veh.lambda(), g = p.gravity, r = u_.com_offset;
-  Dual v[3], vd[3];
+  T v[3], vd[3];
   for (int k = 0; k < 3; ++k) {
-    v[k] = variable(v_in(k), k);
-    vd[k] = variable(vdot_in(k), 3 + k);
+    v[k] = T::variable(v_in(k), k);
+    vd[k] = T::variable(vdot_in(k), 3 + k);
   }
   // The motion: yaw rate and acceleration, the acceleration of S in the platform frame, the
   // wheel rates and accelerations (fixed by the platform's motion whatever the parameters).
-  const Dual yaw_rate = inv_lambda * v[2], yaw_accel = inv_lambda * vd[2];  // θ̇, θ̈
-  const Dual accel_xi = vd[0] - v[1] * yaw_rate, accel_eta = vd[1] + v[0] * yaw_rate;
-  Dual chi_rate[3], chi_accel[3];
+  const T yaw_rate = inv_lambda * v[2], yaw_accel = inv_lambda * vd[2];  // θ̇, θ̈
+  const T accel_xi = vd[0] - v[1] * yaw_rate, accel_eta = vd[1] + v[0] * yaw_rate;
+  T chi_rate[3], chi_accel[3];
   for (int i = 0; i < 3; ++i) {
     chi_rate[i] = constant(0);
     chi_accel[i] = constant(0);
@@ -110,17 +149,17 @@ void RobustConditions::evaluate(const Vec3& v_in, const Vec3& vdot_in, RobustRow
     }
   }
   // λ² Σ_i (χ̈_i cos β_i − χ̇_i θ̇ sin β_i) and λ² Σ_i (χ̈_i sin β_i + χ̇_i θ̇ cos β_i).
-  Dual cos_rate = constant(0), sin_rate = constant(0), cos_accel = constant(0),
-       sin_accel = constant(0);
+  T cos_rate = constant(0), sin_rate = constant(0), cos_accel = constant(0),
+    sin_accel = constant(0);
   for (int k = 0; k < 3; ++k) {
     cos_rate = cos_rate + spin_cos_(k) * v[k];
     sin_rate = sin_rate + spin_sin_(k) * v[k];
     cos_accel = cos_accel + spin_cos_(k) * vd[k];
     sin_accel = sin_accel + spin_sin_(k) * vd[k];
   }
-  const Dual spin_eta = cos_accel - yaw_rate * sin_rate;
-  const Dual spin_xi = sin_accel + yaw_rate * cos_rate;
-  const Dual yaw_rate_sq = yaw_rate * yaw_rate;
+  const T spin_eta = cos_accel - yaw_rate * sin_rate;
+  const T spin_xi = sin_accel + yaw_rate * cos_rate;
+  const T yaw_rate_sq = yaw_rate * yaw_rate;
 
   int row = 0;
   // Reactions (docs/robust.md §2): N(p) = m' A⁻¹ q(h', d) − A⁻¹ (0, s_2, s_3), affine in m',
@@ -133,18 +172,17 @@ void RobustConditions::evaluate(const Vec3& v_in, const Vec3& vdot_in, RobustRow
       const double h = heights_[hi];
       // q(h', 0) = (g, −h' a_η, h' a_ξ); ∂q/∂d_ξ = (0, −h'θ̈, −h'θ̇² − g),
       // ∂q/∂d_η = (0, h'θ̇² + g, −h'θ̈).
-      const Dual q1 = constant(g), q2 = -h * accel_eta, q3 = h * accel_xi;
-      const Dual dxi2 = -h * yaw_accel, dxi3 = constant(-g) - h * yaw_rate_sq;
-      const Dual deta2 = constant(g) + h * yaw_rate_sq, deta3 = -h * yaw_accel;
+      const T q1 = constant(g), q2 = -h * accel_eta, q3 = h * accel_xi;
+      const T dxi2 = -h * yaw_accel, dxi3 = constant(-g) - h * yaw_rate_sq;
+      const T deta2 = constant(g) + h * yaw_rate_sq, deta3 = -h * yaw_accel;
       for (int i = 0; i < 3; ++i, ++row) {
         const double w1 = support_inv_(i, 0), w2 = support_inv_(i, 1), w3 = support_inv_(i, 2);
-        Dual n = m * (w1 * q1 + w2 * q2 + w3 * q3) - (w2 * spin_eta + w3 * spin_xi);
+        T n = m * (w1 * q1 + w2 * q2 + w3 * q3) - (w2 * spin_eta + w3 * spin_xi);
         if (r > 0) {
-          const Dual grad_xi = w2 * dxi2 + w3 * dxi3, grad_eta = w2 * deta2 + w3 * deta3;
+          const T grad_xi = w2 * dxi2 + w3 * dxi3, grad_eta = w2 * deta2 + w3 * deta3;
           n = n - (m * r) * smoothNorm(grad_xi, grad_eta, kappa_n);
         }
-        out.value[row] = n.value - margin_;
-        out.gradient[row] = n.d;
+        reaction(row, n);
       }
     }
   }
@@ -153,7 +191,7 @@ void RobustConditions::evaluate(const Vec3& v_in, const Vec3& vdot_in, RobustRow
   const double kappa_u = r > 0 ? kVoltageSmoothing * c1_min_ / (r * mass_max) : 0;
   const double kappa_c = r > 0 ? kVoltageSmoothing * c1_min_ / (r * r * mass_max) : 0;
   const double spin = p.wheel_spin_inertia;
-  Dual alpha[3], yaw_term[3], disk[3];  // per wheel
+  T alpha[3], yaw_term[3], disk[3];  // per wheel
   for (int i = 0; i < 3; ++i) {
     const double M1 = force_map_(i, 0), M2 = force_map_(i, 1), M3 = force_map_(i, 2);
     alpha[i] = M1 * accel_xi + M2 * accel_eta;
@@ -161,8 +199,8 @@ void RobustConditions::evaluate(const Vec3& v_in, const Vec3& vdot_in, RobustRow
     disk[i] = constant(0);         // max over the disk of ±(g_iᵀd + c_i|d|²), a bound
     if (r > 0) {
       // g_i = e_iᵀ M W, W = [[−θ̇², −θ̈], [θ̈, −θ̇²], [a_η, −a_ξ]].
-      const Dual g_xi = M2 * yaw_accel + M3 * accel_eta - M1 * yaw_rate_sq;
-      const Dual g_eta = -M1 * yaw_accel - M2 * yaw_rate_sq - M3 * accel_xi;
+      const T g_xi = M2 * yaw_accel + M3 * accel_eta - M1 * yaw_rate_sq;
+      const T g_eta = -M1 * yaw_accel - M2 * yaw_rate_sq - M3 * accel_xi;
       disk[i] = r * smoothNorm(g_xi, g_eta, kappa_u) +
                 (r * r) * smoothNorm(yaw_term[i], constant(0), kappa_c);
     }
@@ -173,14 +211,42 @@ void RobustConditions::evaluate(const Vec3& v_in, const Vec3& vdot_in, RobustRow
       for (int yi = 0; yi < yaw_count_; ++yi)
         for (int ci = 0; ci < damping_count_; ++ci)
           for (int i = 0; i < 3; ++i, ++row) {
-            const Dual numerator = masses_[mi] * (sign * alpha[i] + disk[i]) +
-                                   (sign * yaw_inertias_[yi]) * yaw_term[i] +
-                                   (sign * dampings_[ci]) * chi_rate[i] +
-                                   (sign * spin) * chi_accel[i];
-            out.value[row] = allowance_ - numerator.value / c1_min_;
-            out.gradient[row] = -numerator.d / c1_min_;
+            const T numerator = masses_[mi] * (sign * alpha[i] + disk[i]) +
+                                (sign * yaw_inertias_[yi]) * yaw_term[i] +
+                                (sign * dampings_[ci]) * chi_rate[i] + (sign * spin) * chi_accel[i];
+            voltage(row, numerator);
           }
-  out.count = row;
+}
+
+void RobustConditions::evaluate(const Vec3& v, const Vec3& vdot, RobustRows& out,
+                                bool with_gradient) const {
+  (void)with_gradient;  // the gradient costs little next to the rows; always computed
+  forEachRow<Dual>(
+      v, vdot,
+      [&](int row, const Dual& n) {
+        out.value[row] = n.value - margin_;
+        out.gradient[row] = n.d;
+      },
+      [&](int row, const Dual& numerator) {
+        out.value[row] = allowance_ - numerator.value / c1_min_;
+        out.gradient[row] = -numerator.d / c1_min_;
+      });
+  out.count = rows();
+}
+
+void RobustConditions::addWeightedHessian(const Vec3& v, const Vec3& vdot, const double* weights,
+                                          RobustHessian& hessian, RobustGradient& gradient) const {
+  forEachRow<Dual2>(
+      v, vdot,
+      [&](int row, const Dual2& n) {
+        hessian += weights[row] * n.H;
+        gradient += weights[row] * n.d;
+      },
+      [&](int row, const Dual2& numerator) {
+        const double w = -weights[row] / c1_min_;
+        hessian += w * numerator.H;
+        gradient += w * numerator.d;
+      });
 }
 
 void RobustConditions::worstMargins(const Vec3& v, const Vec3& vdot, double& reaction,

@@ -2,6 +2,7 @@
 // box built as its own Vehicle, following the nominal motion (inverse dynamics, then reactions).
 // Sampling the box never finds a worse case than the rows claim, and the reaction rows' worst
 // case is attained (exact); gradients against finite differences.
+#include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
@@ -147,5 +148,41 @@ TEST_CASE("robust rows: gradients against finite differences", "[constraints][ro
       INFO("trial " << trial << " row " << r << ": " << rows.gradient[r] << " vs " << fd);
       REQUIRE((rows.gradient[r] - fd).norm() <= 1e-6 * std::max(1.0, fd.norm()));
     }
+  }
+}
+
+TEST_CASE("robust rows: weighted Hessian against finite differences of the gradients",
+          "[constraints][robust]") {
+  std::mt19937 rng(34);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const ParameterUncertainty u = test::everyToleranceBox();
+  for (int trial = 0; trial < 12; ++trial) {
+    const Vehicle vehicle = test::randomVehicle(rng, test::cycleOptions(trial));
+    const RobustConditions robust(vehicle, u, kMargin, kLimit, kReserve);
+    Vec3 v = test::randomVelocity(rng, vehicle), U = test::randomVoltage(rng);
+    if (trial % 4 == 3) {  // near rest, where the smoothed norms bend most
+      v *= 1e-3;
+      U *= 1e-3;
+    }
+    Eigen::Matrix<double, 6, 1> x;
+    x << v, vdot(vehicle, v, U);
+    std::array<double, kMaxRobustRows> weights{};
+    for (int r = 0; r < robust.rows(); ++r) weights[r] = unit(rng);
+    auto weightedGradient = [&](const Eigen::Matrix<double, 6, 1>& y) {
+      RobustRows at;
+      robust.evaluate(y.head<3>(), y.tail<3>(), at);
+      Eigen::Matrix<double, 6, 1> sum = Eigen::Matrix<double, 6, 1>::Zero();
+      for (int r = 0; r < at.count; ++r) sum += weights[r] * at.gradient[r].transpose();
+      return sum;
+    };
+    RobustHessian hessian = RobustHessian::Zero();
+    RobustGradient gradient = RobustGradient::Zero();
+    robust.addWeightedHessian(x.head<3>(), x.tail<3>(), weights.data(), hessian, gradient);
+    const RobustHessian fd = test::centralJacobian<6, 6>(weightedGradient, x);
+    INFO("trial " << trial << ":\n" << hessian << "\nvs\n" << fd);
+    REQUIRE((gradient.transpose() - weightedGradient(x)).norm() <=
+            1e-12 * std::max(1.0, gradient.norm()));
+    REQUIRE((hessian - hessian.transpose()).norm() <= 1e-12 * std::max(1.0, hessian.norm()));
+    REQUIRE((hessian - fd).norm() <= 1e-5 * std::max(1.0, fd.norm()));
   }
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "collocation_problem_impl.hpp"
+#include "collocation_problem_robust.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "omniplan/dynamics/model_hessians.hpp"
 
@@ -114,7 +115,7 @@ void CollocationTranscription::Impl::accumulateHessian(const double* x, double s
   for (int p = 0; p < P; ++p) {
     const CollocationPoint z = point(x, p);
     const double* l = addWheelHessian(p, z.segment<3>(kV), lambda + pathRowStart(p));
-    if (robust) l = addRobustHessian(p, l);
+    if (robust) l = addRobustHessian(p, z, l);
     if (p > 0) addClearanceHessian(x, z, p, l);
     tasks.addHessian(p, z, lambda + pathRowStart(p + 1) - tasks.rowCount(p), H[p]);
   }
@@ -180,6 +181,7 @@ void CollocationTranscription::Impl::hessianEntries(Sink& out) const {
       out.add(phi, pointIndex(p) + kY, block(2));
     }
   }
+  if (robust) robustHessianEntries(out);
 }
 
 int CollocationTranscription::Impl::countHessianNonzeros() const {

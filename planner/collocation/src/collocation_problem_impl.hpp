@@ -160,7 +160,9 @@ struct CollocationTranscription::Impl {
   void accumulateHessian(const double* x, double sigma, const double* lambda) const;
   void addDefectHessian(const double* x, const double* lambda) const;
   const double* addWheelHessian(int p, const Vec3& v, const double* l) const;
-  const double* addRobustHessian(int p, const double* l) const;
+  const double* addRobustHessian(int p, const CollocationPoint& z, const double* l) const;
+  template <class Sink>
+  void robustHessianEntries(Sink& out) const;
   void addClearanceHessian(const double* x, const CollocationPoint& z, int p,
                            const double* l) const;
 };

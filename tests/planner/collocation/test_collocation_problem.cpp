@@ -13,6 +13,7 @@
 #include "collocation_problem.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "test_collocation_support.hpp"
+#include "test_support/uncertainty_box.hpp"
 
 using namespace omniplan;
 
@@ -192,6 +193,12 @@ TEST_CASE("collocation: Jacobian and Hessian match finite differences", "[planne
   }
   SECTION("fixed heading, ball condition") {
     checkDerivatives(taskMap(HeadingRuleKind::kFixed), ReactionConstraintKind::Ball);
+  }
+  // The robust rows (docs/robust.md §5): their exact Hessian through v̇(v, U).
+  SECTION("robust rows, every tolerance") {
+    Map map = testMap(true);
+    map.uncertainty = test::everyToleranceBox();
+    checkDerivatives(map, ReactionConstraintKind::Exact);
   }
 }
 

@@ -14,6 +14,7 @@ namespace omniplan {
 
 // One row's value and gradient in (v, v̇) = (v1, v2, v3, v̇1, v̇2, v̇3).
 using RobustGradient = Eigen::Matrix<double, 1, 6>;
+using RobustHessian = Eigen::Matrix<double, 6, 6>;
 
 constexpr int kMaxRobustReactionRows = 3 * 2 * 2;         // wheels × mass × height corners
 constexpr int kMaxRobustVoltageRows = 3 * 2 * 2 * 2 * 2;  // wheels × sign × m × Λ² × c2
@@ -39,6 +40,10 @@ class RobustConditions {
 
   // The rows at (v, v̇) of the nominal vehicle; gradients when `with_gradient`.
   void evaluate(const Vec3& v, const Vec3& vdot, RobustRows& out, bool with_gradient = true) const;
+  // hessian += Σ_r weights[r] ∇²row_r and gradient += Σ_r weights[r] ∇row_r, in (v, v̇), for
+  // the Lagrangian Hessian (weights: one per row, in row order).
+  void addWeightedHessian(const Vec3& v, const Vec3& vdot, const double* weights,
+                          RobustHessian& hessian, RobustGradient& gradient) const;
   // min over the reaction rows (worst N_i(p) − ε over the box) and over the voltage rows
   // (U_max − U_reserve − worst |U_i(p)|).
   void worstMargins(const Vec3& v, const Vec3& vdot, double& reaction, double& voltage) const;
@@ -47,6 +52,9 @@ class RobustConditions {
   double voltageAllowance() const { return allowance_; }  // U_max − U_reserve
 
  private:
+  template <class T, class Reaction, class Voltage>
+  void forEachRow(const Vec3& v, const Vec3& vdot, Reaction&& reaction, Voltage&& voltage) const;
+
   const Vehicle* nominal_;
   ParameterUncertainty u_;
   double margin_, allowance_;
