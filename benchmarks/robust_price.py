@@ -4,7 +4,7 @@ robust variant (maps/robust/), the same SST seeds, and the refined durations, th
 solve times (the robust refinement's against the nominal one, the same routes and seeds, in one
 run) and the open-loop corner check of the robust plans, as a Markdown table.
 
-usage: benchmarks/robust_price.py build/planner/cli/omniplan [--seeds 1-5] [--time-limit 30]
+usage: benchmarks/robust_price.py build/planner/omniplan [--seeds 1-5] [--time-limit 30] [--maps a,b]
 """
 import argparse
 import json
