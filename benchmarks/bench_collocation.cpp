@@ -12,7 +12,8 @@
 //   bench_collocation [--maps slalom,pillar,...] [--seeds N] [--intervals 50,100,200]
 //                     [--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value']
 //                     [--linear-solver ldlt|mumps] [--resampled | --route] [--compare-guesses]
-//                     [--done-when [--fd-seeds N] [--plan-seeds N] [--plan-routes 4,1]]
+//                     [--done-when [--quick] [--fd-seeds N] [--plan-seeds N]
+//                      [--plan-routes 4,1]]
 //
 // --compare-guesses: only K = 100, from the retimed route and from its shortcut (the default),
 // seeds outermost; after each seed the table so far (first-solve iterations, refined durations).
@@ -20,6 +21,8 @@
 // --done-when [--seeds 10] [--fd-seeds 3] [--plan-seeds 5] [--plan-routes 4,1]: issue 13's
 // figures in one run (bench_collocation_done_when.hpp): ldlt against MUMPS, the skip, the start
 // guesses, K = 50/100/200, the FD Jacobian ratio, and `plan` with default options end to end.
+// --quick: only ldlt and MUMPS (MUMPS for the first solve), on routes from searches stopped at
+// their first solution, as benchmarks/done_when_13.sh runs it.
 //
 // It ends with one Markdown table per figure group; benchmarks/README.md quotes them.
 #include <fmt/core.h>
@@ -141,7 +144,7 @@ int main(int argc, char** argv) {
   std::vector<int> intervals = {50, 100, 200};
   bool finite_differences = true, ball = true, verbose = false, user_scaling = false,
        resampled = false, route = false, warm_start = true, compare_guesses = false,
-       issue_figures = false;
+       issue_figures = false, quick = false;
   int fd_seeds = 3, plan_seeds = 5;
   std::vector<int> plan_routes = {PlanOptions{}.routes};
   std::string ipopt_options;  // "name value" lines passed to every solve
@@ -161,6 +164,8 @@ int main(int argc, char** argv) {
       compare_guesses = true;
     } else if (flag == "--done-when") {
       issue_figures = true;
+    } else if (flag == "--quick") {
+      quick = true;
     } else if (flag == "--fd-seeds" && has_value) {
       fd_seeds = std::atoi(argv[++i]);
     } else if (flag == "--plan-seeds" && has_value) {
@@ -203,7 +208,7 @@ int main(int argc, char** argv) {
                    "usage: bench_collocation [--maps a,b] [--seeds N] [--intervals 50,100,200] "
                    "[--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value'] "
                    "[--linear-solver ldlt|mumps] [--resampled | --route] [--compare-guesses] "
-                   "[--done-when [--fd-seeds N] [--plan-seeds N] [--plan-routes 4,1]]\n");
+                   "[--done-when [--quick] [--fd-seeds N] [--plan-seeds N] [--plan-routes 4,1]]\n");
       return 2;
     }
   }
@@ -212,7 +217,7 @@ int main(int argc, char** argv) {
   try {
     if (compare_guesses) return compareGuesses(maps, seeds, time_limit);
     if (issue_figures)
-      return done_when::run(maps, seeds, fd_seeds, plan_seeds, plan_routes, time_limit);
+      return done_when::run(maps, seeds, fd_seeds, plan_seeds, plan_routes, time_limit, quick);
     for (const std::string& name : maps) {
       const Map map = loadMap(resolveMapFile(name));
       MapFigures& f = figures[name];

@@ -56,11 +56,17 @@ inline double spreadOf(const std::vector<double>& values) {
   return (*hi - *lo) / *lo;
 }
 
+// quick (benchmarks/done_when_13.sh): routes from searches stopped at their first solution (as
+// plan's), only ldlt and MUMPS, MUMPS for the first solve only (its "whole" column is then the
+// first solve too).
 inline int run(const std::vector<std::string>& maps, int seeds, int fd_seeds, int plan_seeds,
-               const std::vector<int>& plan_routes, double time_limit) {
+               const std::vector<int>& plan_routes, double time_limit, bool quick = false) {
   std::printf("load average at start: %s\n", loadAverage().c_str());
-  const std::vector<std::string> variants = {
-      "ldlt", "mumps", "ldlt no skip", "route start", "resampled start", "K 50", "K 200"};
+  const std::vector<std::string> variants =
+      quick
+          ? std::vector<std::string>{"ldlt", "mumps"}
+          : std::vector<std::string>{
+                "ldlt", "mumps", "ldlt no skip", "route start", "resampled start", "K 50", "K 200"};
   std::map<std::string, std::map<std::string, Variant>> figures;
   std::map<std::string, std::vector<double>> fd_ratio;
   std::map<std::string, std::map<int, PlanFigures>> plans;
@@ -71,12 +77,13 @@ inline int run(const std::vector<std::string>& maps, int seeds, int fd_seeds, in
     std::printf("map %s\n", name.c_str());
     for (int seed = 1; seed <= seeds; ++seed) {
       const std::optional<Trajectory> planned =
-          refinement_bench::verifiedOmplTrajectory(map, seed, time_limit);
+          refinement_bench::verifiedOmplTrajectory(map, seed, time_limit, quick);
       if (!planned) continue;
       double ldlt_first = std::nan("");
       for (const std::string& variant : variants) {
         RefinementOptions options;
         if (variant == "mumps") options.linear_solver = LinearSolverKind::Mumps;
+        if (variant == "mumps" && quick) options.max_mesh_rounds = 0;
         if (variant == "ldlt no skip") options.ldlt_skip_doomed_trial = false;
         if (variant == "route start") options.initial_guess = InitialGuessKind::Retimed;
         if (variant == "resampled start") options.initial_guess = InitialGuessKind::Resampled;

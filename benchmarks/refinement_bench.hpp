@@ -31,11 +31,16 @@ inline double medianOr(const std::vector<double>& values) {
 
 // SST's trajectory for `seed` within `time_limit` s, if it passes verification (the line
 // " seed N: OMPL T s", or why not, on stdout).
-inline std::optional<Trajectory> verifiedOmplTrajectory(const Map& map, int seed,
-                                                        double time_limit) {
+// first_solution: SST stops at its first solution, as `plan`'s searches do by default.
+inline std::optional<Trajectory> verifiedOmplTrajectory(const Map& map, int seed, double time_limit,
+                                                        bool first_solution = false) {
   KinodynamicOptions kino;
   kino.seed = seed;
   kino.time_limit = time_limit;
+  if (first_solution) {
+    kino.improvement_ratio = 0;
+    kino.min_improvement_iterations = 0;
+  }
   const KinodynamicResult planned = planKinodynamic(map, kino);
   if (planned.status != KinodynamicStatus::kSolved ||
       !verifyTrajectory(map, planned.trajectory).passed) {

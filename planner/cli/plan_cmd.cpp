@@ -31,8 +31,12 @@ void printCandidates(const PlanResult& r) {
             << "search time, kinodynamic and refined duration)\n";
   for (const RouteCandidate& c : r.candidates) {
     const bool solved = c.search.status == KinodynamicStatus::kSolved;
-    std::cout << (c.chosen ? "  * " : "    ") << c.index << ": seed " << c.seed << ", ["
-              << c.signature << "], " << fixed(c.search.planning_time, 2) << " s";
+    std::cout << (c.chosen ? "  * " : "    ") << c.index << ": ";
+    if (c.geometric)
+      std::cout << "visibility-graph route (not OMPL), [" << c.signature << "]";
+    else
+      std::cout << "seed " << c.seed << ", [" << c.signature << "], "
+                << fixed(c.search.planning_time, 2) << " s";
     if (solved) std::cout << ", " << fixed(c.search.trajectory.duration(), 3) << " s";
     if (c.refined())
       std::cout << " -> refined " << fixed(c.refinement->trajectory.duration(), 3) << " s in "
@@ -132,9 +136,17 @@ void addPlanCommand(CLI::App& app, Runner& run) {
   sub->add_option("--max-iterations", o.max_iterations,
                   "deterministic cap on planner iterations, per search (0: none)")
       ->check(wholeNumber(0, UINT64_MAX));
+  sub->add_option("--improvement-iterations", o.improvement_iterations,
+                  "SST iterations after its first solution, per search (0: stop at the first, "
+                  "default; -1: max(20000, iterations to the first solution))")
+      ->check(CLI::Range(-1L, 1'000'000'000L));
   sub->add_option("--routes", o.routes,
                   "candidate routes: searches with seeds seed, seed+1, ...; the fastest verified "
                   "refinement is kept (4; 1: one search)");
+  sub->add_option("--geometric-routes", o.geometric_routes,
+                  "candidates from a visibility graph, not OMPL: the shortest route of up to N "
+                  "homotopy classes, refined beside the searches' (4; 0: none)")
+      ->check(CLI::Range(0, 1000));
   sub->add_option("--jobs", o.jobs,
                   "threads of the searches and refinements (0: one per core, default; 1: serial)");
   sub->add_option("--out", a->outputs.trajectory_file, "trajectory file (out/trajectory.json)");

@@ -18,6 +18,7 @@
 #include "omniplan/core/trajectory_io.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/file_io.hpp"
+#include "omniplan/planner/geometric_routes.hpp"
 #include "omniplan/planner/homotopy.hpp"
 #include "omniplan/report/report.hpp"
 #include "plan_feedback.hpp"
@@ -72,6 +73,10 @@ KinodynamicOptions searchOptions(const PlanOptions& o, unsigned long seed, doubl
   search.seed = seed;
   search.max_iterations = o.max_iterations;
   search.progress = o.search_progress;
+  if (o.improvement_iterations >= 0) {  // the same budget for every candidate
+    search.improvement_ratio = 0;
+    search.min_improvement_iterations = static_cast<unsigned long>(o.improvement_iterations);
+  }
   return search;
 }
 
@@ -149,6 +154,34 @@ bool keepsRefinement(const RouteCandidate& c) {
          (!c.refinement->robust || c.refinement->robust->passed());
 }
 
+constexpr double kNoDuration = std::numeric_limits<double>::infinity();
+
+// The candidate of the smallest duration_of (kNoDuration: not a choice), the lower index on a tie.
+template <typename DurationOf>
+int fastestCandidate(const std::vector<RouteCandidate>& candidates, DurationOf duration_of) {
+  int best = -1;
+  double best_duration = kNoDuration;
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const double d = duration_of(candidates[k]);
+    if (d < best_duration) {  // strict: the lower index wins a tie
+      best = static_cast<int>(k);
+      best_duration = d;
+    }
+  }
+  return best;
+}
+
+// The fastest search trajectory that passed verification (of a candidate whose refinement ran,
+// when `tried`); -1 when none.
+int fastestVerifiedSearch(const std::vector<RouteCandidate>& candidates, bool tried) {
+  return fastestCandidate(candidates, [tried](const RouteCandidate& c) {
+    return c.search.status == KinodynamicStatus::kSolved && c.search_verification &&
+                   c.search_verification->passed && (!tried || c.refinement)
+               ? c.search.trajectory.duration()
+               : kNoDuration;
+  });
+}
+
 // bestCandidate, else the first solved search (its verification failed).
 void choose(PlanResult& result, const PlanOptions& o, bool robust_required) {
   std::vector<RouteCandidate>& candidates = result.candidates;
@@ -166,7 +199,8 @@ void choose(PlanResult& result, const PlanOptions& o, bool robust_required) {
     result.status = PlanStatus::kNoSolution;
     result.message = noSolutionMessage(result.search, o);
     std::size_t searched = 0;  // the searches that ran, in seed order
-    while (searched < candidates.size() && candidates[searched].skipped != kNoSearchTime)
+    while (searched < candidates.size() && !candidates[searched].geometric &&
+           candidates[searched].skipped != kNoSearchTime)
       ++searched;
     if (searched > 1)
       result.message += "; none with seeds " + std::to_string(o.seed + 1) + "–" +
@@ -176,16 +210,20 @@ void choose(PlanResult& result, const PlanOptions& o, bool robust_required) {
   RouteCandidate& c = candidates[static_cast<std::size_t>(chosen)];
   c.chosen = true;
   result.chosen = chosen;
-  result.search = c.search;
-  result.search_verification = c.search_verification;
+  // A geometric candidate ran no search: the result's is the fastest verified one (the fallback).
+  const RouteCandidate& searched =
+      c.geometric ? candidates[static_cast<std::size_t>(fastestVerifiedSearch(candidates, false))]
+                  : c;
+  result.search = searched.search;
+  result.search_verification = searched.search_verification;
   result.refinement = c.refinement;
-  const Trajectory& kinodynamic = c.search.trajectory;
+  const Trajectory& kinodynamic = searched.search.trajectory;
   if (refined) {
     result.trajectory = c.refinement->trajectory;
     result.verification = c.refinement->verification;
     // verification: the figures and, under "refinement", the rounds (set by refineTrajectory)
-    result.trajectory.planner = kinodynamic.planner;
-    result.trajectory.seed = kinodynamic.seed;
+    result.trajectory.planner = c.geometric ? c.route.planner : kinodynamic.planner;
+    result.trajectory.seed = c.geometric ? o.seed : kinodynamic.seed;
     result.trajectory.planning_time = kinodynamic.planning_time;
   } else {
     result.trajectory = kinodynamic;
@@ -213,6 +251,16 @@ void choose(PlanResult& result, const PlanOptions& o, bool robust_required) {
   }
 }
 
+// The candidates a search's candidate k may share a class with, in the order they are looked up:
+// the geometric routes (refined from the start), then the earlier searches.
+std::vector<std::size_t> classRepresentatives(std::size_t k, std::size_t searches,
+                                              std::size_t candidates) {
+  std::vector<std::size_t> order;
+  for (std::size_t j = searches; j < candidates; ++j) order.push_back(j);
+  for (std::size_t j = 0; j < k; ++j) order.push_back(j);
+  return order;
+}
+
 ReportCandidate reportRow(const RouteCandidate& c) {
   ReportCandidate row;
   row.index = c.index;
@@ -222,7 +270,8 @@ ReportCandidate reportRow(const RouteCandidate& c) {
   if (c.search.status == KinodynamicStatus::kSolved)
     row.kinodynamic_duration = c.search.trajectory.duration();
   if (c.refined()) row.refined_duration = c.refinement->trajectory.duration();
-  row.outcome = c.refined()    ? "verified"
+  row.outcome = c.refined()
+                    ? (c.geometric ? "verified (visibility-graph route, not OMPL)" : "verified")
                 : c.refinement ? "refinement failed (" + c.refinement->ipopt_status + ")"
                                : c.skipped;
   row.chosen = c.chosen;
@@ -231,35 +280,16 @@ ReportCandidate reportRow(const RouteCandidate& c) {
 }  // namespace
 
 int bestCandidate(const std::vector<RouteCandidate>& candidates) {
-  auto fastest = [&](auto duration_of) {
-    int best = -1;
-    double best_duration = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < candidates.size(); ++k) {
-      const double d = duration_of(candidates[k]);
-      if (d < best_duration) {  // strict: the lower index wins a tie
-        best = static_cast<int>(k);
-        best_duration = d;
-      }
-    }
-    return best;
-  };
-  constexpr double kNone = std::numeric_limits<double>::infinity();
-  const int refined = fastest([](const RouteCandidate& c) {
-    return keepsRefinement(c) ? c.refinement->trajectory.duration() : kNone;
+  const bool searched = fastestVerifiedSearch(candidates, false) >= 0;  // a fallback exists
+  const int refined = fastestCandidate(candidates, [searched](const RouteCandidate& c) {
+    return keepsRefinement(c) && (searched || !c.geometric) ? c.refinement->trajectory.duration()
+                                                            : kNoDuration;
   });
   if (refined >= 0) return refined;
   // The kinodynamic trajectory of a candidate whose refinement ran (and failed) first, so that
   // the result reports that refinement; then of any.
-  auto verified_search = [](bool tried) {
-    return [tried](const RouteCandidate& c) {
-      return c.search.status == KinodynamicStatus::kSolved && c.search_verification &&
-                     c.search_verification->passed && (!tried || c.refinement)
-                 ? c.search.trajectory.duration()
-                 : kNone;
-    };
-  };
-  const int tried = fastest(verified_search(true));
-  return tried >= 0 ? tried : fastest(verified_search(false));
+  const int tried = fastestVerifiedSearch(candidates, true);
+  return tried >= 0 ? tried : fastestVerifiedSearch(candidates, false);
 }
 
 ReactionConstraintKind reactionConstraintFromName(const std::string& name) {
@@ -280,7 +310,10 @@ void validate(const PlanOptions& o) {
   if (!(std::isfinite(o.refine_time_limit) && o.refine_time_limit > 0))
     throw InputError("--refine-time-limit", "must be a positive number of seconds");
   if (o.routes < 1) throw InputError("--routes", "must be at least 1");
+  if (o.geometric_routes < 0) throw InputError("--geometric-routes", "must be 0 (none) or more");
   if (o.jobs < 0) throw InputError("--jobs", "must be 0 (one per core) or more");
+  if (o.improvement_iterations < -1)
+    throw InputError("--improvement-iterations", "must be -1 (the search's own rule) or more");
   if (!(o.verification.state_deviation_tolerance >= 0))  // NaN too
     throw InputError("--deviation-tolerance", "must be a number >= 0");
   canonicalPlannerName(o.planner);
@@ -296,12 +329,19 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
   const std::vector<Eigen::Vector2d> centres = obstacleCentres(map);
   // Routes are there for the refinement: without it, one search (today's --no-refine).
   const int routes = o.refine ? o.routes : 1;
+  GeometricRouteOptions geometric_options;
+  geometric_options.routes = o.geometric_routes;
+  const std::vector<GeometricRoute> geometric = o.refine && o.geometric_routes > 0
+                                                    ? geometricRoutes(map, geometric_options)
+                                                    : std::vector<GeometricRoute>{};
   std::vector<RouteCandidate>& candidates = result.candidates;
-  candidates.resize(static_cast<std::size_t>(routes));  // no reallocation under the threads
+  // No reallocation under the threads: the searches' candidates, then the geometric ones.
+  candidates.resize(static_cast<std::size_t>(routes) + geometric.size());
 
   // Searches and refinements run as tasks on `threads` workers (on the calling thread when
   // one). Every candidate's slot is its own; `turn` guards the rest, and the progress calls.
-  const int threads = std::min(routes, o.jobs > 0 ? o.jobs : hardwareThreads());
+  const int threads =
+      std::min(static_cast<int>(candidates.size()), o.jobs > 0 ? o.jobs : hardwareThreads());
   std::mutex turn;
   std::condition_variable searched;
   std::vector<char> search_done(candidates.size(), 0);
@@ -355,7 +395,8 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     }
     RefinementOptions options = refinementOptions(o, left);
     options.progress = inTurn(options.progress);
-    candidate.refinement = refineTrajectory(map, candidate.search.trajectory, options);
+    candidate.refinement = refineTrajectory(
+        map, candidate.geometric ? candidate.route : candidate.search.trajectory, options);
   };
 
   TaskQueue tasks(threads > 1 ? threads : 0);
@@ -373,7 +414,8 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
       }
     };
   };
-  for (std::size_t k = 0; k < candidates.size(); ++k) {
+  const std::size_t searches = static_cast<std::size_t>(routes);
+  for (std::size_t k = 0; k < searches; ++k) {
     RouteCandidate& candidate = candidates[k];
     candidate.index = static_cast<int>(k);
     candidate.seed = o.seed + k;
@@ -386,9 +428,19 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
       searched.notify_all();
     }));
   }
+  // The geometric routes are refined as the searches run (each is its own class).
+  for (std::size_t j = 0; j < geometric.size(); ++j) {
+    RouteCandidate& candidate = candidates[searches + j];
+    candidate.index = static_cast<int>(searches + j);
+    candidate.geometric = true;
+    candidate.search.planner = canonicalPlannerName(o.planner);
+    candidate.signature = geometric[j].signature;
+    candidate.route = geometricRouteTrajectory(map, geometric[j]);
+    tasks.push(guarded([&refine, &candidate] { refine(candidate); }));
+  }
   // In seed order, as each search is done: the first verified candidate of each homotopy class
-  // is refined (ahead of the searches still queued).
-  for (std::size_t k = 0; k < candidates.size(); ++k) {
+  // not already among the geometric routes is refined (ahead of the searches still queued).
+  for (std::size_t k = 0; k < searches; ++k) {
     {
       std::unique_lock<std::mutex> lock(turn);
       searched.wait(lock, [&] { return search_done[k] != 0 || failure; });
@@ -396,11 +448,13 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     }
     RouteCandidate& candidate = candidates[k];
     if (!candidate.skipped.empty()) continue;
-    for (std::size_t earlier = 0; earlier < k && candidate.same_class_as < 0; ++earlier) {
-      const RouteCandidate& other = candidates[earlier];
-      if (other.search_verification && other.search_verification->passed &&
-          other.signature == candidate.signature)
-        candidate.same_class_as = static_cast<int>(earlier);
+    for (std::size_t other_index : classRepresentatives(k, searches, candidates.size())) {
+      const RouteCandidate& other = candidates[other_index];
+      if ((other.geometric || (other.search_verification && other.search_verification->passed)) &&
+          other.signature == candidate.signature) {
+        candidate.same_class_as = static_cast<int>(other_index);
+        break;
+      }
     }
     if (candidate.same_class_as >= 0)
       candidate.skipped =

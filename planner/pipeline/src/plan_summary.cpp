@@ -55,6 +55,7 @@ json routesJson(const PlanResult& result, const PlanOptions& options) {
                 (refined->message.empty() ? "" : ": " + refined->message) + ")";
     candidates.push_back(
         {{"index", c.index},
+         {"source", c.geometric ? "visibility-graph" : "ompl"},
          {"seed", c.seed},
          {"solved", solved},
          {"search_time", c.search.planning_time},
@@ -172,6 +173,7 @@ PlanSummary readPlanSummary(const json& summary) {
       CandidateSummary cs;
       cs.index = static_cast<int>(numberOr(c, "index", -1));
       cs.seed = static_cast<unsigned long>(numberOr(c, "seed", 0));
+      cs.source = stringOr(c, "source", "ompl");
       cs.signature = stringOr(c, "signature", "");
       cs.search_time = numberOr(c, "search_time", PlanSummary::kNaN);
       cs.kinodynamic_duration = numberOr(c, "kinodynamic_duration", PlanSummary::kNaN);

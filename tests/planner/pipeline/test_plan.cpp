@@ -31,6 +31,7 @@ PlanOptions quickOptions() {
   o.seed = 3;
   o.time_limit = 120;  // SST ends on its own improvement budget long before this
   o.intervals = 30;
+  o.geometric_routes = 0;  // the searches' candidates only (test_geometric_routes.cpp: the others)
   return o;
 }
 

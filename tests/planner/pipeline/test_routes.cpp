@@ -2,6 +2,7 @@
 // candidates, and determinism over the number of refinement threads.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -44,6 +45,7 @@ PlanOptions postOptions(int jobs) {
   o.intervals = 30;
   o.routes = 3;
   o.jobs = jobs;
+  o.geometric_routes = 0;  // the searches' candidates only (test_geometric_routes.cpp: the others)
   return o;
 }
 
@@ -212,4 +214,46 @@ TEST_CASE("best of several routes: bad --routes and --jobs are refused", "[pipel
   o.routes = 2;
   o.jobs = -1;
   CHECK_THROWS_WITH(validate(o), "--jobs: must be 0 (one per core) or more");
+}
+
+TEST_CASE("route searches: plan's improvement budget is the search's, the same for every seed",
+          "[pipeline][routes]") {
+  // The default stops each search at its first solution: the search plan runs for candidate k is
+  // planKinodynamic with seed + k and no improvement phase, and it ends on the iteration after
+  // the one that found the first solution.
+  PlanOptions o = postOptions(1);
+  o.routes = 2;
+  o.refine_time_limit = 600;
+  REQUIRE(o.improvement_iterations == 0);
+  const PlanResult r = planTrajectory(postMap(), o);
+  REQUIRE(r.candidates.size() == 2);
+  for (const RouteCandidate& c : r.candidates) {
+    REQUIRE(c.search.status == KinodynamicStatus::kSolved);
+    CHECK(c.search.iterations == c.search.first_solution_iteration + 1);
+    KinodynamicOptions alone;
+    alone.time_limit = o.time_limit;
+    alone.seed = c.seed;
+    alone.improvement_ratio = 0;
+    alone.min_improvement_iterations = 0;
+    const KinodynamicResult direct = planKinodynamic(postMap(), alone);
+    CHECK(direct.trajectory.controls == c.search.trajectory.controls);
+  }
+
+  // −1: the search's own rule, max(20000, 1.0 × iterations to the first solution) more.
+  PlanOptions own = o;
+  own.routes = 1;
+  own.refine = false;
+  own.improvement_iterations = -1;
+  const PlanResult improved = planTrajectory(postMap(), own);
+  REQUIRE(improved.search.status == KinodynamicStatus::kSolved);
+  const unsigned long first = improved.search.first_solution_iteration;
+  CHECK(improved.search.iterations == first + std::max(20000ul, first));
+  CHECK(improved.search.first_solution_iteration ==
+        r.candidates[0].search.first_solution_iteration);
+  CHECK(improved.search.trajectory.duration() <= r.candidates[0].search.trajectory.duration());
+
+  PlanOptions bad;
+  bad.improvement_iterations = -2;
+  CHECK_THROWS_WITH(validate(bad),
+                    "--improvement-iterations: must be -1 (the search's own rule) or more");
 }

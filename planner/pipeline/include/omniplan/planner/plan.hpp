@@ -23,9 +23,14 @@ struct PlanOptions {
   double time_limit = 30;            // s, wall clock of the searches
   unsigned long seed = 1;            // same seed, same result (docs/planning.md §3.1)
   unsigned long max_iterations = 0;  // deterministic cap on planner iterations (0: none)
-  bool refine = true;                // run the collocation refinement
-  int intervals = 100;               // collocation intervals K
-  double refine_time_limit = 120;    // s, wall clock of the whole refinement
+  // SST iterations after its first solution, per search (docs/planning.md §1.2). The refinement
+  // keeps only the route's homotopy class (its shortcut start replaces the geometry and timing),
+  // so plan stops at the first solution by default. −1: the search's own rule (max(20000,
+  // 1.0 × iterations to the first solution), `omniplan bench`'s).
+  long improvement_iterations = 0;
+  bool refine = true;              // run the collocation refinement
+  int intervals = 100;             // collocation intervals K
+  double refine_time_limit = 120;  // s, wall clock of the whole refinement
   ReactionConstraintKind condition = ReactionConstraintKind::Exact;  // in the refinement
   LinearSolverKind linear_solver = LinearSolverKind::Ldlt;      // of the refinement's KKT systems
   InitialGuessKind initial_guess = InitialGuessKind::Shortcut;  // the refinement's first guess
@@ -33,6 +38,10 @@ struct PlanOptions {
   // seed + routes − 1, the first of each homotopy class refined, the fastest verified
   // refinement kept. 1: one search, one refinement. Without `refine`, one search.
   int routes = 4;
+  // Candidates that do not come from OMPL (docs/planning.md §1.3): up to this many shortest
+  // visibility-graph routes in distinct homotopy classes, refined like the searches' routes
+  // (single-move maps only). 0: none, only OMPL routes.
+  int geometric_routes = 4;
   int jobs = 0;  // threads of the searches and refinements; 0: one per core, 1: the caller's
   // Replaces the map's "uncertainty" block when set (`plan --uncertainty`, docs/robust.md §1).
   std::optional<ParameterUncertainty> uncertainty;
@@ -58,8 +67,12 @@ enum class PlanStatus {
 
 // One candidate route of the best of several routes.
 struct RouteCandidate {
-  int index = 0;             // 0, 1, ...: its search ran with seed options.seed + index
-  unsigned long seed = 0;    // the search's seed
+  int index = 0;           // 0, 1, ...: its search ran with seed options.seed + index
+  unsigned long seed = 0;  // the search's seed (0 for a geometric route)
+  // A visibility-graph route (after the `routes` OMPL candidates, docs/planning.md §1.3): no
+  // search ran; `route` is its geometry, the refinement's start.
+  bool geometric = false;
+  Trajectory route;
   KinodynamicResult search;  // its trajectory carries its verification when solved
   std::optional<VerificationReport> search_verification;  // when the search solved
   std::string signature;   // homotopySignature of its route (when solved)
@@ -98,9 +111,10 @@ ReactionConstraintKind reactionConstraintFromName(const std::string& name);
 std::string reactionConstraintName(ReactionConstraintKind kind);
 
 // The candidate `plan` keeps (its position in `candidates`): the fastest verified refinement by
-// (duration, position); without one, the fastest search trajectory that passed verification,
-// among the candidates whose refinement ran if any did; -1 when none passed. It decides on the
-// results alone, never on which thread finished first.
+// (duration, position), a geometric candidate's only when some search's trajectory passed
+// verification (it is the result's kinodynamic fallback); without one, the fastest search
+// trajectory that passed verification, among the candidates whose refinement ran if any did; -1
+// when none passed. It decides on the results alone, never on which thread finished first.
 int bestCandidate(const std::vector<RouteCandidate>& candidates);
 
 // Plans on `map`. Throws InputError for bad options or an invalid start; every other outcome is

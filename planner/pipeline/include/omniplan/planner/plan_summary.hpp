@@ -21,6 +21,7 @@ struct CandidateSummary {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   int index = -1;
   unsigned long seed = 0;
+  std::string source = "ompl";         // "ompl" (the search of `seed`) or "visibility-graph"
   std::string signature;               // homotopy signature ("" when unsolved)
   double search_time = kNaN;           // s, wall
   double kinodynamic_duration = kNaN;  // s, when solved

@@ -1,0 +1,177 @@
+// Candidates from a visibility graph (docs/planning.md §1.3): clearance, distinct classes, the
+// shortest way round a circle against its closed form, and plan with them.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+#include <set>
+#include <string>
+
+#include "omniplan/core/map_io.hpp"
+#include "omniplan/dynamics/angles.hpp"
+#include "omniplan/planner/geometric_routes.hpp"
+#include "omniplan/planner/homotopy.hpp"
+#include "omniplan/planner/plan.hpp"
+#include "omniplan/planner/plan_summary.hpp"
+
+using namespace omniplan;
+using Eigen::Vector2d;
+
+namespace {
+
+const Map& postMap() {
+  static const Map map = loadMap(std::string(OMNIPLAN_TEST_DATA_DIR) + "/pipeline/tiny_post.json");
+  return map;
+}
+
+// The least clearance value along a–b, sampled every 0.5 mm (the test's second way).
+double sampledClearance(const ClearanceCondition& condition, const Vector2d& a, const Vector2d& b) {
+  const int samples = std::max(2, static_cast<int>(std::ceil((b - a).norm() / 5e-4)) + 1);
+  double least = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < samples; ++k)
+    least = std::min(least, condition.value(a + (b - a) * (double(k) / (samples - 1))).value);
+  return least;
+}
+
+// The shortest path from two points at distance d from a disc's centre, on opposite sides, round
+// the disc of radius r: two tangents and the arc between them.
+double roundDisc(double d, double r) {
+  return 2 * std::sqrt(d * d - r * r) + r * (kPi - 2 * std::acos(r / d));
+}
+
+}  // namespace
+
+TEST_CASE("geometric routes: segmentClear agrees with dense sampling", "[pipeline][geometric]") {
+  const Map map = loadMap(resolveMapFile("cluttered"));
+  const ClearanceCondition condition = clearanceCondition(map);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> x(map.bounds_min.x(), map.bounds_max.x()),
+      y(map.bounds_min.y(), map.bounds_max.y());
+  int clear = 0, blocked = 0;
+  for (int k = 0; k < 400; ++k) {
+    const Vector2d a(x(rng), y(rng)), b = a + Vector2d(x(rng) - a.x(), y(rng) - a.y()) * 0.3;
+    const double least = sampledClearance(condition, a, b);
+    const bool ok = segmentClear(condition, a, b, 0.01);
+    if (ok) CHECK(least >= 0.01);
+    if (least >= 0.01 + 2e-3) CHECK(ok);
+    (ok ? clear : blocked) += 1;
+  }
+  CHECK(clear > 20);  // both outcomes were exercised
+  CHECK(blocked > 20);
+}
+
+TEST_CASE("geometric routes: round one post, both sides, against the closed form",
+          "[pipeline][geometric]") {
+  const Map& map = postMap();
+  GeometricRouteOptions options;
+  const std::vector<GeometricRoute> routes = geometricRoutes(map, options);
+  REQUIRE(routes.size() == 2);  // left and right; going round twice is not a candidate
+  const double footprint = clearanceCondition(map).footprintRadius();
+  const double post = map.circles[0].radius + footprint;
+  const double d = 0.75;  // start (0.5, 0) and goal (2, 0) about the post at (1.25, 0)
+  // Every edge keeps edge_clearance, so a route is no shorter than the way round that disc; the
+  // nodes lie on a 12-gon circumscribed about the disc of node_offset, so it is no longer than
+  // the way round the 12-gon's circumscribed circle.
+  for (const GeometricRoute& route : routes) {
+    CHECK(route.length >= roundDisc(d, post + options.edge_clearance) - 1e-9);
+    CHECK(route.length <=
+          roundDisc(d, (post + options.node_offset) / std::cos(kPi / options.circle_sides)) + 1e-9);
+    CHECK(route.points.front() == Vector2d(0.5, 0));
+    CHECK(route.points.back() == Vector2d(2.0, 0));
+  }
+  CHECK(routes[0].length == Approx(routes[1].length).epsilon(1e-9));  // mirror images
+  // The post's centre is on the straight line start → goal: one side counts 0, the other +1 (§3.2).
+  CHECK(std::set<std::string>{routes[0].signature, routes[1].signature} ==
+        std::set<std::string>{"+1", "0"});
+  options.routes = 1;
+  CHECK(geometricRoutes(map, options).size() == 1);
+}
+
+TEST_CASE("geometric routes: on every shipped map, clear, distinct, shortest first",
+          "[pipeline][geometric]") {
+  for (const char* name : {"open_field", "pillar", "slalom", "corridor", "cluttered", "hairpin"}) {
+    INFO(name);
+    const Map map = loadMap(resolveMapFile(name));
+    const ClearanceCondition condition = clearanceCondition(map);
+    const GeometricRouteOptions options;
+    const std::vector<GeometricRoute> routes = geometricRoutes(map, options);
+    REQUIRE(!routes.empty());
+    CHECK(routes.size() <= static_cast<std::size_t>(options.routes));
+    const Vector2d start(map.start.x, map.start.y), goal(map.goal.x, map.goal.y);
+    std::set<std::string> signatures;
+    for (const GeometricRoute& route : routes) {
+      double length = 0;
+      for (std::size_t k = 1; k < route.points.size(); ++k) {
+        length += (route.points[k] - route.points[k - 1]).norm();
+        CHECK(sampledClearance(condition, route.points[k - 1], route.points[k]) >=
+              options.edge_clearance);
+      }
+      CHECK(length == Approx(route.length).epsilon(1e-12));
+      CHECK(length >= (goal - start).norm());
+      CHECK(length <= options.max_length_ratio * routes.front().length + 1e-12);
+      CHECK(route.length >= routes.front().length);
+      CHECK(route.signature == homotopySignature(route.points, obstacleCentres(map)));
+      CHECK(signatures.insert(route.signature).second);
+      const Trajectory t = geometricRouteTrajectory(map, route);
+      CHECK(t.states.size() == route.points.size());
+      CHECK(t.duration() == Approx(route.length));
+      CHECK(t.states.front()(2) == map.start.theta);
+      CHECK(t.states.back()(2) == Approx(map.goal.theta));
+    }
+  }
+}
+
+TEST_CASE("geometric routes: plan refines them beside the searches, the same for any jobs",
+          "[pipeline][geometric][routes]") {
+  PlanOptions o;
+  o.seed = 1;
+  o.time_limit = 600;
+  o.refine_time_limit = 600;
+  o.intervals = 30;
+  o.routes = 2;
+  o.jobs = 1;
+  const PlanResult serial = planTrajectory(postMap(), o);
+  o.jobs = 2;
+  const PlanResult parallel = planTrajectory(postMap(), o);
+  REQUIRE(serial.status == PlanStatus::kVerified);
+  REQUIRE(serial.candidates.size() == 4);  // two searches, two visibility-graph routes
+  CHECK(parallel.chosen == serial.chosen);
+  CHECK(parallel.trajectory.controls == serial.trajectory.controls);
+  for (const RouteCandidate& c : serial.candidates) {
+    INFO(c.index);
+    CHECK(c.geometric == (c.index >= 2));
+    if (c.geometric) {
+      CHECK(c.seed == 0);
+      CHECK(c.search.status == KinodynamicStatus::kNoSolution);
+      REQUIRE(c.refined());  // each geometric route is its own class, refined, verified
+      CHECK(c.refinement->verification.passed);
+    } else {
+      REQUIRE(c.search.status == KinodynamicStatus::kSolved);
+      // Both sides of the post are geometric classes: a search's route is in one of them.
+      CHECK((c.same_class_as == 2 || c.same_class_as == 3));
+      CHECK(serial.candidates[static_cast<std::size_t>(c.same_class_as)].signature == c.signature);
+      CHECK_FALSE(c.refinement);
+    }
+  }
+  // The result: the faster verified refinement, with a search's trajectory as its fallback.
+  REQUIRE(serial.chosen >= 2);
+  const RouteCandidate& chosen = serial.candidates[static_cast<std::size_t>(serial.chosen)];
+  for (const RouteCandidate& c : serial.candidates)
+    if (c.refined())
+      CHECK(c.refinement->trajectory.duration() >= chosen.refinement->trajectory.duration());
+  CHECK(serial.trajectory.planner == "visibility-graph");
+  CHECK(serial.trajectory.stage == "refined");
+  CHECK(serial.verification.passed);
+  REQUIRE(serial.search_verification);
+  CHECK(serial.search_verification->passed);
+  CHECK(serial.search.status == KinodynamicStatus::kSolved);
+  // The summary names each candidate's source.
+  const PlanSummary s = readPlanSummary(toJson(serial, o, {}));
+  REQUIRE(s.candidates.size() == 4);
+  for (const CandidateSummary& c : s.candidates)
+    CHECK(c.source == (c.index >= 2 ? "visibility-graph" : "ompl"));
+
+  PlanOptions bad;
+  bad.geometric_routes = -1;
+  CHECK_THROWS_WITH(validate(bad), "--geometric-routes: must be 0 (none) or more");
+}
