@@ -145,8 +145,12 @@ void addPlanCommand(CLI::App& app, Runner& run) {
                   "refinement is kept (4; 1: one search)");
   sub->add_option("--geometric-routes", o.geometric_routes,
                   "candidates from a visibility graph, not OMPL: the shortest route of up to N "
-                  "homotopy classes, refined beside the searches' (4; 0: none)")
+                  "homotopy classes, refined beside the searches' (3; 0: none)")
       ->check(CLI::Range(0, 1000));
+  sub->add_option("--geometric-searches", o.searches_with_geometric,
+                  "searches (seeds seed, seed+1, ...) when there are geometric candidates, "
+                  "instead of --routes (1)")
+      ->check(CLI::Range(1, 1000));
   sub->add_option("--jobs", o.jobs,
                   "threads of the searches and refinements (0: one per core, default; 1: serial)");
   sub->add_option("--out", a->outputs.trajectory_file, "trajectory file (out/trajectory.json)");

@@ -216,7 +216,11 @@ void choose(PlanResult& result, const PlanOptions& o, bool robust_required) {
                   : c;
   result.search = searched.search;
   result.search_verification = searched.search_verification;
-  result.refinement = c.refinement;
+  // A search not refined because its class was (a geometric route's): that class's refinement.
+  const RouteCandidate& refined_for = !c.refinement && c.same_class_as >= 0
+                                          ? candidates[static_cast<std::size_t>(c.same_class_as)]
+                                          : c;
+  result.refinement = refined_for.refinement;
   const Trajectory& kinodynamic = searched.search.trajectory;
   if (refined) {
     result.trajectory = c.refinement->trajectory;
@@ -311,6 +315,7 @@ void validate(const PlanOptions& o) {
     throw InputError("--refine-time-limit", "must be a positive number of seconds");
   if (o.routes < 1) throw InputError("--routes", "must be at least 1");
   if (o.geometric_routes < 0) throw InputError("--geometric-routes", "must be 0 (none) or more");
+  if (o.searches_with_geometric < 1) throw InputError("--geometric-searches", "must be at least 1");
   if (o.jobs < 0) throw InputError("--jobs", "must be 0 (one per core) or more");
   if (o.improvement_iterations < -1)
     throw InputError("--improvement-iterations", "must be -1 (the search's own rule) or more");
@@ -328,12 +333,13 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
   result.map_file = map.source;
   const std::vector<Eigen::Vector2d> centres = obstacleCentres(map);
   // Routes are there for the refinement: without it, one search (today's --no-refine).
-  const int routes = o.refine ? o.routes : 1;
   GeometricRouteOptions geometric_options;
   geometric_options.routes = o.geometric_routes;
   const std::vector<GeometricRoute> geometric = o.refine && o.geometric_routes > 0
                                                     ? geometricRoutes(map, geometric_options)
                                                     : std::vector<GeometricRoute>{};
+  // Beside geometric routes the searches are the fallback (and their seeds' own classes).
+  const int routes = !o.refine ? 1 : geometric.empty() ? o.routes : o.searches_with_geometric;
   std::vector<RouteCandidate>& candidates = result.candidates;
   // No reallocation under the threads: the searches' candidates, then the geometric ones.
   candidates.resize(static_cast<std::size_t>(routes) + geometric.size());

@@ -128,7 +128,7 @@ TEST_CASE("geometric routes: plan refines them beside the searches, the same for
   o.time_limit = 600;
   o.refine_time_limit = 600;
   o.intervals = 30;
-  o.routes = 2;
+  o.searches_with_geometric = 2;  // the default is 1 (checked below)
   o.jobs = 1;
   const PlanResult serial = planTrajectory(postMap(), o);
   o.jobs = 2;
@@ -171,7 +171,22 @@ TEST_CASE("geometric routes: plan refines them beside the searches, the same for
   for (const CandidateSummary& c : s.candidates)
     CHECK(c.source == (c.index >= 2 ? "visibility-graph" : "ompl"));
 
+  // By default one search beside the geometric routes, whatever --routes says.
+  PlanOptions defaults = o;
+  defaults.searches_with_geometric = PlanOptions{}.searches_with_geometric;
+  defaults.routes = 4;
+  defaults.jobs = 2;
+  const PlanResult one = planTrajectory(postMap(), defaults);
+  REQUIRE(one.candidates.size() == 3);
+  CHECK_FALSE(one.candidates[0].geometric);
+  CHECK(one.candidates[1].geometric);
+  CHECK(one.chosen == serial.chosen - 1);  // the same geometric route, one index earlier
+  CHECK(one.trajectory.controls == serial.trajectory.controls);
+
   PlanOptions bad;
+  bad.searches_with_geometric = 0;
+  CHECK_THROWS_WITH(validate(bad), "--geometric-searches: must be at least 1");
+  bad.searches_with_geometric = 1;
   bad.geometric_routes = -1;
   CHECK_THROWS_WITH(validate(bad), "--geometric-routes: must be 0 (none) or more");
 }

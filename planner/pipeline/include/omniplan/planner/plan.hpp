@@ -41,7 +41,10 @@ struct PlanOptions {
   // Candidates that do not come from OMPL (docs/planning.md §1.3): up to this many shortest
   // visibility-graph routes in distinct homotopy classes, refined like the searches' routes
   // (single-move maps only). 0: none, only OMPL routes.
-  int geometric_routes = 4;
+  int geometric_routes = 3;
+  // Searches (seeds seed, seed + 1, ...) when there are geometric candidates, instead of `routes`:
+  // the kinodynamic fallback and its seed's own class.
+  int searches_with_geometric = 1;
   int jobs = 0;  // threads of the searches and refinements; 0: one per core, 1: the caller's
   // Replaces the map's "uncertainty" block when set (`plan --uncertainty`, docs/robust.md §1).
   std::optional<ParameterUncertainty> uncertainty;
