@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <string>
@@ -14,6 +15,7 @@
 #include "initial_guess.hpp"
 #include "mesh.hpp"
 #include "mesh_policy.hpp"
+#include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
 
@@ -38,11 +40,40 @@ void checkRefinementInput(const Map& map, const Trajectory& initial,
   if (!(initial.duration() > 0)) throw InputError("trajectory.t", "duration must be > 0");
 }
 
-// The first round's NLP: uniform mesh, the options' node margins, the goal region's inner half.
+// The waypoints' rows as the refinement asks them: like the goal's, the inner half of each
+// tolerance (the replay drifts from the knots), the heading's representative nearest the guess's.
+std::vector<CollocationSetup::WaypointKnot> waypointKnots(const Map& map, const FirstGuess& first) {
+  std::vector<CollocationSetup::WaypointKnot> knots;
+  const std::vector<int>& segments = first.interval_segments;
+  for (std::size_t k = 1; k < segments.size(); ++k) {
+    if (segments[k] == segments[k - 1]) continue;
+    const MapWaypoint& w = map.waypoints[knots.size()];
+    CollocationSetup::WaypointKnot knot;
+    knot.position = Eigen::Vector2d(w.x, w.y);
+    knot.position_tolerance = 0.5 * w.position_tolerance;
+    knot.stop = w.stop;
+    if (w.theta) {
+      const double guess_theta = first.guess.points[2 * k](2);
+      knot.fix_theta = true;
+      knot.theta = *w.theta + 2 * kPi * std::round((guess_theta - *w.theta) / (2 * kPi));
+      knot.theta_tolerance = 0.5 * w.theta_tolerance;
+    }
+    knots.push_back(knot);
+  }
+  return knots;
+}
+
+// The first round's NLP: uniform mesh (with waypoints: the segment mesh), the options' node
+// margins, the goal region's inner half.
 CollocationSetup firstSetup(const Map& map, const Trajectory& initial,
                             const RefinementOptions& options, const FirstGuess& first) {
   CollocationSetup setup;
   setup.interval_fractions.assign(options.intervals, 1.0 / options.intervals);
+  if (!first.fractions.empty()) {
+    setup.interval_fractions = first.fractions;
+    setup.interval_segments = first.interval_segments;
+    setup.waypoints = waypointKnots(map, first);
+  }
   setup.condition = options.condition;
   setup.reaction_margin_extra = options.reaction_margin_extra;
   setup.clearance_margin = options.clearance_margin;
@@ -160,6 +191,7 @@ RefinementRound roundSummary(const CollocationSolution& solution, int intervals,
 // The refined trajectory as written: every knot and midpoint, voltages linear between them.
 Trajectory candidateTrajectory(const Map& map, const Trajectory& initial,
                                const std::vector<double>& fractions,
+                               const std::vector<int>& interval_segments,
                                const CollocationSolution& solution) {
   const Vehicle& vehicle = *map.vehicle;
   const double U_max = map.limits.voltage;
@@ -183,6 +215,9 @@ Trajectory candidateTrajectory(const Map& map, const Trajectory& initial,
     out.controls.push_back(U);
     out.reactions.push_back(reactions(vehicle, Vec3(z.segment<3>(3)), U));
   }
+  for (std::size_t k = 1; k < interval_segments.size(); ++k)  // the waypoint knots
+    if (interval_segments[k] != interval_segments[k - 1])
+      out.waypoint_times.push_back(out.t[2 * k]);
   return out;
 }
 
@@ -261,6 +296,7 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
   CollocationSetup setup = firstSetup(map, initial, options, first);
   IpoptSettings ipopt = ipoptSettings(options);  // MUMPS after an ldlt failure (solveRound)
   const std::vector<double> first_fractions = setup.interval_fractions;
+  const std::vector<int> first_segments = setup.interval_segments;
   std::vector<double> fractions = first_fractions;
   CollocationGuess guess = first.guess;
   bool every_obstacle = !(options.clearance_window > 0);
@@ -289,7 +325,10 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
       result.rounds.push_back(summary);
       break;
     }
-    Trajectory candidate = candidateTrajectory(map, initial, fractions, solution);
+    fractions = solution.interval_fractions;  // with waypoints, the segments' durations moved
+    setup.interval_fractions = fractions;
+    Trajectory candidate =
+        candidateTrajectory(map, initial, fractions, setup.interval_segments, solution);
     result.verification = verifyTrajectory(map, candidate, options.verification);
     result.active_fraction = activeFraction(candidate, map.limits.reaction_margin);
     summary.verified = result.verification.passed;
@@ -316,12 +355,14 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
       every_obstacle = true;
       guess = first.guess;
       fractions = first_fractions;
+      setup.interval_segments = first_segments;
       cold_start = true;
       continue;
     }
     guess.points = solution.points;
     guess.duration = solution.duration;
     bisect(*map.vehicle, next.bisect, fractions, guess, solution.duration);
+    if (!setup.interval_segments.empty()) bisectSegments(next.bisect, setup.interval_segments);
   }
   result.solve_time = secondsSince(wall_start);
   concludeRefinement(initial, options, static_cast<int>(fractions.size()), result);

@@ -36,6 +36,43 @@ void checkSetup(const Map& map, const CollocationSetup& setup) {
   const std::size_t points = 2 * setup.interval_fractions.size() + 1;
   if (!setup.clearance_obstacles.empty() && setup.clearance_obstacles.size() != points)
     throw InputError("refinement.clearance_obstacles", "needs one list per point (2K+1)");
+  const std::vector<int>& segments = setup.interval_segments;
+  if (segments.empty()) {
+    if (!setup.waypoints.empty())
+      throw InputError("refinement.waypoints", "need interval_segments (one per interval)");
+    return;
+  }
+  if (segments.size() != setup.interval_fractions.size())
+    throw InputError("refinement.interval_segments", "needs one segment per interval (K)");
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    const int before = k == 0 ? 0 : segments[k - 1];
+    if (segments[k] != before && segments[k] != before + 1)
+      throw InputError("refinement.interval_segments", "must run 0, 1, … in steps of one");
+  }
+  if (static_cast<std::size_t>(segments.back()) != setup.waypoints.size())
+    throw InputError("refinement.waypoints", "need one per segment junction");
+  for (const CollocationSetup::WaypointKnot& w : setup.waypoints)
+    if (!(w.position_tolerance > 0) || (w.fix_theta && !(w.theta_tolerance >= 0)))
+      throw InputError("refinement.waypoints", "tolerances must be > 0");
+}
+
+// Each interval's segment and fraction of it, and each waypoint's knot.
+void layOutSegments(CollocationTranscription::Impl& d) {
+  const std::vector<double>& fractions = d.setup.interval_fractions;
+  d.interval_segment = d.setup.interval_segments;
+  if (d.interval_segment.empty()) d.interval_segment.assign(d.K, 0);
+  d.S = d.interval_segment.back() + 1;
+  if (d.S == 1) {
+    d.interval_tau = fractions;  // exactly as before segments existed
+    return;
+  }
+  std::vector<double> share(d.S, 0.0);
+  for (int k = 0; k < d.K; ++k) share[d.interval_segment[k]] += fractions[k];
+  d.interval_tau.resize(d.K);
+  for (int k = 0; k < d.K; ++k) {
+    d.interval_tau[k] = fractions[k] / share[d.interval_segment[k]];
+    if (d.isWaypointKnot(k)) d.waypoint_knot.push_back(k);
+  }
 }
 
 // Which clearance rows each point gets, and where each point's path rows start.
@@ -72,12 +109,21 @@ void layOutPathRows(CollocationTranscription::Impl& d) {
 
 }  // namespace
 
+std::vector<int> pointSegmentsOf(const std::vector<int>& interval_segments) {
+  std::vector<int> points(2 * interval_segments.size() + 1, 0);
+  for (std::size_t k = 0; k < interval_segments.size(); ++k)
+    points[2 * k + 1] = points[2 * k + 2] = interval_segments[k];
+  return points;
+}
+
 CollocationTranscription::CollocationTranscription(const Map& map, const CollocationSetup& setup)
     : impl_(std::make_unique<Impl>()) {
   Impl& d = *impl_;
   checkSetup(map, setup);
   d.vehicle = map.vehicle;
   d.setup = setup;
+  if (d.setup.point_segments.empty() && !setup.interval_segments.empty())
+    d.setup.point_segments = pointSegmentsOf(setup.interval_segments);
   d.bounds_min = map.bounds_min;
   d.bounds_max = map.bounds_max;
   d.start = map.start;
@@ -94,12 +140,13 @@ CollocationTranscription::CollocationTranscription(const Map& map, const Colloca
   d.ball_scale = map.vehicle->staticReactions().cwiseMax(1.0);
   d.tasks = CollocationTaskRows(map, setup.clearance_margin,
                                 2 * static_cast<int>(setup.interval_fractions.size()) + 1,
-                                setup.point_segments);
+                                d.setup.point_segments);
   if (map.limits.motion.max_yaw_rate)
     d.yaw_rate_bound = map.vehicle->lambda() * *map.limits.motion.max_yaw_rate;
 
   d.K = static_cast<int>(setup.interval_fractions.size());
   d.P = 2 * d.K + 1;
+  layOutSegments(d);
   d.Q = static_cast<int>(d.hulls.size());
   d.reaction_rows = setup.condition == ReactionConstraintKind::Exact ? 3 : 6;
   d.friction_rows = d.friction ? 6 : 0;
@@ -109,7 +156,7 @@ CollocationTranscription::CollocationTranscription(const Map& map, const Colloca
     d.robust_rows = d.robust->rows();
   }
   layOutPathRows(d);
-  d.n = d.durationIndex() + 1 + (d.P - 1) * d.Q;
+  d.n = d.durationIndex() + 1 + (d.P - 1) * d.Q + (d.S - 1);
   d.goal_row = d.row_start[d.P];
   if (setup.tangent_circle_radius > 0) {
     d.circle_first_point = 2;
@@ -118,12 +165,14 @@ CollocationTranscription::CollocationTranscription(const Map& map, const Colloca
   const int circle_knots = d.circle_last_point >= d.circle_first_point
                                ? (d.circle_last_point - d.circle_first_point) / 2 + 1
                                : 0;
-  d.m = d.goal_row + 1 + 2 * circle_knots;
+  d.waypoint_row = d.goal_row + 1 + 2 * circle_knots;
+  d.m = d.waypoint_row + (d.S - 1);
 
   d.F.resize(d.P);
   d.J.resize(d.P);
   d.H.assign(d.P, Mat9::Zero());
   d.duration_cross.assign(d.P, CollocationPoint::Zero());
+  d.duration_cross_next.assign(d.P, CollocationPoint::Zero());
   d.angle_block.assign((d.P - 1) * d.Q, Vec3::Zero());
   d.rate_cross.assign(d.K, 0.0);
 
@@ -203,9 +252,22 @@ void CollocationTranscription::bounds(double* xl, double* xu, double* gl, double
   xu[last + kTheta] = d.setup.goal_theta + d.setup.goal_theta_tolerance;
   if (d.goal_stop)
     for (int k = kV; k < kU; ++k) xl[last + k] = xu[last + k] = 0.0;
-  xl[d.durationIndex()] = d.setup.min_duration;
-  xu[d.durationIndex()] = d.setup.max_duration;
-  for (int i = d.durationIndex() + 1; i < d.n; ++i) {
+  // Waypoint knots: the heading within its tolerance, at rest where `stop`.
+  for (int w = 0; w < d.S - 1; ++w) {
+    const CollocationSetup::WaypointKnot& waypoint = d.setup.waypoints[w];
+    const int knot = d.knotIndex(d.waypoint_knot[w]);
+    if (waypoint.fix_theta) {
+      xl[knot + kTheta] = waypoint.theta - waypoint.theta_tolerance;
+      xu[knot + kTheta] = waypoint.theta + waypoint.theta_tolerance;
+    }
+    if (waypoint.stop)
+      for (int k = kV; k < kU; ++k) xl[knot + k] = xu[knot + k] = 0.0;
+  }
+  for (int s = 0; s < d.S; ++s) {
+    xl[d.segmentDurationIndex(s)] = d.setup.min_duration;
+    xu[d.segmentDurationIndex(s)] = d.setup.max_duration;
+  }
+  for (int i = d.durationIndex() + 1; i < d.durationIndex() + 1 + (d.P - 1) * d.Q; ++i) {
     const bool used = d.angle_used[i - d.durationIndex() - 1];
     xl[i] = used ? -kInfinity : 0.0;  // an angle without rows is fixed (Ipopt drops it)
     xu[i] = used ? kInfinity : 0.0;
@@ -217,7 +279,11 @@ void CollocationTranscription::bounds(double* xl, double* xu, double* gl, double
   }
   gl[d.goal_row] = -kInfinity;
   gu[d.goal_row] = 0.0;
-  for (int r = d.goal_row + 1; r < d.m; ++r) gl[r] = gu[r] = 0.0;
+  for (int r = d.goal_row + 1; r < d.waypoint_row; ++r) gl[r] = gu[r] = 0.0;
+  for (int r = d.waypoint_row; r < d.m; ++r) {  // waypoint disks, ≤ 0 as the goal's
+    gl[r] = -kInfinity;
+    gu[r] = 0.0;
+  }
 }
 
 std::vector<double> CollocationTranscription::pack(const CollocationGuess& guess) const {
@@ -229,7 +295,12 @@ std::vector<double> CollocationTranscription::pack(const CollocationGuess& guess
     const int size = p % 2 ? 6 : kPointSize;  // a midpoint's voltage is not a variable
     std::copy(guess.points[p].data(), guess.points[p].data() + size, x.begin() + d.pointIndex(p));
   }
-  x[d.durationIndex()] = guess.duration;
+  if (d.S == 1) {
+    x[d.durationIndex()] = guess.duration;
+  } else {  // T_s: the guess's time over segment s
+    for (int k = 0; k < d.K; ++k)
+      x[d.intervalDurationIndex(k)] += d.setup.interval_fractions[k] * guess.duration;
+  }
   const std::size_t angles = static_cast<std::size_t>((d.P - 1) * d.Q);
   if (guess.separation_angles.size() == angles) {
     std::copy(guess.separation_angles.begin(), guess.separation_angles.end(),
@@ -266,8 +337,21 @@ void CollocationTranscription::unpack(const double* x, CollocationSolution& solu
   const Impl& d = *impl_;
   solution.points.resize(d.P);
   for (int p = 0; p < d.P; ++p) solution.points[p] = d.point(x, p);
-  solution.duration = x[d.durationIndex()];
-  solution.separation_angles.assign(x + d.durationIndex() + 1, x + d.n);
+  solution.separation_angles.assign(x + d.durationIndex() + 1,
+                                    x + d.durationIndex() + 1 + (d.P - 1) * d.Q);
+  solution.segment_durations.resize(d.S);
+  for (int s = 0; s < d.S; ++s) solution.segment_durations[s] = x[d.segmentDurationIndex(s)];
+  if (d.S == 1) {
+    solution.duration = x[d.durationIndex()];
+    solution.interval_fractions = d.setup.interval_fractions;
+    return;
+  }
+  solution.duration = 0;
+  for (double T : solution.segment_durations) solution.duration += T;
+  solution.interval_fractions.resize(d.K);
+  for (int k = 0; k < d.K; ++k)
+    solution.interval_fractions[k] =
+        d.interval_tau[k] * x[d.intervalDurationIndex(k)] / solution.duration;
 }
 
 double CollocationTranscription::objective(const double* x) const {
@@ -278,14 +362,15 @@ double CollocationTranscription::objective(const double* x) const {
                     Eigen::Map<const Vec3>(x + d.knotIndex(k) + kU);
     rate += dU.squaredNorm() / d.setup.interval_fractions[k];
   }
-  return x[d.durationIndex()] +
-         d.setup.control_rate_weight * rate / (d.voltage_limit * d.voltage_limit);
+  double duration = x[d.durationIndex()];  // Σ_s T_s
+  for (int s = 1; s < d.S; ++s) duration += x[d.segmentDurationIndex(s)];
+  return duration + d.setup.control_rate_weight * rate / (d.voltage_limit * d.voltage_limit);
 }
 
 void CollocationTranscription::objectiveGradient(const double* x, double* gradient) const {
   const Impl& d = *impl_;
   std::fill(gradient, gradient + d.n, 0.0);
-  gradient[d.durationIndex()] = 1.0;
+  for (int s = 0; s < d.S; ++s) gradient[d.segmentDurationIndex(s)] = 1.0;
   for (int k = 0; k < d.K; ++k) {
     const double c = 2 * d.setup.control_rate_weight /
                      (d.voltage_limit * d.voltage_limit * d.setup.interval_fractions[k]);

@@ -4,15 +4,16 @@
 //
 // Variables, in this order:
 //   per interval k: knot k (x, y, θ, v1, v2, v3, U1, U2, U3), then midpoint k (x, y, θ, v1, v2,
-//   v3); knot K; T (free final time); one separating-line angle φ per (point p ≥ 1, box or
-//   polygon).
+//   v3); knot K; T (free final time; with waypoints T_0, segment 0's duration); one
+//   separating-line angle φ per (point p ≥ 1, box or polygon); with waypoints, T_1 … T_{S−1}.
 // Points p = 0 … 2K run knot 0, midpoint 0, knot 1, …, knot K. A midpoint's voltages are the mean
 // of its knots' (U_m = (U_k + U_{k+1})/2): the voltages are linear on every interval, exactly what
 // the trajectory file's linear interpolation replays. Constraints, in this order:
 //   per interval k: 6 Simpson defects, then 6 Hermite (midpoint) defects;
 //   per point p: reactions (3 exact, or 6 for the Theorem 2 ball), no-slip (6, when μ is set),
 //     and, for p ≥ 1, one row per circle and one row per vertex of every box/polygon;
-//   the goal disk at the last knot; the tangent-circle rows when asked for.
+//   the goal disk at the last knot; the tangent-circle rows when asked for; one disk row per
+//   waypoint knot.
 #include <Eigen/Core>
 #include <functional>
 #include <memory>
@@ -47,7 +48,22 @@ struct CollocationSetup {
   // Per point (2K + 1, or none: all in segment 0), the map segment whose heading rule and
   // keep-in polygons the point's task rows take (collocation_task_rows.hpp).
   std::vector<int> point_segments;
-  double min_duration = 1e-2;  // s, bounds of T
+  // Waypoints (docs/planning.md §3.3): per interval (K, or none: one segment), the map segment it
+  // belongs to, 0, 1, … S − 1 in order. Segment s has its own duration T_s; interval k of it
+  // lasts (τ_k / Σ_{j∈s} τ_j) T_s, so the global fractions only say how K splits inside each
+  // segment and, with the guess's T, each T_s. The objective is Σ_s T_s. The knot between two
+  // segments is waypoint s's, with waypoints[s]'s rows; point_segments follows from this when
+  // left empty (a waypoint knot is in the segment that ends there).
+  std::vector<int> interval_segments;
+  struct WaypointKnot {
+    Eigen::Vector2d position = Eigen::Vector2d::Zero();
+    double position_tolerance = 0.05;         // m, radius of the disk row at the knot
+    bool fix_theta = false;                   // θ bounded to theta ± theta_tolerance at the knot
+    double theta = 0, theta_tolerance = 0.1;  // rad (theta: the representative to reach)
+    bool stop = false;                        // v = 0 at the knot
+  };
+  std::vector<WaypointKnot> waypoints;  // S − 1
+  double min_duration = 1e-2;           // s, bounds of T
   double max_duration = 1e3;
 };
 
@@ -93,6 +109,9 @@ struct CollocationSolution {
   double objective = 0;
   std::vector<CollocationPoint> points;
   std::vector<double> separation_angles;
+  // The mesh as solved: the setup's fractions with one segment, else τ_k T_s / Σ_s T_s.
+  std::vector<double> interval_fractions;
+  std::vector<double> segment_durations;  // T_s (one: T)
   int variables = 0, constraints = 0, jacobian_nonzeros = 0, hessian_nonzeros = 0;
 };
 
@@ -133,6 +152,10 @@ class CollocationTranscription {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+// The segment of every point (2K + 1) from the segment of every interval: a midpoint is in its
+// interval's, a knot in the one that ends there (knot 0 in segment 0).
+std::vector<int> pointSegmentsOf(const std::vector<int>& interval_segments);
 
 // Solves the transcription with Ipopt from the guess.
 CollocationSolution solveCollocation(const Map& map, const CollocationSetup& setup,

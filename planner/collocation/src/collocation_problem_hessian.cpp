@@ -31,9 +31,11 @@ constexpr int kPointHessianPattern[][2] = {
 
 // The defect rows' second derivatives (multipliers `lambda`): through T F(z_p) at every point.
 void CollocationTranscription::Impl::addDefectHessian(const double* x, const double* lambda) const {
-  const double T = x[durationIndex()];
   for (int k = 0; k < K; ++k) {
-    const double tau = setup.interval_fractions[k];
+    const double T = x[intervalDurationIndex(k)];
+    const double tau = interval_tau[k];
+    // A waypoint knot's terms through the next segment's T go apart (duration_cross_next).
+    const bool after_waypoint = isWaypointKnot(k);
     const Eigen::Map<const Vec6> simpson(lambda + interval_rows * k),
         hermite(lambda + interval_rows * k + 6);
     for (int j = 0; j < 3; ++j) {
@@ -41,7 +43,8 @@ void CollocationTranscription::Impl::addDefectHessian(const double* x, const dou
       // ∂g/∂T = Σ rate τ F: weights of F in λᵀ∂g/∂T.
       const Vec6 w_dT = tau * (kSimpsonRate[j] * simpson + kHermiteRate[j] * hermite);
       addDynamicsHessian(*vehicle, point(x, p), T * w_dT, H[p]);
-      duration_cross[p] += J[p].transpose() * w_dT;
+      (j == 0 && after_waypoint ? duration_cross_next[p] : duration_cross[p]) +=
+          J[p].transpose() * w_dT;
     }
   }
 }
@@ -108,6 +111,7 @@ void CollocationTranscription::Impl::accumulateHessian(const double* x, double s
   for (int p = 0; p < P; ++p) {
     H[p].setZero();
     duration_cross[p].setZero();
+    duration_cross_next[p].setZero();
   }
   std::fill(angle_block.begin(), angle_block.end(), Vec3::Zero());
   addDefectHessian(x, lambda);
@@ -122,6 +126,11 @@ void CollocationTranscription::Impl::accumulateHessian(const double* x, double s
     const double lg = lambda[goal_row] / setup.goal_position_tolerance;
     H[P - 1](kX, kX) += lg;
     H[P - 1](kY, kY) += lg;
+  }
+  for (int w = 0; w < S - 1; ++w) {
+    const double lw = lambda[waypoint_row + w] / setup.waypoints[w].position_tolerance;
+    H[2 * waypoint_knot[w]](kX, kX) += lw;
+    H[2 * waypoint_knot[w]](kY, kY) += lw;
   }
   // Control-rate regularisation: w Σ_k ‖U_{k+1} − U_k‖² / (U_max² τ_k).
   for (int k = 0; k < K; ++k) {
@@ -156,14 +165,27 @@ void CollocationTranscription::Impl::hessianEntries(Sink& out) const {
       for (const auto& rc :
            {std::make_pair(kY, kX), std::make_pair(kTheta, kX), std::make_pair(kTheta, kY)})
         out.add(base + rc.first, base + rc.second, H[p](rc.first, rc.second));
+    // T–z entries: the duration of the point's interval (a knot's: the one ending there; knot
+    // 0: interval 0), and at a waypoint knot also the next segment's, with the next midpoint's
+    // voltage terms.
+    const int own_T = segmentDurationIndex(point_segment(p));
+    const bool waypoint = knot && isWaypointKnot(p / 2);
     for (int col = kTheta; col < kPointSize; ++col) {
       if (col < kU) {
-        out.add(durationIndex(), base + col, duration_cross[p](col));
+        out.add(own_T, base + col, duration_cross[p](col));
       } else if (knot) {
         double h = duration_cross[p](col);
         if (p > 0) h += 0.5 * duration_cross[p - 1](col);
-        if (p + 1 < P) h += 0.5 * duration_cross[p + 1](col);
-        out.add(durationIndex(), base + col, h);
+        if (p + 1 < P && !waypoint) h += 0.5 * duration_cross[p + 1](col);
+        out.add(own_T, base + col, h);
+      }
+    }
+    if (waypoint) {
+      const int next_T = segmentDurationIndex(interval_segment[p / 2]);
+      for (int col = kTheta; col < kPointSize; ++col) {
+        double h = duration_cross_next[p](col);
+        if (col >= kU) h += 0.5 * duration_cross[p + 1](col);
+        out.add(next_T, base + col, h);
       }
     }
   }

@@ -4,6 +4,7 @@
 // (constraint values, Jacobian and its sparsity) and collocation_problem_hessian.cpp (Lagrangian
 // Hessian). Private to the stage.
 #include <Eigen/Core>
+#include <algorithm>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -90,6 +91,14 @@ struct CollocationTranscription::Impl {
   int reaction_rows = 3, friction_rows = 0, robust_rows = 0;
   int n = 0, m = 0, jac_nonzeros = 0, hess_nonzeros = 0;
   int goal_row = 0;
+  // Segments (CollocationSetup::interval_segments): S durations, per interval its segment and
+  // τ_k within it (the setup's fraction with one segment), per waypoint its knot, and the first
+  // waypoint row (the last rows).
+  int S = 1;
+  std::vector<int> interval_segment;
+  std::vector<double> interval_tau;
+  std::vector<int> waypoint_knot;
+  int waypoint_row = 0;
   int circle_first_point = 0, circle_last_point = -1;  // points with the tangent-circle rows
   // Per point: the circles and hulls with clearance rows there, and the first path row (one
   // entry more: the goal row). Angles of hulls without rows at a point are fixed at 0.
@@ -102,6 +111,8 @@ struct CollocationTranscription::Impl {
   mutable std::vector<Mat69> J;
   mutable std::vector<Mat9> H;
   mutable std::vector<Eigen::Matrix<double, 9, 1>> duration_cross;  // ∂²L/∂T∂z_p
+  // At a waypoint knot, ∂²L/∂T_{s+1}∂z_p of the interval after it (duration_cross: T_s's).
+  mutable std::vector<Eigen::Matrix<double, 9, 1>> duration_cross_next;
   mutable std::vector<Vec3> angle_block;  // per (p ≥ 1, q): (∂²/∂φ², ∂²/∂φ∂x, ∂²/∂φ∂y)
   mutable std::vector<double> rate_cross;  // per interval: ∂²L/∂U_{k+1,i}∂U_{k,i} (same for i)
 
@@ -112,6 +123,19 @@ struct CollocationTranscription::Impl {
   int knotIndex(int k) const { return kIntervalSize * k; }
   int durationIndex() const { return kIntervalSize * K + kPointSize; }
   int angleIndex(int p, int q) const { return durationIndex() + 1 + (p - 1) * Q + q; }
+  // T_s: T_0 where T always was, the others after the angles.
+  int segmentDurationIndex(int s) const {
+    return s == 0 ? durationIndex() : durationIndex() + (P - 1) * Q + s;
+  }
+  int intervalDurationIndex(int k) const { return segmentDurationIndex(interval_segment[k]); }
+  // Point p's segment: its interval's (a knot: the interval ending there; knot 0: the first).
+  int point_segment(int p) const {
+    return interval_segment[p % 2 ? p / 2 : std::max(p / 2 - 1, 0)];
+  }
+  // Knot index k of a waypoint (a segment starts there), for 0 < k < K.
+  bool isWaypointKnot(int k) const {
+    return k > 0 && k < K && interval_segment[k] != interval_segment[k - 1];
+  }
   int pathRowStart(int p) const { return row_start[p]; }
   CollocationPoint point(const double* x, int p) const {
     CollocationPoint z;

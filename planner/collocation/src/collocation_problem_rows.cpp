@@ -45,9 +45,9 @@ void dynamicsWithJacobian(const Vehicle& vehicle, const CollocationPoint& z, Vec
 // The 12 defect rows of interval k (6 Simpson, then 6 Hermite), from the evaluated points.
 template <class Sink>
 void CollocationTranscription::Impl::defectRows(const double* x, int k, Sink& out) const {
-  const double T = x[durationIndex()];
-  const int t_col = durationIndex();
-  const double tau = setup.interval_fractions[k];
+  const int t_col = intervalDurationIndex(k);  // T, or its segment's T_s
+  const double T = x[t_col];
+  const double tau = interval_tau[k];
   const int pts[3] = {2 * k, 2 * k + 1, 2 * k + 2};
   for (int hermite = 0; hermite < 2; ++hermite) {
     const double* identity = hermite ? kHermiteIdentity : kSimpsonIdentity;
@@ -171,7 +171,7 @@ void CollocationTranscription::Impl::clearanceRows(const double* x, const Colloc
   }
 }
 
-// The goal disk and the tangent-circle rows.
+// The goal disk, the tangent-circle rows and the waypoint disks.
 template <class Sink>
 void CollocationTranscription::Impl::goalRows(const double* x, Sink& out) const {
   // Goal disk at the last knot: (‖p − goal‖² − tol²)/(2 tol) ≤ 0.
@@ -199,6 +199,16 @@ void CollocationTranscription::Impl::goalRows(const double* x, Sink& out) const 
     out.add(row, base + kV + 2, 1.0);
     out.value(row, x[base + kV + 2] - ratio * x[base + kV + 1]);
     ++row;
+  }
+  // Waypoint disks at their knots, as the goal's: (‖p − w‖² − tol²)/(2 tol) ≤ 0.
+  for (int w = 0; w < S - 1; ++w) {
+    const CollocationSetup::WaypointKnot& waypoint = setup.waypoints[w];
+    const int base = knotIndex(waypoint_knot[w]);
+    const double tol = waypoint.position_tolerance;
+    const Vector2d d(x[base + kX] - waypoint.position(0), x[base + kY] - waypoint.position(1));
+    out.add(waypoint_row + w, base + kX, d(0) / tol);
+    out.add(waypoint_row + w, base + kY, d(1) / tol);
+    out.value(waypoint_row + w, (d.squaredNorm() - tol * tol) / (2 * tol));
   }
 }
 

@@ -22,12 +22,13 @@ std::vector<PlanarState> unwrapCourse(const std::vector<PlanarState>& states) {
   return out;
 }
 
-// The initial trajectory sampled at the collocation points of a uniform mesh.
-CollocationGuess resample(const Map& map, const Trajectory& initial, int intervals) {
+// The initial trajectory sampled at the collocation points of the mesh `fractions`.
+CollocationGuess resample(const Map& map, const Trajectory& initial,
+                          const std::vector<double>& fractions) {
   const std::vector<PlanarState> states = unwrapCourse(initial.states);
   const std::vector<double>& t = initial.t;
   const double t0 = t.front(), duration = initial.duration();
-  const std::vector<double> s = pointTimes(std::vector<double>(intervals, 1.0 / intervals));
+  const std::vector<double> s = pointTimes(fractions);
   const bool hold = initial.control_interpolation == ControlInterpolation::ZeroOrderHold;
   const double U_max = map.limits.voltage;
   CollocationGuess guess;
@@ -56,7 +57,7 @@ CollocationGuess resample(const Map& map, const Trajectory& initial, int interva
 // `goal_course`, pseudovelocities from those, voltages by inverse dynamics (clamped to U_max).
 // OMPL's own timing and headings are exploratory (pauses, spins); this keeps only its route.
 CollocationGuess retime(const Map& map, const Trajectory& initial, int intervals, double duration,
-                        double goal_course) {
+                        double goal_course, double theta0) {
   const Vehicle& vehicle = *map.vehicle;
   std::vector<double> arc{0.0};
   for (std::size_t j = 1; j < initial.states.size(); ++j)
@@ -64,7 +65,6 @@ CollocationGuess retime(const Map& map, const Trajectory& initial, int intervals
                   (initial.states[j].head<2>() - initial.states[j - 1].head<2>()).norm());
   const double length = arc.back();
   const std::vector<double> s = pointTimes(std::vector<double>(intervals, 1.0 / intervals));
-  const double theta0 = map.start.theta;
   CollocationGuess guess;
   guess.duration = duration;
   guess.points.resize(s.size());
@@ -100,8 +100,131 @@ CollocationGuess retime(const Map& map, const Trajectory& initial, int intervals
                        ((s[b] - s[a]) * duration);
     guess.points[p].tail<3>() = inverseDynamics(vehicle, v, v_dot).cwiseMax(-U_max).cwiseMin(U_max);
   }
-  guess.points.front().head<6>() << map.start.x, map.start.y, map.start.theta, map.start.v;
   return guess;
+}
+
+// The route's length.
+double routeLength(const Trajectory& route) {
+  double length = 0;
+  for (std::size_t j = 1; j < route.states.size(); ++j)
+    length += (route.states[j].head<2>() - route.states[j - 1].head<2>()).norm();
+  return length;
+}
+
+// A deliberately slow first guess for a route: its bang-bang time at 1 m/s², at least 1 s.
+double slowDuration(double length) {
+  return std::max(1.0, 2 * std::sqrt(length / 1.0));
+}
+
+// Passage time of each waypoint in `initial`: its waypoint_times, else the closest knot to each
+// waypoint in order.
+std::vector<double> passageTimes(const Map& map, const Trajectory& initial) {
+  if (initial.waypoint_times.size() == map.waypoints.size()) return initial.waypoint_times;
+  std::vector<double> times;
+  std::size_t from = 0;
+  for (const MapWaypoint& w : map.waypoints) {
+    std::size_t best = from;
+    for (std::size_t j = from; j < initial.states.size(); ++j)
+      if ((initial.states[j].head<2>() - Eigen::Vector2d(w.x, w.y)).norm() <
+          (initial.states[best].head<2>() - Eigen::Vector2d(w.x, w.y)).norm())
+        best = j;
+    times.push_back(initial.t[best]);
+    from = best;
+  }
+  return times;
+}
+
+// K split over the segments in proportion to their times in `initial` (each at least one
+// interval), uniform inside each: the fractions and each interval's segment.
+void segmentMesh(const Map& map, const Trajectory& initial, int intervals, FirstGuess& first) {
+  std::vector<double> ends = passageTimes(map, initial);
+  ends.push_back(initial.t.back());
+  const int segments = static_cast<int>(ends.size());
+  const double duration = initial.duration();
+  double begin = initial.t.front();
+  int used = 0;
+  for (int s = 0; s < segments; ++s) {
+    const double share = std::max(ends[s] - begin, 0.0) / duration;
+    begin = std::max(begin, ends[s]);
+    const int left = segments - 1 - s;  // segments after this one, one interval each at least
+    const int count = s + 1 == segments
+                          ? std::max(1, intervals - used)
+                          : std::clamp(static_cast<int>(std::lround(share * intervals)), 1,
+                                       std::max(1, intervals - used - left));
+    used += count;
+    for (int k = 0; k < count; ++k) {
+      first.fractions.push_back(std::max(share, 1e-6) / count);
+      first.interval_segments.push_back(s);
+    }
+  }
+  double total = 0;
+  for (double f : first.fractions) total += f;
+  for (double& f : first.fractions) f /= total;
+}
+
+// The Shortcut / Retimed guess per segment (between the initial trajectory's waypoint passages):
+// each piece shortcut (its ends kept), retimed rest-to-rest over its own slow duration with the
+// course turned the short way to the segment end's (the waypoint's theta, the goal's, else the
+// initial trajectory's there), K split in proportion to those durations.
+void segmentedRetime(const Map& map, const Trajectory& initial, const RefinementOptions& options,
+                     FirstGuess& first) {
+  std::vector<std::size_t> ends;
+  for (double t : passageTimes(map, initial))
+    ends.push_back(segmentOf(initial.t, t + 1e-9 * std::max(1.0, std::abs(t))));
+  ends.push_back(initial.t.size() - 1);
+  for (std::size_t s = 0; s < ends.size(); ++s)  // on the passage knot itself, in order
+    ends[s] = std::min(std::max(ends[s], s == 0 ? std::size_t{1} : ends[s - 1] + 1),
+                       initial.t.size() - 1);
+  const std::size_t segments = ends.size();
+  std::vector<Trajectory> routes;
+  std::vector<double> durations;
+  std::size_t begin = 0;
+  for (std::size_t s = 0; s < segments; ++s) {
+    Trajectory piece = initial;
+    piece.t.assign(initial.t.begin() + begin, initial.t.begin() + ends[s] + 1);
+    piece.states.assign(initial.states.begin() + begin, initial.states.begin() + ends[s] + 1);
+    piece.controls.assign(piece.t.size(), Vec3::Zero());
+    piece.reactions.assign(piece.t.size(), Vec3::Zero());
+    if (piece.t.size() < 2) {  // a waypoint passed at the very knot of the previous one
+      piece.t.push_back(piece.t.back());
+      piece.states.push_back(piece.states.back());
+    }
+    routes.push_back(options.initial_guess == InitialGuessKind::Shortcut ? shortcutRoute(map, piece)
+                                                                         : piece);
+    durations.push_back(slowDuration(routeLength(routes.back())));
+    begin = ends[s];
+  }
+  double total = 0;
+  for (double d : durations) total += d;
+  int used = 0;
+  double theta = map.start.theta;
+  CollocationGuess& guess = first.guess;
+  guess.duration = total;
+  for (std::size_t s = 0; s < segments; ++s) {
+    const int left = static_cast<int>(segments - 1 - s);
+    const int count =
+        s + 1 == segments
+            ? std::max(1, options.intervals - used)
+            : std::clamp(static_cast<int>(std::lround(durations[s] / total * options.intervals)), 1,
+                         std::max(1, options.intervals - used - left));
+    used += count;
+    for (int k = 0; k < count; ++k) {
+      first.fractions.push_back(durations[s] / total / count);
+      first.interval_segments.push_back(static_cast<int>(s));
+    }
+    const MapWaypoint end = segmentEnd(map, s);
+    const double wanted = end.theta ? *end.theta : routes[s].states.back()(2);
+    const double course = theta + std::remainder(wanted - theta, 2 * kPi);
+    const CollocationGuess piece = retime(map, routes[s], count, durations[s], course, theta);
+    guess.points.insert(guess.points.end(), piece.points.begin() + (s == 0 ? 0 : 1),
+                        piece.points.end());
+    theta = course;
+  }
+  double sum = 0;
+  for (double f : first.fractions) sum += f;
+  for (double& f : first.fractions) f /= sum;
+  first.goal_course = theta;
+  guess.points.front().head<6>() << map.start.x, map.start.y, map.start.theta, map.start.v;
 }
 
 }  // namespace
@@ -111,8 +234,19 @@ FirstGuess firstGuess(const Map& map, const Trajectory& initial, const Refinemen
     return map.goal.theta + 2 * kPi * std::round((course - map.goal.theta) / (2 * kPi));
   };
   FirstGuess first;
+  if (!map.waypoints.empty() && options.initial_guess != InitialGuessKind::Resampled) {
+    segmentedRetime(map, initial, options, first);
+    return first;
+  }
+  if (!map.waypoints.empty()) {
+    segmentMesh(map, initial, options.intervals, first);
+    first.guess = resample(map, initial, first.fractions);
+    first.goal_course = nearestCourse(first.guess.points.back()(2));
+    return first;
+  }
   if (options.initial_guess == InitialGuessKind::Resampled) {
-    first.guess = resample(map, initial, options.intervals);
+    first.guess =
+        resample(map, initial, std::vector<double>(options.intervals, 1.0 / options.intervals));
     first.goal_course = nearestCourse(first.guess.points.back()(2));
     return first;
   }
@@ -123,8 +257,9 @@ FirstGuess firstGuess(const Map& map, const Trajectory& initial, const Refinemen
   for (std::size_t j = 1; j < route.states.size(); ++j)
     length += (route.states[j].head<2>() - route.states[j - 1].head<2>()).norm();
   // A deliberately slow start: the bang-bang time of the route at 1 m/s², at least 1 s.
-  const double duration = std::max(1.0, 2 * std::sqrt(length / 1.0));
-  first.guess = retime(map, route, options.intervals, duration, first.goal_course);
+  const double duration = slowDuration(length);
+  first.guess = retime(map, route, options.intervals, duration, first.goal_course, map.start.theta);
+  first.guess.points.front().head<6>() << map.start.x, map.start.y, map.start.theta, map.start.v;
   return first;
 }
 

@@ -112,4 +112,13 @@ void bisect(const Vehicle& vehicle, const std::set<int>& marked, std::vector<dou
   guess.separation_angles.clear();
 }
 
+void bisectSegments(const std::set<int>& marked, std::vector<int>& interval_segments) {
+  std::vector<int> split;
+  for (int k = 0; k < static_cast<int>(interval_segments.size()); ++k) {
+    split.push_back(interval_segments[k]);
+    if (marked.count(k)) split.push_back(interval_segments[k]);
+  }
+  interval_segments = std::move(split);
+}
+
 }  // namespace omniplan

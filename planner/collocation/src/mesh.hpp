@@ -25,5 +25,8 @@ std::vector<double> intervalReplayErrors(const Vehicle& vehicle,
 // from the HS interpolant (states) and linear interpolation (voltages).
 void bisect(const Vehicle& vehicle, const std::set<int>& marked, std::vector<double>& fractions,
             CollocationGuess& guess, double duration);
+// The interval segments (CollocationSetup::interval_segments) after bisect(marked): both halves
+// in the segment of the interval split, so every waypoint knot stays a knot.
+void bisectSegments(const std::set<int>& marked, std::vector<int>& interval_segments);
 
 }  // namespace omniplan

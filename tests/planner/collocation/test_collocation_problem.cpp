@@ -95,15 +95,47 @@ std::vector<std::vector<int>> alternatingObstacles(const Map& map, int points) {
   return selected;
 }
 
+// The task map with two waypoints (the first: stop, facing 0.5; the second: its own tangent
+// rule for the segment ending there) on a mesh of 5 intervals in 3 segments, not uniform.
+Map waypointMap() {
+  Map map = taskMap(HeadingRuleKind::kPointAt);
+  MapWaypoint first, second;
+  first.x = 1.0;
+  first.y = 0.3;
+  first.theta = 0.5;
+  first.stop = true;
+  second.x = 2.0;
+  second.y = -0.2;
+  second.heading = HeadingRule{HeadingRuleKind::kTangent, 0, Eigen::Vector2d::Zero(), 0.3};
+  map.waypoints = {first, second};
+  return map;
+}
+void addSegments(const Map& map, CollocationSetup& setup) {
+  setup.interval_fractions = {0.1, 0.25, 0.2, 0.3, 0.15};
+  setup.interval_segments = {0, 0, 1, 1, 2};  // waypoint knots 2 and 4
+  for (const MapWaypoint& w : map.waypoints) {
+    CollocationSetup::WaypointKnot knot;
+    knot.position = Eigen::Vector2d(w.x, w.y);
+    knot.position_tolerance = 0.05;
+    knot.fix_theta = w.theta.has_value();
+    knot.theta = w.theta.value_or(0);
+    knot.stop = w.stop;
+    setup.waypoints.push_back(knot);
+  }
+}
+
 void checkDerivatives(const Map& map, ReactionConstraintKind kind, bool some_obstacles = false) {
-  const int K = 3;
+  const bool segments = !map.waypoints.empty();
+  const int K = segments ? 5 : 3;
   CollocationSetup setup = setupFor(map, K, kind);
+  if (segments) addSegments(map, setup);
   if (some_obstacles) setup.clearance_obstacles = alternatingObstacles(map, 2 * K + 1);
   const CollocationTranscription problem(map, setup);
   const CollocationGuess guess = straightGuess(map, K, 3.0);
   const std::vector<double> x = perturbed(problem, guess, 7);
   const int n = problem.variables(), m = problem.constraints();
-  REQUIRE(n == 9 * (K + 1) + 6 * K + 1 + 2 * (2 * K));  // two hulls (box, triangle)
+  // two hulls (box, triangle); with segments two more durations
+  REQUIRE(n == 9 * (K + 1) + 6 * K + 1 + 2 * (2 * K) + (segments ? 2 : 0));
 
   // Objective gradient and Jacobian by central differences.
   const Eigen::MatrixXd J = denseJacobian(problem, x);
@@ -193,6 +225,91 @@ TEST_CASE("collocation: Jacobian and Hessian match finite differences", "[planne
   SECTION("fixed heading, ball condition") {
     checkDerivatives(taskMap(HeadingRuleKind::kFixed), ReactionConstraintKind::Ball);
   }
+  // Segment durations T_s, waypoint disks, a heading rule per segment.
+  SECTION("waypoints at knots, three segments") {
+    checkDerivatives(waypointMap(), ReactionConstraintKind::Exact);
+  }
+}
+
+TEST_CASE("collocation: waypoint knots with their segment durations and bounds",
+          "[planner][collocation]") {
+  const Map map = waypointMap();
+  CollocationSetup setup = setupFor(map, 5, ReactionConstraintKind::Exact);
+  addSegments(map, setup);
+  const CollocationTranscription problem(map, setup);
+  // Without the segments (one T): two variables and two rows fewer, the heading rule of
+  // segment 1 (tangent: 2 rows) at no point.
+  CollocationSetup single = setupFor(map, 5, ReactionConstraintKind::Exact);
+  single.interval_fractions = setup.interval_fractions;
+  const CollocationTranscription one(map, single);
+  CHECK(problem.variables() == one.variables() + 2);
+  // Points 5, 6, 7 and 8 (midpoint 2, knot 3, midpoint 3, knot 4) in segment 1: 2 tangent rows
+  // instead of 1 point_at row each; rows 2 waypoint disks.
+  CHECK(problem.constraints() == one.constraints() + 4 * (2 - 1) + 2);
+
+  CollocationGuess guess = straightGuess(map, 5, 4.0);
+  const std::vector<double> x = problem.pack(guess);
+  const int n = problem.variables();
+  // T_0 where T always was, T_1, T_2 last: each the guess's time over its segment.
+  const int T0 = 15 * 5 + 9;
+  CHECK(x[T0] == Approx(4.0 * 0.35));
+  CHECK(x[n - 2] == Approx(4.0 * 0.5));
+  CHECK(x[n - 1] == Approx(4.0 * 0.15));
+  // Σ T_s and the same control-rate term as one T over the same mesh.
+  CHECK(problem.objective(x.data()) == Approx(one.objective(one.pack(guess).data())));
+  CollocationSolution solution;
+  problem.unpack(x.data(), solution);
+  CHECK(solution.duration == Approx(4.0));
+  REQUIRE(solution.interval_fractions.size() == 5);
+  for (int k = 0; k < 5; ++k)
+    CHECK(solution.interval_fractions[k] == Approx(setup.interval_fractions[k]));
+  // Doubling T_1 moves the mesh: segment 1's intervals get longer in the same ratio.
+  std::vector<double> moved = x;
+  moved[n - 2] *= 2;
+  problem.unpack(moved.data(), solution);
+  CHECK(solution.duration == Approx(6.0));
+  CHECK(solution.interval_fractions[0] == Approx(0.1 / 0.35 * 1.4 / 6.0));
+  CHECK(solution.interval_fractions[2] == Approx(0.2 / 0.5 * 4.0 / 6.0));
+  CHECK(solution.segment_durations == std::vector<double>{x[T0], 4.0, x[n - 1]});
+  // Bounds: the first waypoint knot (knot 2) faces 0.5 ± its tolerance and is at rest.
+  std::vector<double> xl(n), xu(n), gl(problem.constraints()), gu(problem.constraints());
+  problem.bounds(xl.data(), xu.data(), gl.data(), gu.data());
+  const int knot2 = 2 * 15;
+  CHECK(xl[knot2 + 2] == Approx(0.5 - 0.1));
+  CHECK(xu[knot2 + 2] == Approx(0.5 + 0.1));
+  for (int j = 3; j < 6; ++j) CHECK((xl[knot2 + j] == 0.0 && xu[knot2 + j] == 0.0));
+  CHECK(xl[4 * 15 + 2] < -1e18);                // the second has no heading
+  CHECK(xl[4 * 15 + 3] < -1e18);                // nor stop
+  CHECK(gu[problem.constraints() - 1] == 0.0);  // waypoint disks ≤ 0
+  CHECK(gl[problem.constraints() - 1] < -1e18);
+  // The disk row: zero on the circle of its tolerance round the waypoint.
+  std::vector<double> on_disk = x;
+  on_disk[knot2 + 0] = 1.0 + 0.05;
+  on_disk[knot2 + 1] = 0.3;
+  std::vector<double> g(problem.constraints());
+  problem.constraintValues(on_disk.data(), g.data());
+  CHECK(g[problem.constraints() - 2] == Approx(0.0).margin(1e-12));
+  on_disk[knot2 + 0] = 1.0;
+  problem.constraintValues(on_disk.data(), g.data());
+  CHECK(g[problem.constraints() - 2] == Approx(-0.025));  // −tol/2 at the centre
+}
+
+TEST_CASE("collocation: one segment given explicitly is the problem without segments",
+          "[planner][collocation]") {
+  const Map map = taskMap(HeadingRuleKind::kTangent);
+  CollocationSetup plain = setupFor(map, 4, ReactionConstraintKind::Exact);
+  CollocationSetup explicit_segments = plain;
+  explicit_segments.interval_segments.assign(4, 0);
+  const CollocationTranscription a(map, plain), b(map, explicit_segments);
+  REQUIRE(a.variables() == b.variables());
+  REQUIRE(a.constraints() == b.constraints());
+  REQUIRE(a.hessianNonzeros() == b.hessianNonzeros());
+  const std::vector<double> x = perturbed(a, straightGuess(map, 4, 3.0), 5);
+  std::vector<double> ga(a.constraints()), gb(b.constraints());
+  a.constraintValues(x.data(), ga.data());
+  b.constraintValues(x.data(), gb.data());
+  CHECK(ga == gb);  // bit for bit
+  CHECK(a.objective(x.data()) == b.objective(x.data()));
 }
 
 TEST_CASE("collocation: task rows only on task maps, max_yaw_rate bounds v3",
