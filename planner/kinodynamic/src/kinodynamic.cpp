@@ -318,13 +318,19 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
   const std::size_t segments = segmentCount(map);
-  PlanarState from;
-  from << map.start.x, map.start.y, map.start.theta, map.start.v;
-  Trajectory whole;
-  std::vector<double> passage_times;
+  PlanarState start_state;
+  start_state << map.start.x, map.start.y, map.start.theta, map.start.v;
+  // The segments found so far; a segment that finds nothing sends the search back to plan the
+  // one before it again with another seed (a few times per run): the state a waypoint was
+  // reached in can be a dead end (inside a gate, moving at a wall).
+  constexpr int kMaxBacktracks = 3;
+  std::vector<SegmentSearch> found;
+  std::vector<unsigned long> attempts(segments, 0);
+  int backtracks = 0;
   unsigned long iterations = 0;
   result.goal_distance = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < segments; ++k) {
+  for (std::size_t k = 0; k < segments;) {
+    const PlanarState from = k == 0 ? start_state : found[k - 1].trajectory.states.back();
     const Map segment_map = segmentMap(map, k, from);
     // What is left of the budgets, shared equally by the segments still to plan: time a segment
     // does not use goes to the later ones.
@@ -334,10 +340,17 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
     const unsigned long max_iterations =
         options.max_iterations > 0 ? std::max(1ul, (options.max_iterations - used) / left) : 0;
     // Segment 0 keeps the run's own seed: a map without waypoints plans exactly as before.
-    const unsigned long seed = options.seed + 7919ul * k;
+    const unsigned long seed = options.seed + 7919ul * k + 104729ul * attempts[k];
+    // A segment before a waypoint stops at its first solution: the refinement retimes it
+    // anyway, and the time SST would spend improving it is what the later segments lack.
+    KinodynamicOptions segment_options = options;
+    if (k + 1 < segments) {
+      segment_options.improvement_ratio = 0;
+      segment_options.min_improvement_iterations = 0;
+    }
     SegmentSearch search;
     try {
-      search = searchSegment(segment_map, options, seed, time_limit, max_iterations, start,
+      search = searchSegment(segment_map, segment_options, seed, time_limit, max_iterations, start,
                              result.planner, static_cast<double>(iterations));
     } catch (const InputError& e) {
       if (k == 0) throw;
@@ -352,6 +365,13 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
     iterations += search.iterations;
     result.stopped_by_time_limit = result.stopped_by_time_limit || search.stopped_by_time;
     result.goal_distance = search.goal_distance;
+    if (!search.solved && k > 0 && backtracks < kMaxBacktracks && elapsed() < options.time_limit) {
+      ++backtracks;
+      --k;
+      ++attempts[k];
+      found.pop_back();
+      continue;
+    }
     if (!search.solved) {
       result.planning_time = elapsed();
       result.iterations = iterations;
@@ -364,11 +384,16 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
       }
       return result;
     }
-    appendPiece(whole, search.trajectory);
+    found.push_back(std::move(search));
+    ++k;
+  }
+  Trajectory whole;
+  std::vector<double> passage_times;
+  for (std::size_t k = 0; k < segments; ++k) {
+    appendPiece(whole, found[k].trajectory);
     if (k + 1 < segments) passage_times.push_back(whole.t.back());
-    result.segments += search.controls;
-    result.margins.include(search.margins);
-    from = search.trajectory.states.back();
+    result.segments += found[k].controls;
+    result.margins.include(found[k].margins);
   }
   result.planning_time = elapsed();
   result.iterations = iterations;

@@ -91,10 +91,12 @@ std::string canonicalPlannerName(const std::string& name);
 // (docs/planning.md §3.3): each segment is its own search from where the previous one ended,
 // towards the waypoint's goal region, with the segment's heading rule and keep-in and the map's
 // motion limits in validity; each gets an equal share of what is left of time_limit and
-// max_iterations, and seed + 7919 k. The trajectory is the segments' rollouts joined, with
-// waypoint_times the junctions. Without waypoints: one segment, exactly the search of before.
-// Throws InputError for an unknown planner, an invalid start (footprint not clear, a task rule
-// broken, or no admissible control) or invalid options.
+// max_iterations, and seed + 7919 k. A segment before a waypoint stops at its first solution
+// (the refinement retimes it). A segment that finds nothing sends the search back to plan the
+// one before it again, with seed + 104729 per retry (3 retries a run). The trajectory is the
+// segments' rollouts joined, with waypoint_times the junctions. Without waypoints: one segment,
+// exactly the search of before. Throws InputError for an unknown planner, an invalid start
+// (footprint not clear, a task rule broken, or no admissible control) or invalid options.
 // Determinism: the result depends only on (map, options, seed) unless stopped_by_time_limit,
 // also with searches on several threads at once (each builds its OMPL objects in its turn).
 KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& options = {});
