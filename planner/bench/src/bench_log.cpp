@@ -378,8 +378,10 @@ std::vector<LoggedExperiment> readOmplLog(std::istream& in, const std::string& s
       for (int i = 0; i < n; ++i) {
         line = r.require("an experiment property");
         const auto eq = line.find(" = ");
-        if (eq == std::string::npos) r.fail("expected '<name> <TYPE> = <value>'");
-        const std::string key = tokens(line.substr(0, eq)).at(0), value = line.substr(eq + 3);
+        const auto name =
+            eq == std::string::npos ? decltype(tokens(line))() : tokens(line.substr(0, eq));
+        if (name.empty()) r.fail("expected '<name> <TYPE> = <value>'");  // also " = x"
+        const std::string key = name.front(), value = line.substr(eq + 3);
         try {
           if (key == "map_file") x.experiment.map_file = value == "-" ? "" : value;
           if (key == "shard_index") x.header.shard.index = static_cast<int>(readInteger(value, 1));

@@ -754,4 +754,11 @@ TEST_CASE("a log's counts are whole numbers in range, never cast from 1e90 (fuzz
     CHECK_THROWS_WITH(readOmplLog(in, "fuzz.log"),
                       Catch::StartsWith("fuzz.log:") && Catch::Contains("whole number of runs"));
   }
+  // An experiment property without a name (" = x") was vector::at(0) on no tokens.
+  std::string unnamed = log;
+  const std::size_t property = unnamed.find("\nmap_file ");
+  REQUIRE(property != std::string::npos);
+  unnamed.replace(property + 1, unnamed.find(" = ", property) - property - 1, "");
+  std::istringstream in(unnamed);
+  CHECK_THROWS_WITH(readOmplLog(in, "fuzz.log"), Catch::Contains("expected '<name> <TYPE>"));
 }
