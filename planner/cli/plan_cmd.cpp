@@ -72,6 +72,7 @@ void printResult(const PlanResult& r, const PlanOutputs& outputs, bool written) 
           f.robust->vehicles, f.robust->min_reaction_margin, f.robust->max_voltage,
           f.robust->voltage_allowance, f.robust->passed() ? "passed" : "FAILED");
   }
+  if (r.closed_loop) std::cout << r.closed_loop->summaryText();  // docs/feedback.md §5
   for (const auto& [label, file] :
        {std::pair{"trajectory", outputs.trajectory_file}, std::pair{"report", outputs.report_file}})
     if (written && !file.empty()) std::cout << label << ": " << file << "\n";
@@ -154,6 +155,9 @@ void addPlanCommand(CLI::App& app, Runner& run) {
   sub->add_option("--uncertainty", a->uncertainty,
                   "parameter tolerances as a JSON object, replacing the map's \"uncertainty\" "
                   "block, e.g. '{\"mass\": 0.1, \"com_offset\": 0.01}' (docs/robust.md)");
+  sub->add_option("--closed-loop-samples", o.closed_loop_samples,
+                  "with an uncertainty block: random vehicles of the closed-loop robust check "
+                  "besides the nominal one and the box's vertices, seeded with --seed (100)");
   sub->add_option("--deviation-tolerance", o.verification.state_deviation_tolerance,
                   "verification: largest replay-vs-stored state difference at the knots (0.05)");
   sub->add_flag("--json", a->json, "print one JSON summary object");

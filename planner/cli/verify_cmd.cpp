@@ -7,21 +7,29 @@
 #include <initializer_list>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "commands.hpp"
 #include "omniplan/core/closed_loop.hpp"
+#include "omniplan/core/closed_loop_cases.hpp"
 #include "omniplan/core/map_io.hpp"
 #include "omniplan/core/trajectory_io.hpp"
+#include "omniplan/core/verify.hpp"
 #include "omniplan/dynamics/error.hpp"
+#include "omniplan/dynamics/file_io.hpp"
+#include "omniplan/dynamics/json_fields.hpp"
+#include "omniplan/report/report.hpp"
 
 namespace omniplan::cli {
 namespace {
 
 struct VerifyArguments {
-  std::string trajectory, map, initial_error;
+  std::string trajectory, map, uncertainty, initial_error, report;
+  std::size_t samples = kDefaultClosedLoopSamples;
+  unsigned long seed = 1;
   ClosedLoopOptions options;
-  bool json = false;
+  bool json = false, quiet = false;
 };
 
 // "key=value,key=value": finite numbers by name, each key once and one of `known`.
@@ -64,18 +72,51 @@ Vec6 parseInitialError(const std::string& text) {
 
 int runVerify(VerifyArguments& a) {
   a.options.initial_error = parseInitialError(a.initial_error);
+  // Bad options are refused before any file is read or run.
+  std::optional<ParameterUncertainty> given;
+  if (!a.uncertainty.empty())
+    given = parseUncertainty(
+        json_fields::parseText(a.uncertainty, "--uncertainty", "--uncertainty"), "--uncertainty");
+  if (!a.report.empty()) checkOutputPath(a.report, "--report");
   const Trajectory trajectory = readTrajectoryFile(a.trajectory);
-  const Map map = loadMap(resolveMapFile(a.map.empty() ? trajectory.map : a.map));
-  const std::vector<VehicleCase> cases{{"nominal", trajectory.vehicle, {}}};
+  Map map = loadMap(resolveMapFile(a.map.empty() ? trajectory.map : a.map));
+  // The option, else the trajectory's own block, else the map's.
+  const ParameterUncertainty uncertainty = given ? *given : trajectoryUncertainty(trajectory, map);
+  if (given) map = withUncertainty(map, *given, "--uncertainty");
+  const std::vector<VehicleCase> cases =
+      robustCases(trajectory.vehicle, uncertainty, a.samples, a.seed);
+  if (!a.quiet && cases.size() > 1)
+    a.options.progress = [](std::size_t done, std::size_t total) {
+      if (done % 25 == 0 || done == total)
+        std::cerr << "verify: " << done << " of " << total << " closed-loop runs\n";
+    };
   const ClosedLoopReport report = verifyClosedLoop(map, trajectory, cases, a.options);
+  if (!a.report.empty()) {
+    ReportOptions options;
+    options.closed_loop = &report;
+    writeReport(a.report, map, trajectory,
+                verifyTrajectory(map, trajectory, a.options.verification), options);
+  }
+  const std::size_t vertices = uncertainty.empty() ? 0 : boxVertices(uncertainty).size();
+  const std::size_t samples = uncertainty.empty() ? 0 : a.samples;
   if (a.json) {
     nlohmann::json j = report.toJson();
     j["trajectory"] = a.trajectory;
     j["map"] = map.name;
+    j["uncertainty"] = toJson(uncertainty);
+    j["vertices"] = vertices;
+    j["samples"] = samples;
+    j["seed"] = a.seed;
     std::cout << j.dump(2) << "\n";
   } else {
-    std::cout << "trajectory " << a.trajectory << " on map " << map.name << "\n"
+    std::cout << "trajectory " << a.trajectory << " on map " << map.name << ": " << cases.size()
+              << " runs (nominal, " << vertices << " vertices, " << samples << " samples, seed "
+              << a.seed << ")\n"
               << report.summaryText();
+    if (!report.runs.empty() && cases.size() > 1)
+      std::cout << "  worst vehicle's deviation: " << report.runs[report.worst].deviation.dump()
+                << "\n";
+    if (!a.report.empty()) std::cout << "report: " << a.report << "\n";
   }
   return report.passed ? kOk : kVerificationFailed;
 }
@@ -90,12 +131,22 @@ void addVerifyCommand(CLI::App& app, Runner& run) {
       "uncertainty (exit 4 when any run fails)");
   sub->add_option("TRAJ", a->trajectory, "trajectory file")->required();
   sub->add_option("--map", a->map, "map file or shipped map name (default: the trajectory's map)");
+  sub->add_option("--uncertainty", a->uncertainty,
+                  "parameter tolerances as a JSON object like the map's \"uncertainty\" block "
+                  "(default: the trajectory's block, else the map's, else none)");
+  sub->add_option("--samples", a->samples,
+                  "random parameter samples besides the nominal vehicle and the box's vertices "
+                  "(100)");
+  sub->add_option("--seed", a->seed, "seed of the random samples (1)");
+  sub->add_option("--report", a->report,
+                  "SVG report with the band of N_i(t) over the runs and the tracking error");
   sub->add_option("--initial-error", a->initial_error,
                   "start error of the measured state: x=..,y=..,theta=..,v1=..,v2=..,v3=.. "
                   "(each 0 unless given)");
   sub->add_option("--tracking-tolerance", a->options.tracking_tolerance,
                   "largest position tracking error [m] (0.05)");
   sub->add_flag("--json", a->json, "print one JSON object");
+  sub->add_flag("--quiet", a->quiet, "no progress on stderr");
   sub->callback([a, &run] { run = [a] { return runVerify(*a); }; });
 }
 

@@ -38,7 +38,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The centre of mass S in the platform frame (ξ, η) relative to the platform centre Q.
 Eigen::Vector2d centreOfMass(const VehicleParams& p) {
-  return {0.0, p.com_offset};
+  return {p.com_offset_xi, p.com_offset};  // (Δ_ξ, Δ_η)
 }
 
 // Where the file's vehicle has its centre of mass, on the true vehicle's body, relative to the
@@ -166,6 +166,7 @@ ClosedLoopReport verifyClosedLoop(const Map& map, const Trajectory& tr,
     if ((!run.passed && worst.passed) ||
         (run.passed == worst.passed && run.min_reaction_margin < worst.min_reaction_margin))
       report.worst = report.runs.size() - 1;
+    if (options.progress) options.progress(report.runs.size(), cases.size());
   }
   report.passed = !report.runs.empty() && report.failed == 0;
   return report;
@@ -216,6 +217,29 @@ json ClosedLoopReport::toJson() const {
           {"worst", runs.empty() ? json(nullptr) : runs[worst].toJson()},
           {"nominal", runs.empty() ? json(nullptr) : runs.front().toJson()},
           {"all", figures}};
+}
+
+json ClosedLoopReport::summaryJson() const {
+  json worst_run = nullptr;
+  if (!runs.empty()) {
+    const ClosedLoopRun& r = runs[worst];
+    worst_run = {{"label", r.label},
+                 {"deviation", r.deviation},
+                 {"passed", r.passed},
+                 {"min_reaction_margin", r.min_reaction_margin},
+                 {"min_reaction_margin_time", r.min_reaction_margin_time},
+                 {"max_voltage", r.max_voltage},
+                 {"max_tracking_error", r.max_tracking_error},
+                 {"min_clearance", r.min_clearance},
+                 {"goal_reached", r.goal_reached}};
+  }
+  return {{"passed", passed},
+          {"runs", runs.size()},
+          {"failed", failed},
+          {"lost_contact", lost_contact},
+          {"below_margin", below_margin},
+          {"tracking_tolerance", options.tracking_tolerance},
+          {"worst", worst_run}};
 }
 
 std::string ClosedLoopReport::summaryText() const {

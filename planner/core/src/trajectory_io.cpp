@@ -58,7 +58,7 @@ const json_fields::KeyList kKeys = {
     "t",        "states",          "controls",      "reactions",
     "duration", "reaction_margin", "voltage_limit", "planner",
     "seed",     "planning_time",   "verification",  "waypoint_times",
-    "feedback"};
+    "feedback", "uncertainty"};
 
 json feedbackToJson(const TrajectoryFeedback& f) {
   json gains = json::array();
@@ -179,6 +179,7 @@ json trajectoryToJson(const Trajectory& tr) {
             {"verification", tr.verification}};
   if (!tr.waypoint_times.empty()) j["waypoint_times"] = tr.waypoint_times;
   if (tr.feedback) j["feedback"] = feedbackToJson(*tr.feedback);
+  if (tr.uncertainty) j["uncertainty"] = toJson(*tr.uncertainty);
   return j;
 }
 
@@ -253,6 +254,8 @@ Trajectory trajectoryFromJson(const json& j, const std::string& path) {
     }
   }
   if (jf::has(j, "feedback")) tr.feedback = feedbackFromJson(j["feedback"], field("feedback"), n);
+  if (jf::has(j, "uncertainty"))
+    tr.uncertainty = parseUncertainty(j["uncertainty"], field("uncertainty"));
   return tr;
 }
 

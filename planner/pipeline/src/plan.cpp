@@ -143,10 +143,11 @@ class TaskQueue {
 };
 
 // The candidate's refined trajectory is an answer: verified and, with an uncertainty block, held
-// at every corner vehicle of the box.
+// at every corner vehicle of the box and in the closed-loop robust verification.
 bool keepsRefinement(const RouteCandidate& c) {
   return c.refined() && c.refinement->verification.passed &&
-         (!c.refinement->robust || c.refinement->robust->passed());
+         (!c.refinement->robust || c.refinement->robust->passed()) &&
+         (!c.closed_loop || c.closed_loop->passed);
 }
 
 // bestCandidate, else the first solved search (its verification failed).
@@ -210,6 +211,8 @@ void choose(PlanResult& result, const PlanOptions& o, bool robust_required) {
     result.message =
         "no refined trajectory held at every corner vehicle of the uncertainty box (docs/robust.md "
         "§4); the nominal search's trajectory is not robust, so nothing was written";
+    const std::string closed_loop = closedLoopFailure(candidates);
+    if (!closed_loop.empty()) result.message = closed_loop;
   }
 }
 
@@ -356,6 +359,7 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     RefinementOptions options = refinementOptions(o, left);
     options.progress = inTurn(options.progress);
     candidate.refinement = refineTrajectory(map, candidate.search.trajectory, options);
+    checkClosedLoop(map, o, candidate);  // with an uncertainty block
   };
 
   TaskQueue tasks(threads > 1 ? threads : 0);
@@ -411,12 +415,13 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
   tasks.finish();
   if (failure) std::rethrow_exception(failure);
   choose(result, o, !map.uncertainty.empty());
-  addFeedback(o, result);  // the gains of a refined trajectory
+  addFeedback(map, o, result);  // the gains of a refined trajectory, its closed-loop check
   return result;
 }
 
 ReportOptions planReportOptions(const PlanResult& result) {
   ReportOptions report;
+  if (result.closed_loop) report.closed_loop = &*result.closed_loop;  // the band, the tracking
   if (result.candidates.size() > 1)
     for (const RouteCandidate& c : result.candidates) report.candidates.push_back(reportRow(c));
   return report;

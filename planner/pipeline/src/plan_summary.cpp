@@ -127,6 +127,7 @@ json toJson(const PlanResult& result, const PlanOptions& options, const PlanOutp
   j["stage"] = result.trajectory.stage;
   j["duration"] = result.trajectory.duration();
   j["verification"] = result.verification.toJson();
+  if (result.closed_loop) j["closed_loop"] = result.closed_loop->summaryJson();
   j["out"] = fileOrNull(written, outputs.trajectory_file);
   j["report"] = fileOrNull(written, outputs.report_file);
   return j;

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "omniplan/core/closed_loop.hpp"
+#include "omniplan/core/closed_loop_cases.hpp"
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
@@ -164,4 +165,108 @@ TEST_CASE("closed loop: a trajectory without gains gets default-weight ones", "[
   CHECK(report.feedback_computed);
   CHECK(report.passed);
   CHECK(computeFeedback(f.trajectory, TrackingWeights{}, 0).gains == gains);
+}
+
+namespace {
+// The robust maps' block (maps/robust/*.json): mass ±10 %, com_height ±2 cm, com_offset 1 cm,
+// motor_c1 ±5 %.
+ParameterUncertainty robustMapsBlock() {
+  ParameterUncertainty u;
+  u.mass = 0.1;
+  u.com_height = 0.02;
+  u.com_offset = 0.01;
+  u.motor_c1 = 0.05;
+  return u;
+}
+}  // namespace
+
+TEST_CASE("closed-loop cases: the nominal vehicle, every vertex, seeded samples in the box",
+          "[closed_loop][cases]") {
+  const VehicleParams nominal = paperSymmetricParams();
+  const ParameterUncertainty u = robustMapsBlock();
+  const std::vector<VehicleCase> cases = robustCases(nominal, u, 30, 7);
+  // 2³ scalar corners × 8 offset directions.
+  REQUIRE(cases.size() == 1 + 64 + 30);
+  CHECK(cases[0].label == "nominal");
+  CHECK(cases[0].params.mass == nominal.mass);
+  CHECK(cases[1].label == "vertex 1");
+  CHECK(cases[64].label == "vertex 64");
+  CHECK(cases[65].label == "sample 1");
+  CHECK(cases.back().label == "sample 30");
+  const std::vector<ParameterDeviation> vertices = boxVertices(u);
+  for (std::size_t k = 0; k < vertices.size(); ++k) {
+    const VehicleParams expected = perturbedParams(nominal, vertices[k]);
+    REQUIRE(cases[1 + k].params.mass == expected.mass);
+    REQUIRE(cases[1 + k].params.com_offset_xi == expected.com_offset_xi);
+    REQUIRE(cases[1 + k].deviation.at("com_offset_eta") == vertices[k].com_offset_eta);
+  }
+  // Samples: inside the box, by their own deviation and by their parameters.
+  for (std::size_t k = 65; k < cases.size(); ++k) {
+    const nlohmann::json& d = cases[k].deviation;
+    REQUIRE(std::abs(d.at("mass").get<double>()) <= 0.1);
+    REQUIRE(std::abs(d.at("com_height").get<double>()) <= 0.02);
+    REQUIRE(std::abs(d.at("motor_c1").get<double>()) <= 0.05);
+    REQUIRE(d.at("yaw_inertia") == 0);
+    REQUIRE(std::hypot(d.at("com_offset_xi").get<double>(), d.at("com_offset_eta").get<double>()) <=
+            0.01);
+    REQUIRE(cases[k].params.mass == Approx(nominal.mass * (1 + d.at("mass").get<double>())));
+    REQUIRE(cases[k].params.com_offset_xi == d.at("com_offset_xi").get<double>());
+  }
+  // The same seed, the same vehicles; another seed, other samples but the same vertices.
+  const std::vector<VehicleCase> again = robustCases(nominal, u, 30, 7);
+  const std::vector<VehicleCase> other = robustCases(nominal, u, 30, 8);
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    REQUIRE(again[k].deviation == cases[k].deviation);
+    REQUIRE(again[k].params.mass == cases[k].params.mass);
+  }
+  CHECK(other[64].deviation == cases[64].deviation);
+  CHECK(other[65].deviation != cases[65].deviation);
+  // No box: the nominal vehicle alone, whatever the samples.
+  CHECK(robustCases(nominal, ParameterUncertainty{}, 30, 7).size() == 1);
+}
+
+TEST_CASE("closed-loop cases: a trajectory that holds for the nominal vehicle only is caught",
+          "[closed_loop][cases]") {
+  Fixture f = motion();
+  // ε just below the nominal closed loop's min N_i: the nominal vehicle keeps it, a vehicle 10 %
+  // lighter (reactions ∝ mass to first order) cannot.
+  const ClosedLoopReport nominal_only =
+      verifyClosedLoop(f.map, f.trajectory, {nominalCase(f.trajectory)});
+  REQUIRE(nominal_only.passed);
+  const double min_reaction =
+      f.map.limits.reaction_margin + nominal_only.runs[0].min_reaction_margin;
+  REQUIRE(min_reaction > 5);  // N: a light vehicle loses far more than the 0.05 N kept below
+  f.map.limits.reaction_margin = min_reaction - 0.05;
+  const std::vector<VehicleCase> cases =
+      robustCases(f.trajectory.vehicle, robustMapsBlock(), 20, 3);
+  const ClosedLoopReport report = verifyClosedLoop(f.map, f.trajectory, cases);
+  CHECK(report.runs[0].passed);
+  CHECK(!report.passed);
+  CHECK(report.failed > 0);
+  CHECK(report.below_margin > 0);
+  const ClosedLoopRun& worst = report.runs[report.worst];
+  CHECK(!worst.passed);
+  CHECK(worst.label != "nominal");
+  CHECK(worst.min_reaction_margin < -0.05);
+  // The worst is a vertex or sample with the lowest N − ε of all.
+  for (const ClosedLoopRun& r : report.runs)
+    CHECK(worst.min_reaction_margin <= r.min_reaction_margin);
+  CHECK(worst.deviation.at("mass").get<double>() < 0);  // a light vehicle
+  const nlohmann::json summary = report.summaryJson();
+  CHECK(summary.at("passed") == false);
+  CHECK(summary.at("runs") == cases.size());
+  CHECK(summary.at("worst").at("label") == worst.label);
+}
+
+TEST_CASE("closed loop: progress after each run", "[closed_loop][cases]") {
+  const Fixture f = motion();
+  ClosedLoopOptions options;
+  std::vector<std::size_t> calls;
+  options.progress = [&](std::size_t done, std::size_t total) {
+    REQUIRE(total == 5);
+    calls.push_back(done);
+  };
+  verifyClosedLoop(f.map, f.trajectory, std::vector<VehicleCase>(5, nominalCase(f.trajectory)),
+                   options);
+  CHECK(calls == std::vector<std::size_t>{1, 2, 3, 4, 5});
 }

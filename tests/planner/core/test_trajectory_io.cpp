@@ -360,3 +360,40 @@ TEST_CASE("waypoint_times: written only when recorded, read back exactly, checke
   j["waypoint_times"] = 2;
   CHECK(fieldOfError(j) == "trajectory.waypoint_times");
 }
+
+TEST_CASE("trajectory file: the uncertainty block round trip, written only when set, checked",
+          "[trajectory_io][feedback]") {
+  Trajectory written = withFeedback(10);
+  REQUIRE(!trajectoryToJson(written).contains("uncertainty"));
+  REQUIRE(!trajectoryFromJson(trajectoryToJson(written)).uncertainty);
+  ParameterUncertainty u;
+  u.mass = 0.1;
+  u.com_height = 0.02;
+  u.com_offset = 0.01;
+  u.motor_c1 = 0.05;
+  u.voltage_reserve = 1.25;
+  written.uncertainty = u;
+  const fs::path file = scratch("uncertainty.json");
+  writeTrajectoryFile(file.string(), written);
+  const Trajectory read = readTrajectoryFile(file.string());
+  const json j = json_fields::readFile(file.string(), "trajectory");
+  fs::remove_all(file.parent_path());
+  requireEqual(written, read);
+  REQUIRE(read.uncertainty);
+  CHECK(read.uncertainty->mass == 0.1);
+  CHECK(read.uncertainty->com_height == 0.02);
+  CHECK(read.uncertainty->com_offset == 0.01);
+  CHECK(read.uncertainty->motor_c1 == 0.05);
+  CHECK(read.uncertainty->yaw_inertia == 0);
+  CHECK(read.uncertainty->voltage_reserve == 1.25);
+  CHECK(j.at("uncertainty").at("mass") == 0.1);
+  auto with = [&](const std::function<void(json&)>& change) {
+    json k = trajectoryToJson(written);
+    change(k);
+    return fieldOfError(k);
+  };
+  CHECK(with([](json&) {}) == "(no error)");
+  CHECK(with([](json& k) { k["uncertainty"]["mass"] = -0.1; }) == "trajectory.uncertainty.mass");
+  CHECK(with([](json& k) { k["uncertainty"]["massive"] = 1; }) == "trajectory.uncertainty.massive");
+  CHECK(with([](json& k) { k["uncertainty"] = 3; }) == "trajectory.uncertainty");
+}

@@ -3,6 +3,8 @@
 // the file (omniplan/dynamics/closed_loop.hpp) drives a vehicle — the file's own, or one whose
 // parameters differ — and every run is checked densely like verifyTrajectory: N_i − ε, |U_i|,
 // clearance and bounds, the goal, and the tracking error.
+#include <cstddef>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -32,6 +34,8 @@ struct ClosedLoopOptions {
   VerificationOptions verification;   // resolution and tolerances, as verifyTrajectory's
   Vec6 initial_error = Vec6::Zero();  // measured start = states[0] + initial_error
   double tracking_tolerance = 0.05;   // m: max |position error| of the measured point
+  // Called after each run with (runs done, runs in all), e.g. for progress on stderr.
+  std::function<void(std::size_t, std::size_t)> progress;
 };
 
 struct ClosedLoopRun {
@@ -76,6 +80,9 @@ struct ClosedLoopReport {
   // Totals, the worst run in full, and one line of figures per run.
   nlohmann::json toJson() const;
   std::string summaryText() const;
+  // The totals and the worst run's label, deviation and figures: for a trajectory's
+  // verification block and plan's summary.
+  nlohmann::json summaryJson() const;
 };
 
 // The closed loop of `vehicle_case` on the map. `band` (when given) is filled (first call) or

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "omniplan/dynamics/parameter_uncertainty.hpp"
 #include "omniplan/dynamics/tracking_lqr.hpp"
 #include "omniplan/dynamics/vehicle.hpp"
 
@@ -45,6 +46,9 @@ struct Trajectory {
   std::optional<TrajectoryFeedback> feedback;  // refined trajectories written by `plan`
   // Passage time of each map waypoint [s] (empty: none recorded; then written not at all).
   std::vector<double> waypoint_times;
+  // The uncertainty block the plan was made and verified for (docs/formats.md §6.1); none in
+  // nominal plans and older files.
+  std::optional<ParameterUncertainty> uncertainty;
 
   double duration() const { return t.empty() ? 0.0 : t.back() - t.front(); }
 };

@@ -10,6 +10,7 @@
 
 #include "omniplan/collocation/collocation.hpp"
 #include "omniplan/core/closed_loop.hpp"
+#include "omniplan/core/closed_loop_cases.hpp"
 #include "omniplan/core/map.hpp"
 #include "omniplan/core/trajectory.hpp"
 #include "omniplan/core/verify.hpp"
@@ -46,6 +47,10 @@ struct PlanOptions {
   std::function<void(const RefinementProgress&)> refinement_progress;
   // The LQR weights of the gains written into refined trajectories (docs/feedback.md §1).
   TrackingWeights feedback_weights;
+  // With an uncertainty block: the random samples of the closed-loop robust verification of each
+  // robust refinement, besides the nominal vehicle and the box's vertices; their seed is `seed`
+  // (docs/feedback.md §5).
+  std::size_t closed_loop_samples = kDefaultClosedLoopSamples;
 };
 
 // The "no answer" convention (docs/planning.md §1.1): a status, never an exception. Exceptions
@@ -65,8 +70,10 @@ struct RouteCandidate {
   std::string signature;   // homotopySignature of its route (when solved)
   int same_class_as = -1;  // an earlier candidate of the same homotopy class: not refined
   std::optional<RefinementResult> refinement;  // when it ran
-  std::string skipped;                         // why it was not refined ("" when it was)
-  bool chosen = false;                         // its trajectory is the result's
+  // With an uncertainty block, of a refinement that held at the corners open loop.
+  std::optional<ClosedLoopReport> closed_loop;
+  std::string skipped;  // why it was not refined ("" when it was)
+  bool chosen = false;  // its trajectory is the result's
   // The refinement ran and its trajectory passed verification.
   bool refined() const { return refinement && refinement->success; }
 };
@@ -84,6 +91,7 @@ struct PlanResult {
   // The trajectory kept (refined, or the search's) and its verification; when the search solved.
   Trajectory trajectory;
   VerificationReport verification;
+  std::optional<ClosedLoopReport> closed_loop;  // the chosen candidate's, with an uncertainty block
   std::string message;  // why there is no answer: one line for a person ("" when kVerified)
   std::string
       warning;  // why the refinement's trajectory was not kept ("" when it was, or none ran)
