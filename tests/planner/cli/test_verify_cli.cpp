@@ -76,7 +76,7 @@ TEST_CASE("plan with an uncertainty block records its closed-loop check in the f
   CHECK(svg.find("max over 22 runs") != std::string::npos);
 }
 
-TEST_CASE("verify: nominal, every vertex and the seeded samples; same seed, same figures",
+TEST_CASE("verify: nominal, every vertex and the seeded samples, the same figures for one seed",
           "[verify][cli]") {
   const std::string traj =
       quoted(robustPlan().string()) + " --map " + quoted(dataFile("kinodynamic/tiny.json"));
