@@ -404,13 +404,9 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     }
     RefinementOptions options = refinementOptions(o, left);
     options.progress = inTurn(options.progress);
-<<<<<<< HEAD
-    candidate.refinement = refineTrajectory(map, candidate.search.trajectory, options);
-    checkClosedLoop(map, o, candidate);  // with an uncertainty block
-=======
     candidate.refinement = refineTrajectory(
         map, candidate.geometric ? candidate.route : candidate.search.trajectory, options);
->>>>>>> main
+    checkClosedLoop(map, o, candidate);  // with an uncertainty block
   };
 
   TaskQueue tasks(threads > 1 ? threads : 0);
