@@ -118,7 +118,10 @@ TEST_CASE("bench: failed, killed and invalid runs are recorded, never dropped", 
   SECTION("the watchdog kills a run: timeout") {
     const auto r =
         runCli("bench '" + kData + "/bench_tiny.json' --planners SST --runs 1 " +
-               "--time-limit 5 --watchdog 0.3 --out '" + (dir.path / "t.log").string() + "'");
+               "--time-limit 5 --watchdog 0.3 " +
+               // a search that keeps improving until its 5 s limit, far past the watchdog
+               "--plan-args '--improvement-iterations 100000000' --out '" +
+               (dir.path / "t.log").string() + "'");
     INFO(r.out << r.err);
     REQUIRE(r.exit_code == 0);
     const auto db = load("'" + (dir.path / "t.log").string() + "'", dir.path);
