@@ -147,11 +147,10 @@ class TaskQueue {
   bool closed_ = false;
 };
 
-// The candidate's refined trajectory is an answer: verified and, with an uncertainty block, held
-// at every corner vehicle of the box and in the closed-loop robust verification.
+// The candidate's refined trajectory is an answer: verified (refined()) and, with an uncertainty
+// block, held at every corner vehicle of the box and in the closed-loop robust verification.
 bool keepsRefinement(const RouteCandidate& c) {
-  return c.refined() && c.refinement->verification.passed &&
-         (!c.refinement->robust || c.refinement->robust->passed()) &&
+  return c.refined() && (!c.refinement->robust || c.refinement->robust->passed()) &&
          (!c.closed_loop || c.closed_loop->passed);
 }
 

@@ -90,7 +90,8 @@ struct RouteCandidate {
   std::optional<ClosedLoopReport> closed_loop;
   std::string skipped;  // why it was not refined ("" when it was)
   bool chosen = false;  // its trajectory is the result's
-  // The refinement ran and its trajectory passed verification.
+  // The refinement ran and its trajectory passed dense verification (RefinementResult::success
+  // means both); keepsRefinement in plan.cpp adds the robust checks.
   bool refined() const { return refinement && refinement->success; }
 };
 
