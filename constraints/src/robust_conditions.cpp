@@ -99,16 +99,19 @@ int absoluteCorners(double nominal, double t, std::array<double, 2>& out) {
 // Smoothing of the norms, as the excess it may add to a row: 1e-3 N and 1e-3 V.
 constexpr double kReactionSmoothing = 1e-3;  // N
 constexpr double kVoltageSmoothing = 1e-3;   // V
+constexpr double kFrictionSmoothing = 1e-3;  // N, per smoothed term (two per no-slip row)
 
 }  // namespace
 
 RobustConditions::RobustConditions(const Vehicle& nominal, const ParameterUncertainty& uncertainty,
                                    double reaction_margin, double voltage_limit,
-                                   double voltage_reserve)
+                                   double voltage_reserve, double friction, double friction_floor)
     : nominal_(&nominal),
       u_(uncertainty),
       margin_(reaction_margin),
-      allowance_(voltage_limit - voltage_reserve) {
+      allowance_(voltage_limit - voltage_reserve),
+      friction_(friction),
+      friction_floor_(friction_floor) {
   const VehicleParams& p = nominal.params();
   mass_count_ = relativeCorners(p.mass, u_.mass, masses_);
   height_count_ = absoluteCorners(p.com_height, u_.com_height, heights_);
@@ -122,10 +125,11 @@ RobustConditions::RobustConditions(const Vehicle& nominal, const ParameterUncert
 }
 
 // Every row as a scalar T (Dual: gradient; Dual2: Hessian too), handed over as
-// reaction(row, N_i(p) of the row's corner) and voltage(row, c1' U_i(p) of its corner, signed).
-template <class T, class Reaction, class Voltage>
+// reaction(row, N_i(p) of the row's corner), voltage(row, c1' U_i(p) of its corner, signed) and
+// friction(row, μ N_i(p) ± F_i(p) of its corner).
+template <class T, class Reaction, class Voltage, class Friction>
 void RobustConditions::forEachRow(const Vec3& v_in, const Vec3& vdot_in, Reaction&& reaction,
-                                  Voltage&& voltage) const {
+                                  Voltage&& voltage, Friction&& friction) const {
   const auto constant = [](double value) { return T::constant(value); };
   const Vehicle& veh = *nominal_;
   const VehicleParams& p = veh.params();
@@ -191,7 +195,7 @@ void RobustConditions::forEachRow(const Vec3& v_in, const Vec3& vdot_in, Reactio
   const double kappa_u = r > 0 ? kVoltageSmoothing * c1_min_ / (r * mass_max) : 0;
   const double kappa_c = r > 0 ? kVoltageSmoothing * c1_min_ / (r * r * mass_max) : 0;
   const double spin = p.wheel_spin_inertia;
-  T alpha[3], yaw_term[3], disk[3];  // per wheel
+  T alpha[3], yaw_term[3], disk[3], g_xi[3], g_eta[3];  // per wheel
   for (int i = 0; i < 3; ++i) {
     const double M1 = force_map_(i, 0), M2 = force_map_(i, 1), M3 = force_map_(i, 2);
     alpha[i] = M1 * accel_xi + M2 * accel_eta;
@@ -199,9 +203,9 @@ void RobustConditions::forEachRow(const Vec3& v_in, const Vec3& vdot_in, Reactio
     disk[i] = constant(0);         // max over the disk of ±(g_iᵀd + c_i|d|²), a bound
     if (r > 0) {
       // g_i = e_iᵀ M W, W = [[−θ̇², −θ̈], [θ̈, −θ̇²], [a_η, −a_ξ]].
-      const T g_xi = M2 * yaw_accel + M3 * accel_eta - M1 * yaw_rate_sq;
-      const T g_eta = -M1 * yaw_accel - M2 * yaw_rate_sq - M3 * accel_xi;
-      disk[i] = r * smoothNorm(g_xi, g_eta, kappa_u) +
+      g_xi[i] = M2 * yaw_accel + M3 * accel_eta - M1 * yaw_rate_sq;
+      g_eta[i] = -M1 * yaw_accel - M2 * yaw_rate_sq - M3 * accel_xi;
+      disk[i] = r * smoothNorm(g_xi[i], g_eta[i], kappa_u) +
                 (r * r) * smoothNorm(yaw_term[i], constant(0), kappa_c);
     }
   }
@@ -215,6 +219,39 @@ void RobustConditions::forEachRow(const Vec3& v_in, const Vec3& vdot_in, Reactio
                                 (sign * yaw_inertias_[yi]) * yaw_term[i] +
                                 (sign * dampings_[ci]) * chi_rate[i] + (sign * spin) * chi_accel[i];
             voltage(row, numerator);
+          }
+  if (friction_ <= 0) return;
+  // No-slip (docs/robust.md §3.1): R sinγ_i F_i(p) = m'(α_i + g_iᵀd + c_i|d|²) + Λ'² c_i (the
+  // voltage terms without the motor), so with s = ±1/(R sinγ_i)
+  //   μN_i(p) + s R sinγ_i F_i(p) = m'[μ n_i(h') + s α_i + (μ G_i(h') + s g_i)ᵀd + s c_i|d|²]
+  //                                 − μ σ_i + s Λ'² c_i,
+  // whose minimum over the disk is ≥ m'[μ n_i + s α_i − r‖μG_i + s g_i‖ − r²|s c_i|] − μσ_i +
+  // sΛ'²c_i (exact when s c_i ≤ 0); concave in h', linear in m', affine in Λ'²: corners.
+  const double mu = friction_;
+  const double kappa_f = r > 0 ? kFrictionSmoothing / (r * mass_max) : 0;
+  for (int sign = -1; sign <= 1; sign += 2)
+    for (int mi = 0; mi < mass_count_; ++mi)
+      for (int hi = 0; hi < height_count_; ++hi)
+        for (int yi = 0; yi < yaw_count_; ++yi)
+          for (int i = 0; i < 3; ++i, ++row) {
+            const double m = masses_[mi], h = heights_[hi];
+            const double s = sign * veh.rollerScale()(i);
+            const double w1 = support_inv_(i, 0), w2 = support_inv_(i, 1), w3 = support_inv_(i, 2);
+            // n_i(h') = e_iᵀA⁻¹q(h', 0), σ_i = e_iᵀA⁻¹(0, s_2, s_3) as for the reaction rows.
+            const T load = w1 * constant(g) + w2 * (-h * accel_eta) + w3 * (h * accel_xi);
+            const T spin_load = w2 * spin_eta + w3 * spin_xi;
+            T value = m * (mu * load + s * alpha[i]) - mu * spin_load +
+                      (s * yaw_inertias_[yi]) * yaw_term[i];
+            if (r > 0) {
+              const T grad_xi = w2 * (-h * yaw_accel) + w3 * (constant(-g) - h * yaw_rate_sq);
+              const T grad_eta = w2 * (constant(g) + h * yaw_rate_sq) + w3 * (-h * yaw_accel);
+              const double kappa_c = kFrictionSmoothing / (r * r * mass_max * std::abs(s));
+              value = value -
+                      (m * r) * smoothNorm(mu * grad_xi + s * g_xi[i], mu * grad_eta + s * g_eta[i],
+                                           kappa_f) -
+                      (m * r * r * std::abs(s)) * smoothNorm(yaw_term[i], constant(0), kappa_c);
+            }
+            friction(row, value);
           }
 }
 
@@ -230,6 +267,10 @@ void RobustConditions::evaluate(const Vec3& v, const Vec3& vdot, RobustRows& out
       [&](int row, const Dual& numerator) {
         out.value[row] = allowance_ - numerator.value / c1_min_;
         out.gradient[row] = -numerator.d / c1_min_;
+      },
+      [&](int row, const Dual& margin) {
+        out.value[row] = margin.value - friction_floor_;
+        out.gradient[row] = margin.d;
       });
   out.count = rows();
 }
@@ -246,6 +287,10 @@ void RobustConditions::addWeightedHessian(const Vec3& v, const Vec3& vdot, const
         const double w = -weights[row] / c1_min_;
         hessian += w * numerator.H;
         gradient += w * numerator.d;
+      },
+      [&](int row, const Dual2& margin) {
+        hessian += weights[row] * margin.H;
+        gradient += weights[row] * margin.d;
       });
 }
 
@@ -255,7 +300,15 @@ void RobustConditions::worstMargins(const Vec3& v, const Vec3& vdot, double& rea
   evaluate(v, vdot, rows, false);
   const int n = reactionRows();
   reaction = *std::min_element(rows.value.begin(), rows.value.begin() + n);
-  voltage = *std::min_element(rows.value.begin() + n, rows.value.begin() + rows.count);
+  voltage = *std::min_element(rows.value.begin() + n, rows.value.begin() + firstFrictionRow());
+}
+
+double RobustConditions::worstFrictionMargin(const Vec3& v, const Vec3& vdot) const {
+  if (frictionRows() == 0) return std::numeric_limits<double>::infinity();
+  RobustRows rows;
+  evaluate(v, vdot, rows, false);
+  return *std::min_element(rows.value.begin() + firstFrictionRow(),
+                           rows.value.begin() + rows.count);
 }
 
 PerturbedVehicleCheck::PerturbedVehicleCheck(const Vehicle& nominal,
@@ -289,6 +342,20 @@ void PerturbedVehicleCheck::extremes(const Vec3& v, const Vec3& vdot, double& mi
     min_reaction = std::min(min_reaction, reactions(vehicles_[k], v_k, U).minCoeff());
     max_voltage = std::max(max_voltage, U.cwiseAbs().maxCoeff());
   }
+}
+
+double PerturbedVehicleCheck::minFrictionMargin(const Vec3& v, const Vec3& vdot,
+                                                double friction) const {
+  double worst = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < size(); ++k) {
+    Vec3 v_k, vdot_k;
+    motionOf(k, v, vdot, v_k, vdot_k);
+    const Vec3 U = inverseDynamics(vehicles_[k], v_k, vdot_k);
+    const Vec3 margin =
+        friction * reactions(vehicles_[k], v_k, U) - traction(vehicles_[k], v_k, U).cwiseAbs();
+    worst = std::min(worst, margin.minCoeff());
+  }
+  return worst;
 }
 
 }  // namespace omniplan

@@ -93,9 +93,13 @@ void printResult(const PlanResult& r, const PlanOutputs& outputs, bool written) 
     if (f.robust)
       std::cout << fmt::format(
           "robust check (open loop, {} corner vehicles of the uncertainty box): min N_i - eps = "
-          "{:.4f} N, max |U_i| = {:.3f} V of {:.3f} V: {}\n",
+          "{:.4f} N, max |U_i| = {:.3f} V of {:.3f} V{}: {}\n",
           f.robust->vehicles, f.robust->min_reaction_margin, f.robust->max_voltage,
-          f.robust->voltage_allowance, f.robust->passed() ? "passed" : "FAILED");
+          f.robust->voltage_allowance,
+          f.robust->min_friction_margin
+              ? fmt::format(", min mu N_i - |F_i| = {:.4f} N", *f.robust->min_friction_margin)
+              : "",
+          f.robust->passed() ? "passed" : "FAILED");
   }
   if (r.closed_loop) std::cout << r.closed_loop->summaryText();  // docs/feedback.md §5
   for (const auto& [label, file] :

@@ -151,8 +151,10 @@ CollocationTranscription::CollocationTranscription(const Map& map, const Colloca
   d.reaction_rows = setup.condition == ReactionConstraintKind::Exact ? 3 : 6;
   d.friction_rows = d.friction ? 6 : 0;
   if (!map.uncertainty.empty()) {
+    // With μ, the no-slip rows of every vehicle of the box too (docs/robust.md §3.1).
     d.robust.emplace(*map.vehicle, map.uncertainty, d.reaction_floor, d.voltage_limit,
-                     voltageReserve(map.uncertainty, d.voltage_limit));
+                     voltageReserve(map.uncertainty, d.voltage_limit), d.mu,
+                     setup.friction_margin_extra);
     d.robust_rows = d.robust->rows();
   }
   layOutPathRows(d);
@@ -209,10 +211,10 @@ void CollocationTranscription::scaling(double* x_scaling, double* g_scaling) con
   for (int p = 0; p < d.P; ++p) {
     const int row = d.pathRowStart(p);
     for (int r = 0; r < d.reaction_rows + d.friction_rows; ++r) g_scaling[row + r] = 1.0 / load;
-    if (d.robust) {  // robust reaction rows in newtons, voltage rows in volts
+    if (d.robust) {  // robust reaction and no-slip rows in newtons, voltage rows in volts
       const int first = row + d.reaction_rows + d.friction_rows;
       for (int r = 0; r < d.robust_rows; ++r)
-        g_scaling[first + r] = r < d.robust->reactionRows() ? 1.0 / load : 1.0 / d.voltage_limit;
+        g_scaling[first + r] = d.robust->isForceRow(r) ? 1.0 / load : 1.0 / d.voltage_limit;
     }
   }
 }

@@ -2,6 +2,7 @@
 // differences, the nominal problem unchanged without a block, and a robust refinement whose
 // corner vehicles keep their wheels loaded and their voltages within U_max − U_reserve.
 #include <catch2/catch.hpp>
+#include <utility>
 
 #include <cmath>
 #include <random>
@@ -31,6 +32,30 @@ std::vector<double> values(const CollocationTranscription& problem, const std::v
   return g;
 }
 
+// The robust maps' block (maps/robust/): mass ±10 %, com_height ±2 cm, com_offset 1 cm, motor_c1
+// ±5 %.
+Map withRobustMapsBlock(Map map) {
+  map.uncertainty.mass = 0.1;
+  map.uncertainty.com_height = 0.02;
+  map.uncertainty.com_offset = 0.01;
+  map.uncertainty.motor_c1 = 0.05;
+  return map;
+}
+
+// The nominal and the robust refinement of the straight move (K = 40), both successful.
+std::pair<RefinementResult, RefinementResult> refineBoth(const Map& nominal_map,
+                                                         const Map& robust_map) {
+  const Trajectory initial = test::straightInitialTrajectory(robust_map, 8.0, 81);
+  RefinementOptions options;
+  options.intervals = 40;
+  RefinementResult nominal = refineTrajectory(nominal_map, initial, options);
+  RefinementResult robust = refineTrajectory(robust_map, initial, options);
+  INFO(robust.ipopt_status << " " << robust.message);
+  REQUIRE(nominal.success);
+  REQUIRE(robust.success);
+  return {std::move(nominal), std::move(robust)};
+}
+
 }  // namespace
 
 TEST_CASE("robust collocation rows: Jacobian against finite differences", "[planner][robust]") {
@@ -40,7 +65,10 @@ TEST_CASE("robust collocation rows: Jacobian against finite differences", "[plan
   const CollocationTranscription problem(map, robustSetup(map, K));
   const Map nominal_map = test::collocationTestMap(true, true);
   const CollocationTranscription nominal(nominal_map, robustSetup(nominal_map, K));
-  const RobustConditions rows(*map.vehicle, map.uncertainty, 1, map.limits.voltage, 1);
+  const RobustConditions rows(*map.vehicle, map.uncertainty, 1, map.limits.voltage, 1,
+                              *map.limits.friction);
+  // The map sets μ: the no-slip rows of the box too, 2 signs × (m, h, Λ²) corners per wheel.
+  REQUIRE(rows.frictionRows() == 48);
   REQUIRE(problem.constraints() == nominal.constraints() + (2 * K + 1) * rows.rows());
 
   std::vector<double> x = problem.pack(test::straightGuess(map, K, 3.0));
@@ -92,19 +120,8 @@ TEST_CASE("robust collocation rows: without a block the problem is the nominal o
 TEST_CASE("robust refinement: every corner vehicle keeps N_i >= eps, and it costs time",
           "[planner][robust][collocation]") {
   const Map nominal_map = test::collocationTestMap(false, false);
-  Map map = nominal_map;
-  map.uncertainty.mass = 0.1;
-  map.uncertainty.com_height = 0.02;
-  map.uncertainty.com_offset = 0.01;
-  map.uncertainty.motor_c1 = 0.05;
-  const Trajectory initial = test::straightInitialTrajectory(map, 8.0, 81);
-  RefinementOptions options;
-  options.intervals = 40;
-  const RefinementResult nominal = refineTrajectory(nominal_map, initial, options);
-  const RefinementResult robust = refineTrajectory(map, initial, options);
-  INFO(robust.ipopt_status << " " << robust.message);
-  REQUIRE(nominal.success);
-  REQUIRE(robust.success);
+  const Map map = withRobustMapsBlock(nominal_map);
+  const auto [nominal, robust] = refineBoth(nominal_map, map);
   REQUIRE_FALSE(nominal.robust);
   REQUIRE(robust.robust);
   // The open-loop corner check at the knots: the rows hold there (to the solver's tolerance).
@@ -126,4 +143,33 @@ TEST_CASE("robust refinement: every corner vehicle keeps N_i >= eps, and it cost
                                  << nominal_check.min_reaction_margin << " N");
   CHECK(price > 0);
   CHECK(price < 0.5);
+}
+
+TEST_CASE("robust refinement with friction: every corner vehicle keeps |F_i| <= mu N_i",
+          "[planner][robust][collocation]") {
+  // μ low enough that no-slip, not the reactions, limits the straight move.
+  Map nominal_map = test::collocationTestMap(false, false);
+  nominal_map.limits.friction = 0.3;
+  const Map map = withRobustMapsBlock(nominal_map);
+  const auto [nominal, robust] = refineBoth(nominal_map, map);
+  REQUIRE(robust.robust);
+  const RobustVertexReport& check = *robust.robust;
+  REQUIRE(check.min_friction_margin);
+  INFO("robust check: min N - eps " << check.min_reaction_margin << " N, min mu N - |F| "
+                                    << *check.min_friction_margin << " N");
+  CHECK(check.min_reaction_margin > -1e-6);
+  CHECK(*check.min_friction_margin > -1e-6);
+  CHECK(check.passed());
+  CHECK(robust.trajectory.verification["refinement"]["robust_vertices"].contains(
+      "min_friction_margin"));
+  // The nominal plan slips at some corner: it sits on |F_i| = μ N_i for the file's vehicle.
+  const RobustVertexReport nominal_check = checkRobustVertices(map, nominal.trajectory);
+  REQUIRE(nominal_check.min_friction_margin);
+  WARN("straight move, mu 0.3: nominal "
+       << nominal.trajectory.duration() << " s, robust " << robust.trajectory.duration()
+       << " s; nominal plan at the corners: min mu N - |F| " << *nominal_check.min_friction_margin
+       << " N");
+  CHECK(*nominal_check.min_friction_margin < -0.05);
+  CHECK_FALSE(nominal_check.passed());
+  CHECK(robust.trajectory.duration() > nominal.trajectory.duration());
 }

@@ -1,8 +1,10 @@
 #pragma once
 // The open-loop robust check of a trajectory at the corners of its map's uncertainty box
 // (docs/robust.md §5): at every knot, each corner vehicle following the trajectory's motion
-// (v, v̇ of the nominal vehicle) needs U(p) by inverse dynamics and has N(p).
+// (v, v̇ of the nominal vehicle) needs U(p) by inverse dynamics and has N(p) (and, where the map
+// sets μ, the traction F(p)).
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "omniplan/core/map.hpp"
 #include "omniplan/core/trajectory.hpp"
@@ -16,7 +18,12 @@ struct RobustVertexReport {
   double max_voltage = 0;          // max over corners and knots of |U_i(p)| [V]
   double voltage_allowance = 0;    // U_max − U_reserve [V]
   double worst_reaction_time = 0;  // s, knot of min_reaction_margin
-  bool passed() const { return min_reaction_margin >= 0 && max_voltage <= voltage_allowance; }
+  // With the map's μ: min over corners, knots and wheels of μ N_i(p) − |F_i(p)| [N].
+  std::optional<double> min_friction_margin;
+  bool passed() const {
+    return min_reaction_margin >= 0 && max_voltage <= voltage_allowance &&
+           min_friction_margin.value_or(0) >= 0;
+  }
   nlohmann::json toJson() const;
 };
 
