@@ -3,10 +3,8 @@ file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(omniplan ${cli_sources})
 target_link_libraries(omniplan PRIVATE omniplan::core omniplan::kinodynamic omniplan::collocation
                       omniplan::profile omniplan::report omniplan::planner omniplan::bench
-                      ${OMPL_LIBRARIES} CLI11::CLI11 fmt::fmt
+                      CLI11::CLI11 fmt::fmt
                       omniplan_warnings)
-# plan routes OMPL's messages through its own --quiet (ompl::msg::OutputHandler).
-target_include_directories(omniplan SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 set_target_properties(omniplan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/planner)
 install(TARGETS omniplan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 add_dependencies(omniplan omniplan_data)

@@ -1,15 +1,13 @@
 // omniplan plan [MAP.json]: the whole planning job (planTrajectory, docs/planning.md §1); here
 // only its options and what it prints. Without a map it plans on the slalom map.
-#include <ompl/util/Console.h>
-
 #include <iostream>
 #include <memory>
 
 #include "commands.hpp"
 #include "omniplan/core/map_io.hpp"
-#include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/json_fields.hpp"
 #include "omniplan/dynamics/parameter_uncertainty.hpp"
+#include "omniplan/kinodynamic/ompl_messages.hpp"
 #include "omniplan/planner/plan_summary.hpp"
 
 namespace omniplan::cli {
@@ -21,24 +19,6 @@ struct PlanArguments {
   PlanOptions plan;
   PlanOutputs outputs{"out/trajectory.json", "out/report.svg"};
   bool no_refine = false, json = false, quiet = false;
-};
-
-// OMPL's messages at plan's own level for the run: each warning or error one escaped line on
-// stderr, none with --quiet (OMPL's own handler writes two lines per message, whatever --quiet).
-class OmplMessages : public ompl::msg::OutputHandler {
- public:
-  explicit OmplMessages(bool quiet) : quiet_(quiet) { ompl::msg::useOutputHandler(this); }
-  ~OmplMessages() override { ompl::msg::restorePreviousOutputHandler(); }
-  OmplMessages(const OmplMessages&) = delete;
-  OmplMessages& operator=(const OmplMessages&) = delete;
-  void log(const std::string& text, ompl::msg::LogLevel level, const char*, int) override {
-    if (quiet_ || level < ompl::msg::LOG_WARN) return;
-    std::cerr << "plan: OMPL " << (level >= ompl::msg::LOG_ERROR ? "error" : "warning") << ": "
-              << printable(text) << "\n";
-  }
-
- private:
-  bool quiet_;
 };
 
 void printVerification(const char* what, const std::string& text) {
@@ -132,7 +112,7 @@ int runPlan(PlanArguments& a) {
           p.elapsed, p.round, p.intervals, p.iterations, p.objective, p.infeasibility);
     };
   }
-  const OmplMessages ompl_messages(a.quiet);
+  const OmplMessages ompl_messages(std::cerr, a.quiet, "plan");
   const PlanResult r = planTrajectory(map, o);
   if (!r.warning.empty()) std::cerr << "omniplan plan: warning: " << r.warning << "\n";
   const bool written = writePlanOutputs(map, r, a.outputs);  // nothing unless verified

@@ -257,6 +257,47 @@ TEST_CASE("finding 10: profile passes its own check at any voltage limit, first 
   REQUIRE(j.at("min_time").get<double>() == Approx(3.0526).margin(5e-5));  // docs/profiles.md §4
 }
 
+TEST_CASE("finding 10: a plan --no-refine trajectory is refused by profile at its interpolation",
+          "[cli][findings]") {
+  // Before: exit 4 at min N - eps = -1.6 N (open_field seed 1), read as "unsafe" although the
+  // path only has kinks at the constant-voltage joins (docs/profiles.md §4).
+  const fs::path trajectory = temporaryPath("no_refine", ".json");
+  const CliResult planned =
+      runCli("plan '" + kSource + "/maps/open_field.json' --seed 1 " +
+             "--no-refine --quiet --report '' --out '" + trajectory.string() + "'");
+  INFO(planned.err);
+  REQUIRE(planned.exit_code == 0);
+  REQUIRE(readJson(trajectory.string()).at("control_interpolation") == "zero_order_hold");
+  requireRefused(runCli("profile '" + trajectory.string() + "'"), 1,
+                 "trajectory.control_interpolation");
+  // A refined trajectory of the same map is still timed (its own independent check).
+  const fs::path refined = temporaryPath("refined", ".json");
+  REQUIRE(runCli("plan '" + kSource +
+                 "/maps/open_field.json' --seed 1 --quiet --report '' --out '" + refined.string() +
+                 "'")
+              .exit_code == 0);
+  const CliResult timed = runCli("profile '" + refined.string() + "' --json");
+  INFO(timed.err);
+  REQUIRE(timed.exit_code == 0);
+  REQUIRE(json::parse(timed.out).at("verification").at("passed") == true);
+}
+
+TEST_CASE("finding 11: plan --quiet writes nothing on stderr, OMPL's messages included",
+          "[cli][findings]") {
+  // A search that fails (an exit-3 line is the only output) and one that succeeds.
+  const CliResult failed =
+      runCli("plan '" + kCorridor + "' --time-limit 0.05 --no-refine --quiet --report ''");
+  REQUIRE(failed.exit_code == 3);
+  REQUIRE(failed.err.rfind("omniplan plan: no solution", 0) == 0);
+  REQUIRE(failed.err.find('\n') == failed.err.size() - 1);
+  const CliResult solved =
+      runCli("plan '" + kSource + "/maps/open_field.json' --seed 2 --quiet --report '' --out '" +
+             temporaryPath("quiet", ".json").string() + "'");
+  INFO(solved.err);
+  REQUIRE(solved.exit_code == 0);
+  REQUIRE(solved.err.empty());
+}
+
 TEST_CASE("property case 3728: a circle speed-up too slow to run in time is refused at --radius",
           "[cli][findings]") {
   // paper_mecanum with motor_c2 = 250 (10^6 times the shipped value, inside the vehicle range)

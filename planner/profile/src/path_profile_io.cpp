@@ -92,6 +92,15 @@ PathProblem loadPathProblem(const std::string& file) {
   const json j = jf::readFile(file, "path");
   if (j.is_object() && j.contains("states")) {
     const Trajectory trajectory = readTrajectoryFile(file);
+    // Constant voltages per segment (the kinodynamic stage): the path's curvature and heading
+    // rate jump at every join, which a path profile can neither traverse nor replay
+    // (docs/profiles.md §4).
+    if (trajectory.control_interpolation == ControlInterpolation::ZeroOrderHold)
+      throw InputError(
+          "trajectory.control_interpolation",
+          "zero_order_hold controls (a plan --no-refine trajectory) change the voltage "
+          "at every segment join, so the path has kinks a profile cannot time; give a "
+          "refined trajectory or a path file");
     PathProblem problem;
     problem.name = trajectory.map.empty() ? "trajectory" : trajectory.map;
     problem.vehicle = std::make_shared<const Vehicle>(trajectory.vehicle);
