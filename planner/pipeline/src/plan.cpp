@@ -34,8 +34,12 @@ std::string fixed(double value) {
 
 std::string noSolutionMessage(const KinodynamicResult& search, const PlanOptions& o) {
   std::ostringstream m;
-  m << "no solution within " << o.time_limit << " s (" << search.planner << ", seed " << o.seed
-    << ", " << search.iterations << " iterations";
+  // The limit that ended the search: the iteration cap when it was reached, else the time.
+  if (o.max_iterations > 0 && search.iterations >= o.max_iterations)
+    m << "no solution within --max-iterations " << o.max_iterations;
+  else
+    m << "no solution within " << o.time_limit << " s";
+  m << " (" << search.planner << ", seed " << o.seed << ", " << search.iterations << " iterations";
   const GoalError& e = search.goal_error;
   if (search.approximate)
     m << "; closest approach " << fixed(e.position) << " m, " << fixed(e.theta) << " rad, "

@@ -125,7 +125,8 @@ TEST_CASE("planTrajectory: a failed verification and no solution are statuses", 
   const PlanResult none = planTrajectory(walled, budget);
   CHECK(none.status == PlanStatus::kNoSolution);
   CHECK(none.search.status == KinodynamicStatus::kNoSolution);
-  CHECK(none.message.rfind("no solution within 30 s (SST, seed 1, ", 0) == 0);
+  // The cap ended the search, not the 30 s: the message names the cap.
+  CHECK(none.message.rfind("no solution within --max-iterations 300 (SST, seed 1, 300 ", 0) == 0);
   CHECK_FALSE(none.search_verification);
   CHECK_FALSE(none.refinement);
 
