@@ -47,8 +47,8 @@ def main():
     lo, hi = (int(s) for s in a.seeds.split("-"))
     print("| map | nominal [s] | robust [s] | price | nominal solve [s] | robust solve [s] | "
           "robust refined / verified / corner check passed | worst corner min N_i - eps [N] | "
-          "worst corner max \\|U_i\\| [V] |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "worst corner max \\|U_i\\| [V] | worst corner min mu N_i - \\|F_i\\| [N] |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     with tempfile.TemporaryDirectory() as tmp:
         for name in a.maps.split(","):
             rows = []
@@ -72,9 +72,11 @@ def main():
             worst_n = min((c["min_reaction_margin"] for c in corners), default=float("nan"))
             worst_u = max((c["max_voltage"] for c in corners), default=float("nan"))
             allowance = corners[0]["voltage_allowance"] if corners else float("nan")
+            slips = [c["min_friction_margin"] for c in corners if "min_friction_margin" in c]
+            worst_f = f"{min(slips):.4f}" if slips else "no mu"
             print(f"| {name} | {nd:.3f} | {rd:.3f} | {100 * (rd / nd - 1):+.1f} % | {ns:.2f} | "
                   f"{rs:.2f} | {refined}/{verified}/{passed} of {len(rows)} | {worst_n:.4f} | "
-                  f"{worst_u:.2f} of {allowance:.1f} |", flush=True)
+                  f"{worst_u:.2f} of {allowance:.1f} | {worst_f} |", flush=True)
 
 
 if __name__ == "__main__":

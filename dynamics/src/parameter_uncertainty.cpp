@@ -1,6 +1,7 @@
 #include "omniplan/dynamics/parameter_uncertainty.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/json_fields.hpp"
@@ -97,7 +98,7 @@ ParameterUncertainty parseUncertainty(const json& j, const std::string& field_pa
   jf::requireObject(j, field_path);
   jf::requireKnownKeys(j, field_path,
                        {"mass", "com_height", "com_offset", "yaw_inertia", "motor_c1", "motor_c2",
-                        "voltage_reserve"});
+                        "voltage_reserve", "reaction_reserve", "friction_reserve"});
   ParameterUncertainty u;
   auto length = [&](const char* key, double& out) {
     if (!jf::has(j, key)) return;
@@ -120,6 +121,11 @@ ParameterUncertainty parseUncertainty(const json& j, const std::string& field_pa
   if (jf::has(j, "voltage_reserve"))
     u.voltage_reserve =
         jf::nonNegative(j["voltage_reserve"], jf::join(field_path, "voltage_reserve"));
+  // The closed-loop reserves of the robust rows (docs/robust.md §5): any number ≥ 0 (δ_μ < μ is
+  // the map loader's check).
+  for (const auto& [key, out] : {std::pair{"reaction_reserve", &u.reaction_reserve},
+                                 std::pair{"friction_reserve", &u.friction_reserve}})
+    if (jf::has(j, key)) *out = jf::nonNegative(j[key], jf::join(field_path, key));
   return u;
 }
 
@@ -131,6 +137,8 @@ json toJson(const ParameterUncertainty& u) {
             {"motor_c1", u.motor_c1},
             {"motor_c2", u.motor_c2}};
   if (u.voltage_reserve) j["voltage_reserve"] = *u.voltage_reserve;
+  if (u.reaction_reserve != 0) j["reaction_reserve"] = u.reaction_reserve;
+  if (u.friction_reserve != 0) j["friction_reserve"] = u.friction_reserve;
   return j;
 }
 

@@ -59,9 +59,11 @@ TEST_CASE("bad uncertainty blocks are refused with one line naming the field",
       {R"({"com_offset": 101})", "map.uncertainty.com_offset: must be at most 100 (m)"},
       {R"({"com_height": -1e-3})", "map.uncertainty.com_height: must not be negative"},
       {R"({"voltage_reserve": -1})", "map.uncertainty.voltage_reserve: must not be negative"},
+      {R"({"reaction_reserve": -0.1})", "map.uncertainty.reaction_reserve: must not be negative"},
+      {R"({"friction_reserve": "0.1"})", "map.uncertainty.friction_reserve: must be a number"},
       {R"({"mas": 0.1})",
        "map.uncertainty.mas: unknown field (known: mass, com_height, com_offset, yaw_inertia, "
-       "motor_c1, motor_c2, voltage_reserve)"},
+       "motor_c1, motor_c2, voltage_reserve, reaction_reserve, friction_reserve)"},
   };
   for (const auto& [text, message] : cases) {
     INFO(text);

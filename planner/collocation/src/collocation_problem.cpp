@@ -151,9 +151,11 @@ CollocationTranscription::CollocationTranscription(const Map& map, const Colloca
   d.reaction_rows = setup.condition == ReactionConstraintKind::Exact ? 3 : 6;
   d.friction_rows = d.friction ? 6 : 0;
   if (!map.uncertainty.empty()) {
-    // With μ, the no-slip rows of every vehicle of the box too (docs/robust.md §3.1).
-    d.robust.emplace(*map.vehicle, map.uncertainty, d.reaction_floor, d.voltage_limit,
-                     voltageReserve(map.uncertainty, d.voltage_limit), d.mu,
+    // With μ, the no-slip rows of every vehicle of the box too (docs/robust.md §3.1); the
+    // block's closed-loop reserves tighten these rows only (§5).
+    const ParameterUncertainty& u = map.uncertainty;
+    d.robust.emplace(*map.vehicle, u, d.reaction_floor + u.reaction_reserve, d.voltage_limit,
+                     voltageReserve(u, d.voltage_limit), d.friction ? d.mu - u.friction_reserve : 0,
                      setup.friction_margin_extra);
     d.robust_rows = d.robust->rows();
   }

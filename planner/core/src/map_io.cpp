@@ -314,6 +314,10 @@ void checkUncertainty(const Map& map, const std::string& field_path) {
     throw InputError(
         jf::join(field_path, "voltage_reserve"),
         "must be below map.limits.voltage (" + fmt::format("{:.6g}", map.limits.voltage) + " V)");
+  if (map.limits.friction && !(u.friction_reserve < *map.limits.friction))
+    throw InputError(jf::join(field_path, "friction_reserve"),
+                     "must be below map.limits.friction (mu = " +
+                         fmt::format("{:.6g}", *map.limits.friction) + ")");
   const std::vector<ParameterDeviation> vertices = boxVertices(u);
   for (std::size_t k = 0; k < vertices.size(); ++k) {
     std::string reason;

@@ -117,6 +117,35 @@ TEST_CASE("robust collocation rows: without a block the problem is the nominal o
   for (int row = 0; row < 12 * 4; ++row) REQUIRE(ga[row] == gc[row]);  // the defects
 }
 
+TEST_CASE("robust collocation rows: the closed-loop reserves tighten the robust rows only",
+          "[planner][robust]") {
+  // docs/robust.md §5: reaction_reserve δ_N lifts every robust reaction row's floor, and
+  // friction_reserve δ_μ lowers the robust no-slip rows' μ; nothing else moves.
+  Map map = test::collocationTestMap(true, true);
+  map.uncertainty = test::everyToleranceBox();
+  Map reserved = map;
+  reserved.uncertainty.reaction_reserve = 0.5;
+  reserved.uncertainty.friction_reserve = 0.1;
+  const int K = 4;
+  const CollocationTranscription a(map, robustSetup(map, K)), b(reserved, robustSetup(map, K));
+  REQUIRE(a.constraints() == b.constraints());
+  REQUIRE(a.jacobianNonzeros() == b.jacobianNonzeros());
+  const std::vector<double> x = a.pack(test::straightGuess(map, K, 3.0));
+  const std::vector<double> ga = values(a, x), gb = values(b, x);
+  const RobustConditions rows(*map.vehicle, map.uncertainty, 1, map.limits.voltage, 1,
+                              *map.limits.friction);
+  int shifted = 0, tightened = 0;
+  for (std::size_t r = 0; r < ga.size(); ++r) {
+    if (ga[r] == gb[r]) continue;
+    if (std::abs(ga[r] - gb[r] - 0.5) < 1e-12)
+      ++shifted;
+    else if (gb[r] < ga[r])
+      ++tightened;
+  }
+  CHECK(shifted == (2 * K + 1) * rows.reactionRows());
+  CHECK(tightened == (2 * K + 1) * rows.frictionRows());
+}
+
 TEST_CASE("robust refinement: every corner vehicle keeps N_i >= eps, and it costs time",
           "[planner][robust][collocation]") {
   const Map nominal_map = test::collocationTestMap(false, false);

@@ -76,6 +76,27 @@ TEST_CASE("bad uncertainty blocks in a map are refused with one line", "[map][un
   REQUIRE(outside.rfind("map.uncertainty: the vehicle at box vertex ", 0) == 0);
   REQUIRE(outside.find("less than the reaction margin at rest") != std::string::npos);
   REQUIRE(outside.find('\n') == std::string::npos);
+  REQUIRE(errorOf(with("reaction_reserve", -0.5)) ==
+          "map.uncertainty.reaction_reserve: must not be negative");
+  REQUIRE(errorOf(with("friction_reserve", -0.1)) ==
+          "map.uncertainty.friction_reserve: must not be negative");
+  // Without μ (open_field) a friction reserve has no effect; with μ it must stay below it.
+  REQUIRE(errorOf(with("friction_reserve", 2.0)) == "(no error)");
+  json corridor = json_fields::readFile(kMaps + "/robust/corridor.json", "map");
+  corridor["uncertainty"]["friction_reserve"] = 1.0;
+  REQUIRE(errorOf(corridor) ==
+          "map.uncertainty.friction_reserve: must be below "
+          "map.limits.friction (mu = 1)");
+  corridor["uncertainty"]["friction_reserve"] = 0.1;
+  corridor["uncertainty"]["reaction_reserve"] = 0.25;
+  const Map reserved = mapFromJson(corridor, kMaps + "/robust");
+  REQUIRE(reserved.uncertainty.friction_reserve == 0.1);
+  REQUIRE(reserved.uncertainty.reaction_reserve == 0.25);
+  REQUIRE(toJson(mapFromJson(mapToJson(reserved), kMaps).uncertainty) ==
+          toJson(reserved.uncertainty));
+  // Unset, they stay out of the file (today's files unchanged).
+  REQUIRE_FALSE(
+      toJson(loadMap(kMaps + "/robust/corridor.json").uncertainty).contains("reaction_reserve"));
   json not_object = base;
   not_object["uncertainty"] = 0.1;
   REQUIRE(errorOf(not_object) == "map.uncertainty: must be an object");

@@ -21,6 +21,11 @@ struct ParameterUncertainty {  // the map's "uncertainty" block; all ≥ 0, defa
   // U_reserve [V], voltage kept for feedback: |U_i(p)| ≤ U_max − U_reserve. Unset: 10 % of U_max
   // (voltageReserve).
   std::optional<double> voltage_reserve;
+  // Closed-loop margins of the robust rows only (docs/robust.md §5), room for the tracking
+  // deviations: N_i(p) ≥ ε + reaction_reserve [N] and |F_i(p)| ≤ (μ − friction_reserve) N_i(p)
+  // (friction_reserve: of μ, below it; no effect without μ). Default 0.
+  double reaction_reserve = 0;
+  double friction_reserve = 0;
   bool empty() const;  // every tolerance 0 (the reserve alone makes no box)
 };
 
