@@ -73,21 +73,31 @@ void printCandidates(const PlanResult& r) {
 void printResult(const PlanResult& r, const PlanOutputs& outputs, bool written) {
   printCandidates(r);
   const KinodynamicResult& s = r.search;
-  std::cout << "map " << r.map_name << " (" << r.map_file << ")\nplanner " << s.planner << ", seed "
-            << s.trajectory.seed << ": first solution after " << fixed(s.first_solution_time)
-            << " s, search ended after " << fixed(s.planning_time) << " s, " << s.iterations
-            << " iterations" << (s.stopped_by_time_limit ? " (time limit: not reproducible)" : "")
-            << "\nkinodynamic trajectory: " << fixed(s.trajectory.duration()) << " s, "
-            << s.trajectory.t.size() << " knots (zero-order hold)\n";
-  printVerification("verification (kinodynamic)", r.search_verification->summaryText());
+  std::cout << "map " << r.map_name << " (" << r.map_file << ")\n";
+  if (s.status == KinodynamicStatus::kSolved) {
+    std::cout << "planner " << s.planner << ", seed " << s.trajectory.seed
+              << ": first solution after " << fixed(s.first_solution_time)
+              << " s, search ended after " << fixed(s.planning_time) << " s, " << s.iterations
+              << " iterations" << (s.stopped_by_time_limit ? " (time limit: not reproducible)" : "")
+              << "\nkinodynamic trajectory: " << fixed(s.trajectory.duration()) << " s, "
+              << s.trajectory.t.size() << " knots (zero-order hold)\n";
+    printVerification("verification (kinodynamic)", r.search_verification->summaryText());
+  } else {  // a visibility-graph route's refinement (docs/planning.md §1.3)
+    std::cout << "planner " << s.planner << ": no OMPL search succeeded (" << s.iterations
+              << " iterations in " << fixed(s.planning_time)
+              << " s); the route is a visibility-graph route, not OMPL's\n";
+  }
   if (r.refinement && r.refinement->success) {
     const RefinementResult& f = *r.refinement;
     std::cout << "refined trajectory: " << fixed(r.trajectory.duration()) << " s, "
               << r.trajectory.t.size() << " knots (" << f.iterations << " Ipopt iterations, "
               << f.rounds.size() << " mesh round" << (f.rounds.size() == 1 ? "" : "s") << ", "
               << fixed(f.solve_time) << " s), "
-              << fixed(100 * (1 - r.trajectory.duration() / s.trajectory.duration()), 0)
-              << " % shorter; reaction constraint active (N_i - eps < 0.05 N) at "
+              << (s.status == KinodynamicStatus::kSolved
+                      ? fixed(100 * (1 - r.trajectory.duration() / s.trajectory.duration()), 0) +
+                            " % shorter; "
+                      : std::string())
+              << "reaction constraint active (N_i - eps < 0.05 N) at "
               << fixed(100 * f.active_fraction, 0) << " % of the knots\n";
     printVerification("verification (refined)", r.verification.summaryText());
     if (f.robust)
@@ -174,6 +184,10 @@ void addPlanCommand(CLI::App& app, Runner& run) {
                   "searches (seeds seed, seed+1, ...) when there are geometric candidates, "
                   "instead of --routes (1)")
       ->check(CLI::Range(1, 1000));
+  sub->add_option("--geometric-search-iterations", o.geometric_search_iterations,
+                  "iteration cap of those searches; run again without it when no geometric "
+                  "refinement is kept (20000; 0: none)")
+      ->check(wholeNumber(0, UINT64_MAX));
   sub->add_option("--jobs", o.jobs,
                   "threads of the searches and refinements (0: one per core, default; 1: serial)");
   sub->add_option("--out", a->outputs.trajectory_file, "trajectory file (out/trajectory.json)");

@@ -210,12 +210,17 @@ void choose(PlanResult& result, const PlanOptions& o, bool robust_required) {
   RouteCandidate& c = candidates[static_cast<std::size_t>(chosen)];
   c.chosen = true;
   result.chosen = chosen;
-  // A geometric candidate ran no search: the result's is the fastest verified one (the fallback).
-  const RouteCandidate& searched =
-      c.geometric ? candidates[static_cast<std::size_t>(fastestVerifiedSearch(candidates, false))]
-                  : c;
+  // A geometric candidate ran no search: the result's is the fastest verified one (the fallback),
+  // else the first search's, which found nothing (the result says so).
+  const int fallback = c.geometric ? fastestVerifiedSearch(candidates, false) : chosen;
+  const RouteCandidate& searched = candidates[static_cast<std::size_t>(std::max(fallback, 0))];
   result.search = searched.search;
   result.search_verification = searched.search_verification;
+  if (fallback < 0)
+    result.warning = "no OMPL search succeeded (" + searched.search.planner + ", seed " +
+                     std::to_string(searched.seed) + ": " + searched.skipped +
+                     "); the trajectory is the refinement of a visibility-graph route, not of "
+                     "an OMPL one (docs/planning.md §1.3)";
   // A search not refined because its class was (a geometric route's): that class's refinement.
   const RouteCandidate& refined_for = !c.refinement && c.same_class_as >= 0
                                           ? candidates[static_cast<std::size_t>(c.same_class_as)]
@@ -229,7 +234,7 @@ void choose(PlanResult& result, const PlanOptions& o, bool robust_required) {
     result.trajectory.planner = c.geometric ? c.route.planner : kinodynamic.planner;
     result.trajectory.seed = c.geometric ? o.seed : kinodynamic.seed;
     result.trajectory.planning_time = kinodynamic.planning_time;
-  } else {
+  } else {  // a search's trajectory: `refined` needs one when the kept candidate is geometric
     result.trajectory = kinodynamic;
     result.verification = *c.search_verification;
     // The first refinement that ran and failed says why none is kept.
@@ -286,10 +291,8 @@ ReportCandidate reportRow(const RouteCandidate& c) {
 }  // namespace
 
 int bestCandidate(const std::vector<RouteCandidate>& candidates) {
-  const bool searched = fastestVerifiedSearch(candidates, false) >= 0;  // a fallback exists
-  const int refined = fastestCandidate(candidates, [searched](const RouteCandidate& c) {
-    return keepsRefinement(c) && (searched || !c.geometric) ? c.refinement->trajectory.duration()
-                                                            : kNoDuration;
+  const int refined = fastestCandidate(candidates, [](const RouteCandidate& c) {
+    return keepsRefinement(c) ? c.refinement->trajectory.duration() : kNoDuration;
   });
   if (refined >= 0) return refined;
   // The kinodynamic trajectory of a candidate whose refinement ran (and failed) first, so that
@@ -373,10 +376,18 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
       return;
     }
     KinodynamicOptions options = searchOptions(o, candidate.seed, left);
+    if (candidate.search_cap > 0 &&
+        (options.max_iterations == 0 || candidate.search_cap < options.max_iterations))
+      options.max_iterations = candidate.search_cap;
+    else
+      candidate.search_cap = 0;  // --max-iterations is the tighter cap
     options.progress = inTurn(options.progress);
     candidate.search = planKinodynamic(map, options);
     if (candidate.search.status != KinodynamicStatus::kSolved) {
-      candidate.skipped = "no solution";
+      candidate.skipped = candidate.search_cap > 0 && !candidate.search.stopped_by_time_limit
+                              ? "no solution within the fallback search's " +
+                                    std::to_string(candidate.search_cap) + " iterations"
+                              : "no solution";
       return;
     }
     Trajectory& route = candidate.search.trajectory;
@@ -428,6 +439,7 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     RouteCandidate& candidate = candidates[k];
     candidate.index = static_cast<int>(k);
     candidate.seed = o.seed + k;
+    if (!geometric.empty()) candidate.search_cap = o.geometric_search_iterations;
     tasks.push(guarded([&, k] {
       search(candidates[k]);
       {
@@ -447,6 +459,20 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     candidate.route = geometricRouteTrajectory(map, geometric[j]);
     tasks.push(guarded([&refine, &candidate] { refine(candidate); }));
   }
+  // A verified search's class: the first candidate of the same signature among the geometric
+  // routes and the earlier searches (then it is not refined again).
+  auto assignClass = [&](RouteCandidate& candidate, std::size_t k) {
+    for (std::size_t other_index : classRepresentatives(k, searches, candidates.size())) {
+      const RouteCandidate& other = candidates[other_index];
+      if ((other.geometric || (other.search_verification && other.search_verification->passed)) &&
+          other.signature == candidate.signature) {
+        candidate.same_class_as = static_cast<int>(other_index);
+        candidate.skipped =
+            "same homotopy class as candidate " + std::to_string(candidate.same_class_as);
+        return;
+      }
+    }
+  };
   // In seed order, as each search is done: the first verified candidate of each homotopy class
   // not already among the geometric routes is refined (ahead of the searches still queued).
   for (std::size_t k = 0; k < searches; ++k) {
@@ -457,22 +483,28 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     }
     RouteCandidate& candidate = candidates[k];
     if (!candidate.skipped.empty()) continue;
-    for (std::size_t other_index : classRepresentatives(k, searches, candidates.size())) {
-      const RouteCandidate& other = candidates[other_index];
-      if ((other.geometric || (other.search_verification && other.search_verification->passed)) &&
-          other.signature == candidate.signature) {
-        candidate.same_class_as = static_cast<int>(other_index);
-        break;
-      }
-    }
-    if (candidate.same_class_as >= 0)
-      candidate.skipped =
-          "same homotopy class as candidate " + std::to_string(candidate.same_class_as);
-    else
+    assignClass(candidate, k);
+    if (candidate.same_class_as < 0)
       tasks.push(guarded([&refine, &candidate] { refine(candidate); }), /*front=*/true);
   }
   tasks.finish();
   if (failure) std::rethrow_exception(failure);
+  // No geometric refinement kept: a search cut by the fallback cap runs again with the full
+  // budget, on this thread, in seed order (a decision on the results alone: deterministic).
+  const bool geometric_kept = std::any_of(candidates.begin() + static_cast<long>(searches),
+                                          candidates.end(), keepsRefinement);
+  for (std::size_t k = 0; k < searches && !geometric_kept; ++k) {
+    RouteCandidate& candidate = candidates[k];
+    if (candidate.search_cap == 0 || candidate.search.status == KinodynamicStatus::kSolved ||
+        candidate.search.stopped_by_time_limit)
+      continue;
+    candidate.search_cap = 0;
+    candidate.skipped.clear();
+    search(candidate);
+    if (!candidate.skipped.empty()) continue;
+    assignClass(candidate, k);
+    if (candidate.same_class_as < 0) refine(candidate);
+  }
   choose(result, o, !map.uncertainty.empty());
   addFeedback(map, o, result);  // the gains of a refined trajectory, its closed-loop check
   return result;

@@ -123,7 +123,9 @@ json toJson(const PlanResult& result, const PlanOptions& options, const PlanOutp
             {"planner", planner},
             {"refinement", refinement},
             {"routes", routesJson(result, options)}};
-  if (!solved) return j;
+  if (!result.warning.empty()) j["warning"] = result.warning;
+  // A visibility-graph route's refinement is an answer even when no search solved (§1.3).
+  if (!solved && result.status != PlanStatus::kVerified) return j;
   const bool written = result.status == PlanStatus::kVerified;
   j["stage"] = result.trajectory.stage;
   j["duration"] = result.trajectory.duration();

@@ -39,6 +39,17 @@ double roundDisc(double d, double r) {
   return 2 * std::sqrt(d * d - r * r) + r * (kPi - 2 * std::acos(r / d));
 }
 
+// plan on the post map at K = 30 with generous limits: seconds.
+PlanOptions postPlanOptions(int jobs) {
+  PlanOptions o;
+  o.seed = 1;
+  o.time_limit = 600;
+  o.refine_time_limit = 600;
+  o.intervals = 30;
+  o.jobs = jobs;
+  return o;
+}
+
 }  // namespace
 
 TEST_CASE("geometric routes: segmentClear agrees with dense sampling", "[pipeline][geometric]") {
@@ -123,13 +134,8 @@ TEST_CASE("geometric routes: on every shipped map, clear, distinct, shortest fir
 
 TEST_CASE("geometric routes: plan refines them beside the searches, the same for any jobs",
           "[pipeline][geometric][routes]") {
-  PlanOptions o;
-  o.seed = 1;
-  o.time_limit = 600;
-  o.refine_time_limit = 600;
-  o.intervals = 30;
+  PlanOptions o = postPlanOptions(1);
   o.searches_with_geometric = 2;  // the default is 1 (checked below)
-  o.jobs = 1;
   const PlanResult serial = planTrajectory(postMap(), o);
   o.jobs = 2;
   const PlanResult parallel = planTrajectory(postMap(), o);
@@ -189,4 +195,68 @@ TEST_CASE("geometric routes: plan refines them beside the searches, the same for
   bad.searches_with_geometric = 1;
   bad.geometric_routes = -1;
   CHECK_THROWS_WITH(validate(bad), "--geometric-routes: must be 0 (none) or more");
+}
+
+TEST_CASE("geometric routes: a fallback search cut by its cap, the geometric refinement kept",
+          "[pipeline][geometric][routes]") {
+  PlanOptions o = postPlanOptions(1);
+  o.geometric_search_iterations = 1;  // no search solves in one iteration
+  const PlanResult serial = planTrajectory(postMap(), o);
+  o.jobs = 2;
+  const PlanResult parallel = planTrajectory(postMap(), o);
+  REQUIRE(serial.status == PlanStatus::kVerified);
+  REQUIRE(serial.candidates.size() == 3);
+  const RouteCandidate& fallback = serial.candidates[0];
+  CHECK(fallback.search.status == KinodynamicStatus::kNoSolution);
+  CHECK(fallback.search.iterations == 1);
+  CHECK(fallback.search_cap == 1);
+  CHECK_FALSE(fallback.search.stopped_by_time_limit);
+  CHECK(fallback.skipped == "no solution within the fallback search's 1 iterations");
+  // The kept candidate is a verified geometric refinement, and everything says it is not OMPL's.
+  REQUIRE(serial.chosen >= 1);
+  const RouteCandidate& chosen = serial.candidates[static_cast<std::size_t>(serial.chosen)];
+  CHECK(chosen.geometric);
+  REQUIRE(chosen.refined());
+  CHECK(serial.trajectory.stage == "refined");
+  CHECK(serial.trajectory.planner == "visibility-graph");
+  CHECK(serial.verification.passed);
+  CHECK(serial.trajectory.controls == chosen.refinement->trajectory.controls);
+  CHECK_FALSE(serial.search_verification);
+  CHECK(serial.search.status == KinodynamicStatus::kNoSolution);
+  CHECK(serial.warning.find("no OMPL search succeeded") != std::string::npos);
+  CHECK(serial.warning.find("visibility-graph route") != std::string::npos);
+  CHECK(parallel.chosen == serial.chosen);
+  CHECK(parallel.trajectory.controls == serial.trajectory.controls);
+  // The summary carries the trajectory and the warning; the planner block says no search solved.
+  const nlohmann::json j = toJson(serial, o, {});
+  CHECK(j.at("stage") == "refined");
+  CHECK(j.at("planner").at("solved") == false);
+  CHECK(j.at("warning") == serial.warning);
+  const PlanSummary s = readPlanSummary(j);
+  CHECK_FALSE(s.solved);
+  CHECK(s.candidates[static_cast<std::size_t>(serial.chosen)].source == "visibility-graph");
+  // And the files are written: the result is verified.
+  CHECK(serial.status == PlanStatus::kVerified);
+}
+
+TEST_CASE("geometric routes: without a kept geometric refinement the capped search runs again",
+          "[pipeline][geometric][routes]") {
+  PlanOptions o = postPlanOptions(2);
+  o.refine_time_limit = 1e-9;  // every refinement finds its budget used up: none is kept
+  o.geometric_search_iterations = 1;
+  const PlanResult r = planTrajectory(postMap(), o);
+  REQUIRE(r.candidates.size() == 3);
+  const RouteCandidate& again = r.candidates[0];
+  CHECK(again.search_cap == 0);  // the second run had no cap of its own
+  REQUIRE(again.search.status == KinodynamicStatus::kSolved);
+  CHECK(again.search.iterations > 1);
+  // It is exactly the search without the cap.
+  PlanOptions uncapped = o;
+  uncapped.geometric_search_iterations = 0;
+  const PlanResult direct = planTrajectory(postMap(), uncapped);
+  CHECK(direct.candidates[0].search.trajectory.controls == again.search.trajectory.controls);
+  CHECK(r.status == PlanStatus::kVerified);  // the verified kinodynamic trajectory is kept
+  CHECK(r.chosen == 0);
+  CHECK(r.trajectory.stage == "kinodynamic");
+  CHECK(r.trajectory.controls == again.search.trajectory.controls);
 }

@@ -46,6 +46,11 @@ struct PlanOptions {
   // Searches (seeds seed, seed + 1, ...) when there are geometric candidates, instead of `routes`:
   // the kinodynamic fallback and its seed's own class.
   int searches_with_geometric = 1;
+  // Iteration cap of each of those searches (docs/planning.md §1.3), so the fallback never holds
+  // the plan up for long; deterministic, unlike a time budget. When no geometric refinement is
+  // kept and a search stopped at this cap, it runs again with only --max-iterations and
+  // --time-limit. 0: no cap of its own.
+  unsigned long geometric_search_iterations = 20000;
   int jobs = 0;  // threads of the searches and refinements; 0: one per core, 1: the caller's
   // Replaces the map's "uncertainty" block when set (`plan --uncertainty`, docs/robust.md §1).
   std::optional<ParameterUncertainty> uncertainty;
@@ -81,6 +86,9 @@ struct RouteCandidate {
   // search ran; `route` is its geometry, the refinement's start.
   bool geometric = false;
   Trajectory route;
+  // The iteration cap its search ran with beside the geometric routes (0: none): a search that
+  // stopped at it may run again (PlanOptions::geometric_search_iterations).
+  unsigned long search_cap = 0;
   KinodynamicResult search;  // its trajectory carries its verification when solved
   std::optional<VerificationReport> search_verification;  // when the search solved
   std::string signature;   // homotopySignature of its route (when solved)
@@ -123,10 +131,11 @@ ReactionConstraintKind reactionConstraintFromName(const std::string& name);
 std::string reactionConstraintName(ReactionConstraintKind kind);
 
 // The candidate `plan` keeps (its position in `candidates`): the fastest verified refinement by
-// (duration, position), a geometric candidate's only when some search's trajectory passed
-// verification (it is the result's kinodynamic fallback); without one, the fastest search
-// trajectory that passed verification, among the candidates whose refinement ran if any did; -1
-// when none passed. It decides on the results alone, never on which thread finished first.
+// (duration, position), a geometric candidate's too when no search's trajectory passed
+// verification (the result then says that no OMPL search succeeded); without one, the fastest
+// search trajectory that passed verification, among the candidates whose refinement ran if any
+// did; -1 when none passed. It decides on the results alone, never on which thread finished
+// first.
 int bestCandidate(const std::vector<RouteCandidate>& candidates);
 
 // Plans on `map`. Throws InputError for bad options or an invalid start; every other outcome is
