@@ -168,6 +168,11 @@ void addPlanCommand(CLI::App& app, Runner& run) {
                   "iteration cap of those searches; run again without it when no geometric "
                   "refinement is kept (20000; 0: none)")
       ->check(wholeNumber(0, UINT64_MAX));
+  sub->add_option("--screen-nodes", o.screen_intervals,
+                  "with two or more geometric candidates: K of the coarse solve that picks which "
+                  "to refine (30; 0: refine every candidate)");
+  sub->add_option("--screen-margin", o.screen_margin,
+                  "refine the candidates whose coarse T is within (1 + this) x the least (0.03)");
   sub->add_option("--jobs", o.jobs,
                   "threads of the searches and refinements (0: one per core, default; 1: serial)");
   sub->add_option("--out", a->outputs.trajectory_file, "trajectory file (out/trajectory.json)");

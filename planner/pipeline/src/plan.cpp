@@ -326,6 +326,10 @@ void validate(const PlanOptions& o) {
   if (o.geometric_routes < 0) throw InputError("--geometric-routes", "must be 0 (none) or more");
   if (o.searches_with_geometric < 1) throw InputError("--geometric-searches", "must be at least 1");
   if (o.jobs < 0) throw InputError("--jobs", "must be 0 (one per core) or more");
+  if (o.screen_intervals < 0 || o.screen_intervals == 1)
+    throw InputError("--screen-nodes", "must be 0 (no screening) or at least 2");
+  if (!(std::isfinite(o.screen_margin) && o.screen_margin >= 0))
+    throw InputError("--screen-margin", "must be a number >= 0");
   if (o.improvement_iterations < -1)
     throw InputError("--improvement-iterations", "must be -1 (the search's own rule) or more");
   if (!(o.verification.state_deviation_tolerance >= 0))  // NaN too
@@ -423,6 +427,38 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     checkClosedLoop(map, o, candidate);  // with an uncertainty block
   };
 
+  // Screening (§1.4): one coarse solve, no mesh rounds, its T whether or not it verifies.
+  const bool screening = o.refine && o.screen_intervals >= 2 && geometric.size() >= 2;
+  auto screen = [&](RouteCandidate& candidate) {
+    double left;  // of the same budget as the refinements
+    {
+      std::lock_guard<std::mutex> lock(turn);
+      if (!refinement_start) refinement_start = Clock::now();
+      left = o.refine_time_limit - secondsSince(*refinement_start);
+    }
+    if (!(left > 0)) {
+      candidate.skipped = "the refinement time limit was used up";
+      return;
+    }
+    RefinementOptions options = refinementOptions(o, left);
+    options.intervals = o.screen_intervals;
+    options.max_mesh_rounds = 0;
+    options.progress = nullptr;
+    const RefinementResult coarse = refineTrajectory(
+        map, candidate.geometric ? candidate.route : candidate.search.trajectory, options);
+    candidate.screened = true;
+    if (!coarse.rounds.empty() &&
+        (coarse.rounds.front().ipopt_status == "Solve_Succeeded" ||
+         coarse.rounds.front().ipopt_status == "Solved_To_Acceptable_Level"))
+      candidate.screen_duration = coarse.rounds.front().duration;
+  };
+  auto firstPass = [&](RouteCandidate& candidate) {
+    if (screening)
+      screen(candidate);
+    else
+      refine(candidate);
+  };
+
   TaskQueue tasks(threads > 1 ? threads : 0);
   std::exception_ptr failure;  // of a task on a worker (a bug, or bad input): rethrown here
   auto guarded = [&](auto task) {
@@ -461,7 +497,7 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     candidate.search.planner = canonicalPlannerName(o.planner);
     candidate.signature = geometric[j].signature;
     candidate.route = geometricRouteTrajectory(map, geometric[j]);
-    tasks.push(guarded([&refine, &candidate] { refine(candidate); }));
+    tasks.push(guarded([&firstPass, &candidate] { firstPass(candidate); }));
   }
   // A verified search's class: the first candidate of the same signature among the geometric
   // routes and the earlier searches (then it is not refined again).
@@ -489,10 +525,45 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     if (!candidate.skipped.empty()) continue;
     assignClass(candidate, k);
     if (candidate.same_class_as < 0)
-      tasks.push(guarded([&refine, &candidate] { refine(candidate); }), /*front=*/true);
+      tasks.push(guarded([&firstPass, &candidate] { firstPass(candidate); }), /*front=*/true);
   }
   tasks.finish();
   if (failure) std::rethrow_exception(failure);
+  if (screening) {
+    // Refined: the screened candidates within the margin of the least coarse T, the shortest
+    // first; the other screened ones only when none of those is kept.
+    double least = kNoDuration;
+    for (const RouteCandidate& c : candidates)
+      if (c.screen_duration) least = std::min(least, *c.screen_duration);
+    std::vector<RouteCandidate*> close, far;
+    for (RouteCandidate& c : candidates)
+      if (c.screened)
+        (c.screen_duration && *c.screen_duration <= (1 + o.screen_margin) * least ? close : far)
+            .push_back(&c);
+    auto refineAll = [&](std::vector<RouteCandidate*> group) {
+      std::stable_sort(group.begin(), group.end(),
+                       [](const RouteCandidate* a, const RouteCandidate* b) {
+                         return a->screen_duration.value_or(kNoDuration) <
+                                b->screen_duration.value_or(kNoDuration);
+                       });
+      TaskQueue phase(threads > 1 ? threads : 0);
+      for (RouteCandidate* c : group) phase.push(guarded([&refine, c] { refine(*c); }));
+      phase.finish();
+      if (failure) std::rethrow_exception(failure);
+    };
+    refineAll(close);
+    if (std::none_of(candidates.begin(), candidates.end(), keepsRefinement))
+      refineAll(far);
+    else
+      for (RouteCandidate* c : far)
+        c->skipped =
+            c->screen_duration
+                ? "screened out: T " + fixed(*c->screen_duration) +
+                      " s at K = " + std::to_string(o.screen_intervals) + ", above " +
+                      fixed((1 + o.screen_margin) * least) + " s"
+                : "screened out: the coarse solve at K = " + std::to_string(o.screen_intervals) +
+                      " failed";
+  }
   // No geometric refinement kept: a search cut by the fallback cap runs again with the full
   // budget, on this thread, in seed order (a decision on the results alone: deterministic).
   const bool geometric_kept = std::any_of(candidates.begin() + static_cast<long>(searches),

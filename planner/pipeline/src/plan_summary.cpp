@@ -63,6 +63,7 @@ json routesJson(const PlanResult& result, const PlanOptions& options) {
          {"signature", c.signature},
          {"search_verified", c.search_verification && c.search_verification->passed},
          {"same_class_as", c.same_class_as >= 0 ? json(c.same_class_as) : json()},
+         {"screen_duration", c.screen_duration ? json(*c.screen_duration) : json()},
          {"refined", refined != nullptr},
          {"refine_time", numberOrNull(refined, refined ? refined->solve_time : 0)},
          {"refined_duration",

@@ -195,6 +195,12 @@ TEST_CASE("geometric routes: plan refines them beside the searches, the same for
   bad.searches_with_geometric = 1;
   bad.geometric_routes = -1;
   CHECK_THROWS_WITH(validate(bad), "--geometric-routes: must be 0 (none) or more");
+  bad.geometric_routes = 3;
+  bad.screen_intervals = 1;
+  CHECK_THROWS_WITH(validate(bad), "--screen-nodes: must be 0 (no screening) or at least 2");
+  bad.screen_intervals = 30;
+  bad.screen_margin = -0.1;
+  CHECK_THROWS_WITH(validate(bad), "--screen-margin: must be a number >= 0");
 }
 
 TEST_CASE("geometric routes: a fallback search cut by its cap, the geometric refinement kept",
@@ -259,4 +265,58 @@ TEST_CASE("geometric routes: without a kept geometric refinement the capped sear
   CHECK(r.chosen == 0);
   CHECK(r.trajectory.stage == "kinodynamic");
   CHECK(r.trajectory.controls == again.search.trajectory.controls);
+}
+
+TEST_CASE("geometric routes: screening refines only the candidates within the margin",
+          "[pipeline][geometric][routes]") {
+  // The post just above the line: passing below is shorter and faster (1.56 against 1.80 s).
+  const Map map = loadMap(std::string(OMNIPLAN_TEST_DATA_DIR) + "/pipeline/tiny_post_offset.json");
+  PlanOptions o = postPlanOptions(2);
+  REQUIRE(o.screen_intervals == PlanOptions{}.screen_intervals);
+  const PlanResult screened = planTrajectory(map, o);
+  o.jobs = 1;
+  const PlanResult serial = planTrajectory(map, o);
+  o.screen_intervals = 0;  // every candidate refined: the reference
+  const PlanResult every = planTrajectory(map, o);
+  REQUIRE(screened.status == PlanStatus::kVerified);
+  REQUIRE(every.status == PlanStatus::kVerified);
+  REQUIRE(screened.candidates.size() == 3);  // one search, two visibility-graph routes
+  double least = std::numeric_limits<double>::infinity();
+  for (const RouteCandidate& c : screened.candidates)
+    if (c.screen_duration) least = std::min(least, *c.screen_duration);
+  int skipped = 0;
+  for (const RouteCandidate& c : screened.candidates) {
+    INFO(c.index);
+    if (!c.screened) {
+      CHECK_FALSE(c.screen_duration);
+      continue;
+    }
+    REQUIRE(c.screen_duration);
+    const bool close = *c.screen_duration <= (1 + o.screen_margin) * least;
+    CHECK(c.refinement.has_value() == close);  // one was refined, so the far ones were not
+    if (!close) {
+      CHECK(c.skipped.rfind("screened out: T ", 0) == 0);
+      ++skipped;
+    }
+    // The reference refined it too, and the coarse T is near its refined one.
+    const RouteCandidate& twin = every.candidates[static_cast<std::size_t>(c.index)];
+    REQUIRE(twin.refined());
+    CHECK(*c.screen_duration == Approx(twin.refinement->trajectory.duration()).epsilon(0.05));
+    if (c.refinement)
+      CHECK(c.refinement->trajectory.controls == twin.refinement->trajectory.controls);
+  }
+  CHECK(skipped == 1);  // the slower way round the post
+  // The same answer as refining every candidate, and the same for any jobs.
+  CHECK(screened.chosen == every.chosen);
+  CHECK(screened.trajectory.controls == every.trajectory.controls);
+  CHECK(serial.chosen == screened.chosen);
+  CHECK(serial.trajectory.controls == screened.trajectory.controls);
+  // The summary carries the coarse T.
+  const nlohmann::json j = toJson(screened, o, {});
+  for (const RouteCandidate& c : screened.candidates)
+    CHECK(j.at("routes")
+              .at("candidates")
+              .at(static_cast<std::size_t>(c.index))
+              .at("screen_duration") ==
+          (c.screen_duration ? nlohmann::json(*c.screen_duration) : nlohmann::json()));
 }

@@ -18,7 +18,7 @@ struct GeometricRouteOptions {
   double node_offset = 0.05;      // m of footprint clearance at the graph's nodes round obstacles
   double edge_clearance = 0.01;   // m of footprint clearance every edge keeps (the shortcut's)
   int circle_sides = 12;          // nodes round a circle (a circumscribed regular polygon)
-  double max_length_ratio = 1.3;  // longer than this × the shortest route: not a candidate
+  double max_length_ratio = 1.2;  // longer than this × the shortest route: not a candidate
 };
 
 struct GeometricRoute {

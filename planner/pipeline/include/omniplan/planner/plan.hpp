@@ -51,6 +51,12 @@ struct PlanOptions {
   // kept and a search stopped at this cap, it runs again with only --max-iterations and
   // --time-limit. 0: no cap of its own.
   unsigned long geometric_search_iterations = 20000;
+  // Screening (docs/planning.md §1.4), with two or more geometric candidates: each candidate is
+  // first solved once at this K, without mesh rounds; only those whose coarse T is within
+  // (1 + screen_margin) × the least coarse T are refined (the others too when none of those
+  // verifies). 0: every candidate refined.
+  int screen_intervals = 30;
+  double screen_margin = 0.03;
   int jobs = 0;  // threads of the searches and refinements; 0: one per core, 1: the caller's
   // Replaces the map's "uncertainty" block when set (`plan --uncertainty`, docs/robust.md §1).
   std::optional<ParameterUncertainty> uncertainty;
@@ -94,6 +100,10 @@ struct RouteCandidate {
   std::string signature;   // homotopySignature of its route (when solved)
   int same_class_as = -1;  // an earlier candidate of the same homotopy class: not refined
   std::optional<RefinementResult> refinement;  // when it ran
+  // Screening (PlanOptions::screen_intervals): whether the coarse solve ran, and its T when
+  // Ipopt solved it (verified or not).
+  bool screened = false;
+  std::optional<double> screen_duration;
   // With an uncertainty block, of a refinement that held at the corners open loop.
   std::optional<ClosedLoopReport> closed_loop;
   std::string skipped;  // why it was not refined ("" when it was)
