@@ -214,12 +214,17 @@ void choose(PlanResult& result, const PlanOptions& o, bool robust_required) {
   RouteCandidate& c = candidates[static_cast<std::size_t>(chosen)];
   c.chosen = true;
   result.chosen = chosen;
-  // A geometric candidate ran no search: the result's is the fastest verified one (the fallback).
-  const RouteCandidate& searched =
-      c.geometric ? candidates[static_cast<std::size_t>(fastestVerifiedSearch(candidates, false))]
-                  : c;
+  // A geometric candidate ran no search: the result's is the fastest verified one (the fallback),
+  // else the first search's, which found nothing (the result says so).
+  const int fallback = c.geometric ? fastestVerifiedSearch(candidates, false) : chosen;
+  const RouteCandidate& searched = candidates[static_cast<std::size_t>(std::max(fallback, 0))];
   result.search = searched.search;
   result.search_verification = searched.search_verification;
+  if (fallback < 0)
+    result.warning = "no OMPL search succeeded (" + searched.search.planner + ", seed " +
+                     std::to_string(searched.seed) + ": " + searched.skipped +
+                     "); the trajectory is the refinement of a visibility-graph route, not of "
+                     "an OMPL one (docs/planning.md §1.3)";
   // A search not refined because its class was (a geometric route's): that class's refinement.
   const RouteCandidate& refined_for = !c.refinement && c.same_class_as >= 0
                                           ? candidates[static_cast<std::size_t>(c.same_class_as)]
@@ -233,7 +238,7 @@ void choose(PlanResult& result, const PlanOptions& o, bool robust_required) {
     result.trajectory.planner = c.geometric ? c.route.planner : kinodynamic.planner;
     result.trajectory.seed = c.geometric ? o.seed : kinodynamic.seed;
     result.trajectory.planning_time = kinodynamic.planning_time;
-  } else {
+  } else {  // a search's trajectory: `refined` needs one when the kept candidate is geometric
     result.trajectory = kinodynamic;
     result.verification = *c.search_verification;
     // The first refinement that ran and failed says why none is kept.
@@ -290,10 +295,8 @@ ReportCandidate reportRow(const RouteCandidate& c) {
 }  // namespace
 
 int bestCandidate(const std::vector<RouteCandidate>& candidates) {
-  const bool searched = fastestVerifiedSearch(candidates, false) >= 0;  // a fallback exists
-  const int refined = fastestCandidate(candidates, [searched](const RouteCandidate& c) {
-    return keepsRefinement(c) && (searched || !c.geometric) ? c.refinement->trajectory.duration()
-                                                            : kNoDuration;
+  const int refined = fastestCandidate(candidates, [](const RouteCandidate& c) {
+    return keepsRefinement(c) ? c.refinement->trajectory.duration() : kNoDuration;
   });
   if (refined >= 0) return refined;
   // The kinodynamic trajectory of a candidate whose refinement ran (and failed) first, so that
@@ -323,6 +326,10 @@ void validate(const PlanOptions& o) {
   if (o.geometric_routes < 0) throw InputError("--geometric-routes", "must be 0 (none) or more");
   if (o.searches_with_geometric < 1) throw InputError("--geometric-searches", "must be at least 1");
   if (o.jobs < 0) throw InputError("--jobs", "must be 0 (one per core) or more");
+  if (o.screen_intervals < 0 || o.screen_intervals == 1)
+    throw InputError("--screen-nodes", "must be 0 (no screening) or at least 2");
+  if (!(std::isfinite(o.screen_margin) && o.screen_margin >= 0))
+    throw InputError("--screen-margin", "must be a number >= 0");
   if (o.improvement_iterations < -1)
     throw InputError("--improvement-iterations", "must be -1 (the search's own rule) or more");
   if (!(o.verification.state_deviation_tolerance >= 0))  // NaN too
@@ -377,10 +384,18 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
       return;
     }
     KinodynamicOptions options = searchOptions(o, candidate.seed, left);
+    if (candidate.search_cap > 0 &&
+        (options.max_iterations == 0 || candidate.search_cap < options.max_iterations))
+      options.max_iterations = candidate.search_cap;
+    else
+      candidate.search_cap = 0;  // --max-iterations is the tighter cap
     options.progress = inTurn(options.progress);
     candidate.search = planKinodynamic(map, options);
     if (candidate.search.status != KinodynamicStatus::kSolved) {
-      candidate.skipped = "no solution";
+      candidate.skipped = candidate.search_cap > 0 && !candidate.search.stopped_by_time_limit
+                              ? "no solution within the fallback search's " +
+                                    std::to_string(candidate.search_cap) + " iterations"
+                              : "no solution";
       return;
     }
     Trajectory& route = candidate.search.trajectory;
@@ -412,6 +427,38 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     checkClosedLoop(map, o, candidate);  // with an uncertainty block
   };
 
+  // Screening (§1.4): one coarse solve, no mesh rounds, its T whether or not it verifies.
+  const bool screening = o.refine && o.screen_intervals >= 2 && geometric.size() >= 2;
+  auto screen = [&](RouteCandidate& candidate) {
+    double left;  // of the same budget as the refinements
+    {
+      std::lock_guard<std::mutex> lock(turn);
+      if (!refinement_start) refinement_start = Clock::now();
+      left = o.refine_time_limit - secondsSince(*refinement_start);
+    }
+    if (!(left > 0)) {
+      candidate.skipped = "the refinement time limit was used up";
+      return;
+    }
+    RefinementOptions options = refinementOptions(o, left);
+    options.intervals = o.screen_intervals;
+    options.max_mesh_rounds = 0;
+    options.progress = nullptr;
+    const RefinementResult coarse = refineTrajectory(
+        map, candidate.geometric ? candidate.route : candidate.search.trajectory, options);
+    candidate.screened = true;
+    if (!coarse.rounds.empty() &&
+        (coarse.rounds.front().ipopt_status == "Solve_Succeeded" ||
+         coarse.rounds.front().ipopt_status == "Solved_To_Acceptable_Level"))
+      candidate.screen_duration = coarse.rounds.front().duration;
+  };
+  auto firstPass = [&](RouteCandidate& candidate) {
+    if (screening)
+      screen(candidate);
+    else
+      refine(candidate);
+  };
+
   TaskQueue tasks(threads > 1 ? threads : 0);
   std::exception_ptr failure;  // of a task on a worker (a bug, or bad input): rethrown here
   auto guarded = [&](auto task) {
@@ -432,6 +479,7 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     RouteCandidate& candidate = candidates[k];
     candidate.index = static_cast<int>(k);
     candidate.seed = o.seed + k;
+    if (!geometric.empty()) candidate.search_cap = o.geometric_search_iterations;
     tasks.push(guarded([&, k] {
       search(candidates[k]);
       {
@@ -449,8 +497,22 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     candidate.search.planner = canonicalPlannerName(o.planner);
     candidate.signature = geometric[j].signature;
     candidate.route = geometricRouteTrajectory(map, geometric[j]);
-    tasks.push(guarded([&refine, &candidate] { refine(candidate); }));
+    tasks.push(guarded([&firstPass, &candidate] { firstPass(candidate); }));
   }
+  // A verified search's class: the first candidate of the same signature among the geometric
+  // routes and the earlier searches (then it is not refined again).
+  auto assignClass = [&](RouteCandidate& candidate, std::size_t k) {
+    for (std::size_t other_index : classRepresentatives(k, searches, candidates.size())) {
+      const RouteCandidate& other = candidates[other_index];
+      if ((other.geometric || (other.search_verification && other.search_verification->passed)) &&
+          other.signature == candidate.signature) {
+        candidate.same_class_as = static_cast<int>(other_index);
+        candidate.skipped =
+            "same homotopy class as candidate " + std::to_string(candidate.same_class_as);
+        return;
+      }
+    }
+  };
   // In seed order, as each search is done: the first verified candidate of each homotopy class
   // not already among the geometric routes is refined (ahead of the searches still queued).
   for (std::size_t k = 0; k < searches; ++k) {
@@ -461,22 +523,63 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     }
     RouteCandidate& candidate = candidates[k];
     if (!candidate.skipped.empty()) continue;
-    for (std::size_t other_index : classRepresentatives(k, searches, candidates.size())) {
-      const RouteCandidate& other = candidates[other_index];
-      if ((other.geometric || (other.search_verification && other.search_verification->passed)) &&
-          other.signature == candidate.signature) {
-        candidate.same_class_as = static_cast<int>(other_index);
-        break;
-      }
-    }
-    if (candidate.same_class_as >= 0)
-      candidate.skipped =
-          "same homotopy class as candidate " + std::to_string(candidate.same_class_as);
-    else
-      tasks.push(guarded([&refine, &candidate] { refine(candidate); }), /*front=*/true);
+    assignClass(candidate, k);
+    if (candidate.same_class_as < 0)
+      tasks.push(guarded([&firstPass, &candidate] { firstPass(candidate); }), /*front=*/true);
   }
   tasks.finish();
   if (failure) std::rethrow_exception(failure);
+  if (screening) {
+    // Refined: the screened candidates within the margin of the least coarse T, the shortest
+    // first; the other screened ones only when none of those is kept.
+    double least = kNoDuration;
+    for (const RouteCandidate& c : candidates)
+      if (c.screen_duration) least = std::min(least, *c.screen_duration);
+    std::vector<RouteCandidate*> close, far;
+    for (RouteCandidate& c : candidates)
+      if (c.screened)
+        (c.screen_duration && *c.screen_duration <= (1 + o.screen_margin) * least ? close : far)
+            .push_back(&c);
+    auto refineAll = [&](std::vector<RouteCandidate*> group) {
+      std::stable_sort(group.begin(), group.end(),
+                       [](const RouteCandidate* a, const RouteCandidate* b) {
+                         return a->screen_duration.value_or(kNoDuration) <
+                                b->screen_duration.value_or(kNoDuration);
+                       });
+      TaskQueue phase(threads > 1 ? threads : 0);
+      for (RouteCandidate* c : group) phase.push(guarded([&refine, c] { refine(*c); }));
+      phase.finish();
+      if (failure) std::rethrow_exception(failure);
+    };
+    refineAll(close);
+    if (std::none_of(candidates.begin(), candidates.end(), keepsRefinement))
+      refineAll(far);
+    else
+      for (RouteCandidate* c : far)
+        c->skipped =
+            c->screen_duration
+                ? "screened out: T " + fixed(*c->screen_duration) +
+                      " s at K = " + std::to_string(o.screen_intervals) + ", above " +
+                      fixed((1 + o.screen_margin) * least) + " s"
+                : "screened out: the coarse solve at K = " + std::to_string(o.screen_intervals) +
+                      " failed";
+  }
+  // No geometric refinement kept: a search cut by the fallback cap runs again with the full
+  // budget, on this thread, in seed order (a decision on the results alone: deterministic).
+  const bool geometric_kept = std::any_of(candidates.begin() + static_cast<long>(searches),
+                                          candidates.end(), keepsRefinement);
+  for (std::size_t k = 0; k < searches && !geometric_kept; ++k) {
+    RouteCandidate& candidate = candidates[k];
+    if (candidate.search_cap == 0 || candidate.search.status == KinodynamicStatus::kSolved ||
+        candidate.search.stopped_by_time_limit)
+      continue;
+    candidate.search_cap = 0;
+    candidate.skipped.clear();
+    search(candidate);
+    if (!candidate.skipped.empty()) continue;
+    assignClass(candidate, k);
+    if (candidate.same_class_as < 0) refine(candidate);
+  }
   choose(result, o, !map.uncertainty.empty());
   addFeedback(map, o, result);  // the gains of a refined trajectory, its closed-loop check
   return result;

@@ -63,6 +63,7 @@ json routesJson(const PlanResult& result, const PlanOptions& options) {
          {"signature", c.signature},
          {"search_verified", c.search_verification && c.search_verification->passed},
          {"same_class_as", c.same_class_as >= 0 ? json(c.same_class_as) : json()},
+         {"screen_duration", c.screen_duration ? json(*c.screen_duration) : json()},
          {"refined", refined != nullptr},
          {"refine_time", numberOrNull(refined, refined ? refined->solve_time : 0)},
          {"refined_duration",
@@ -123,7 +124,9 @@ json toJson(const PlanResult& result, const PlanOptions& options, const PlanOutp
             {"planner", planner},
             {"refinement", refinement},
             {"routes", routesJson(result, options)}};
-  if (!solved) return j;
+  if (!result.warning.empty()) j["warning"] = result.warning;
+  // A visibility-graph route's refinement is an answer even when no search solved (§1.3).
+  if (!solved && result.status != PlanStatus::kVerified) return j;
   const bool written = result.status == PlanStatus::kVerified;
   j["stage"] = result.trajectory.stage;
   j["duration"] = result.trajectory.duration();

@@ -39,6 +39,17 @@ double roundDisc(double d, double r) {
   return 2 * std::sqrt(d * d - r * r) + r * (kPi - 2 * std::acos(r / d));
 }
 
+// plan on the post map at K = 30 with generous limits: seconds.
+PlanOptions postPlanOptions(int jobs) {
+  PlanOptions o;
+  o.seed = 1;
+  o.time_limit = 600;
+  o.refine_time_limit = 600;
+  o.intervals = 30;
+  o.jobs = jobs;
+  return o;
+}
+
 }  // namespace
 
 TEST_CASE("geometric routes: segmentClear agrees with dense sampling", "[pipeline][geometric]") {
@@ -123,13 +134,8 @@ TEST_CASE("geometric routes: on every shipped map, clear, distinct, shortest fir
 
 TEST_CASE("geometric routes: plan refines them beside the searches, the same for any jobs",
           "[pipeline][geometric][routes]") {
-  PlanOptions o;
-  o.seed = 1;
-  o.time_limit = 600;
-  o.refine_time_limit = 600;
-  o.intervals = 30;
+  PlanOptions o = postPlanOptions(1);
   o.searches_with_geometric = 2;  // the default is 1 (checked below)
-  o.jobs = 1;
   const PlanResult serial = planTrajectory(postMap(), o);
   o.jobs = 2;
   const PlanResult parallel = planTrajectory(postMap(), o);
@@ -189,4 +195,128 @@ TEST_CASE("geometric routes: plan refines them beside the searches, the same for
   bad.searches_with_geometric = 1;
   bad.geometric_routes = -1;
   CHECK_THROWS_WITH(validate(bad), "--geometric-routes: must be 0 (none) or more");
+  bad.geometric_routes = 3;
+  bad.screen_intervals = 1;
+  CHECK_THROWS_WITH(validate(bad), "--screen-nodes: must be 0 (no screening) or at least 2");
+  bad.screen_intervals = 30;
+  bad.screen_margin = -0.1;
+  CHECK_THROWS_WITH(validate(bad), "--screen-margin: must be a number >= 0");
+}
+
+TEST_CASE("geometric routes: a fallback search cut by its cap, the geometric refinement kept",
+          "[pipeline][geometric][routes]") {
+  PlanOptions o = postPlanOptions(1);
+  o.geometric_search_iterations = 1;  // no search solves in one iteration
+  const PlanResult serial = planTrajectory(postMap(), o);
+  o.jobs = 2;
+  const PlanResult parallel = planTrajectory(postMap(), o);
+  REQUIRE(serial.status == PlanStatus::kVerified);
+  REQUIRE(serial.candidates.size() == 3);
+  const RouteCandidate& fallback = serial.candidates[0];
+  CHECK(fallback.search.status == KinodynamicStatus::kNoSolution);
+  CHECK(fallback.search.iterations == 1);
+  CHECK(fallback.search_cap == 1);
+  CHECK_FALSE(fallback.search.stopped_by_time_limit);
+  CHECK(fallback.skipped == "no solution within the fallback search's 1 iterations");
+  // The kept candidate is a verified geometric refinement, and everything says it is not OMPL's.
+  REQUIRE(serial.chosen >= 1);
+  const RouteCandidate& chosen = serial.candidates[static_cast<std::size_t>(serial.chosen)];
+  CHECK(chosen.geometric);
+  REQUIRE(chosen.refined());
+  CHECK(serial.trajectory.stage == "refined");
+  CHECK(serial.trajectory.planner == "visibility-graph");
+  CHECK(serial.verification.passed);
+  CHECK(serial.trajectory.controls == chosen.refinement->trajectory.controls);
+  CHECK_FALSE(serial.search_verification);
+  CHECK(serial.search.status == KinodynamicStatus::kNoSolution);
+  CHECK(serial.warning.find("no OMPL search succeeded") != std::string::npos);
+  CHECK(serial.warning.find("visibility-graph route") != std::string::npos);
+  CHECK(parallel.chosen == serial.chosen);
+  CHECK(parallel.trajectory.controls == serial.trajectory.controls);
+  // The summary carries the trajectory and the warning; the planner block says no search solved.
+  const nlohmann::json j = toJson(serial, o, {});
+  CHECK(j.at("stage") == "refined");
+  CHECK(j.at("planner").at("solved") == false);
+  CHECK(j.at("warning") == serial.warning);
+  const PlanSummary s = readPlanSummary(j);
+  CHECK_FALSE(s.solved);
+  CHECK(s.candidates[static_cast<std::size_t>(serial.chosen)].source == "visibility-graph");
+  // And the files are written: the result is verified.
+  CHECK(serial.status == PlanStatus::kVerified);
+}
+
+TEST_CASE("geometric routes: without a kept geometric refinement the capped search runs again",
+          "[pipeline][geometric][routes]") {
+  PlanOptions o = postPlanOptions(2);
+  o.refine_time_limit = 1e-9;  // every refinement finds its budget used up: none is kept
+  o.geometric_search_iterations = 1;
+  const PlanResult r = planTrajectory(postMap(), o);
+  REQUIRE(r.candidates.size() == 3);
+  const RouteCandidate& again = r.candidates[0];
+  CHECK(again.search_cap == 0);  // the second run had no cap of its own
+  REQUIRE(again.search.status == KinodynamicStatus::kSolved);
+  CHECK(again.search.iterations > 1);
+  // It is exactly the search without the cap.
+  PlanOptions uncapped = o;
+  uncapped.geometric_search_iterations = 0;
+  const PlanResult direct = planTrajectory(postMap(), uncapped);
+  CHECK(direct.candidates[0].search.trajectory.controls == again.search.trajectory.controls);
+  CHECK(r.status == PlanStatus::kVerified);  // the verified kinodynamic trajectory is kept
+  CHECK(r.chosen == 0);
+  CHECK(r.trajectory.stage == "kinodynamic");
+  CHECK(r.trajectory.controls == again.search.trajectory.controls);
+}
+
+TEST_CASE("geometric routes: screening refines only the candidates within the margin",
+          "[pipeline][geometric][routes]") {
+  // The post just above the line: passing below is shorter and faster (1.56 against 1.80 s).
+  const Map map = loadMap(std::string(OMNIPLAN_TEST_DATA_DIR) + "/pipeline/tiny_post_offset.json");
+  PlanOptions o = postPlanOptions(2);
+  REQUIRE(o.screen_intervals == PlanOptions{}.screen_intervals);
+  const PlanResult screened = planTrajectory(map, o);
+  o.jobs = 1;
+  const PlanResult serial = planTrajectory(map, o);
+  o.screen_intervals = 0;  // every candidate refined: the reference
+  const PlanResult every = planTrajectory(map, o);
+  REQUIRE(screened.status == PlanStatus::kVerified);
+  REQUIRE(every.status == PlanStatus::kVerified);
+  REQUIRE(screened.candidates.size() == 3);  // one search, two visibility-graph routes
+  double least = std::numeric_limits<double>::infinity();
+  for (const RouteCandidate& c : screened.candidates)
+    if (c.screen_duration) least = std::min(least, *c.screen_duration);
+  int skipped = 0;
+  for (const RouteCandidate& c : screened.candidates) {
+    INFO(c.index);
+    if (!c.screened) {
+      CHECK_FALSE(c.screen_duration);
+      continue;
+    }
+    REQUIRE(c.screen_duration);
+    const bool close = *c.screen_duration <= (1 + o.screen_margin) * least;
+    CHECK(c.refinement.has_value() == close);  // one was refined, so the far ones were not
+    if (!close) {
+      CHECK(c.skipped.rfind("screened out: T ", 0) == 0);
+      ++skipped;
+    }
+    // The reference refined it too, and the coarse T is near its refined one.
+    const RouteCandidate& twin = every.candidates[static_cast<std::size_t>(c.index)];
+    REQUIRE(twin.refined());
+    CHECK(*c.screen_duration == Approx(twin.refinement->trajectory.duration()).epsilon(0.05));
+    if (c.refinement)
+      CHECK(c.refinement->trajectory.controls == twin.refinement->trajectory.controls);
+  }
+  CHECK(skipped == 1);  // the slower way round the post
+  // The same answer as refining every candidate, and the same for any jobs.
+  CHECK(screened.chosen == every.chosen);
+  CHECK(screened.trajectory.controls == every.trajectory.controls);
+  CHECK(serial.chosen == screened.chosen);
+  CHECK(serial.trajectory.controls == screened.trajectory.controls);
+  // The summary carries the coarse T.
+  const nlohmann::json j = toJson(screened, o, {});
+  for (const RouteCandidate& c : screened.candidates)
+    CHECK(j.at("routes")
+              .at("candidates")
+              .at(static_cast<std::size_t>(c.index))
+              .at("screen_duration") ==
+          (c.screen_duration ? nlohmann::json(*c.screen_duration) : nlohmann::json()));
 }
