@@ -8,15 +8,11 @@
 
 namespace omniplan {
 
-namespace {
-
-// The body-frame acceleration of S: d/dt of R(θ)(v1, v2) is R(θ)(v̇1 − θ' v2, v̇2 + θ' v1).
-Eigen::Vector2d bodyAcceleration(const Vehicle& vehicle, const Vec3& v, const Vec3& vdot_value) {
+Eigen::Vector2d accelerationOfSInPlatformFrame(const Vehicle& vehicle, const Vec3& v,
+                                               const Vec3& vdot_value) {
   const double yaw_rate = v(2) / vehicle.lambda();
   return {vdot_value(0) - yaw_rate * v(1), vdot_value(1) + yaw_rate * v(0)};
 }
-
-}  // namespace
 
 const char* motionLimitName(MotionLimitKind kind) {
   switch (kind) {
@@ -45,7 +41,7 @@ double yawRate(const Vehicle& vehicle, const Vec3& v) {
 }
 
 double accelerationOfS(const Vehicle& vehicle, const Vec3& v, const Vec3& U) {
-  return bodyAcceleration(vehicle, v, vdot(vehicle, v, U)).norm();
+  return accelerationOfSInPlatformFrame(vehicle, v, vdot(vehicle, v, U)).norm();
 }
 
 double yawAcceleration(const Vehicle& vehicle, const Vec3& v, const Vec3& U) {
@@ -85,7 +81,7 @@ LimitMargin motionLimitMargin(const Vehicle& vehicle, MotionLimitKind kind, doub
     case MotionLimitKind::kAcceleration: {
       Mat3 dvdot_dv, dvdot_dU;
       vdotJacobian(vehicle, v, dvdot_dv, dvdot_dU);
-      const Eigen::Vector2d q = bodyAcceleration(vehicle, v, vdot(vehicle, v, U));
+      const Eigen::Vector2d q = accelerationOfSInPlatformFrame(vehicle, v, vdot(vehicle, v, U));
       Eigen::Matrix<double, 2, 3> dq_dv = dvdot_dv.topRows<2>();
       dq_dv(0, 1) -= v(2) * inv_lambda;
       dq_dv(0, 2) -= v(1) * inv_lambda;
@@ -125,7 +121,7 @@ Mat6 motionLimitHessian(const Vehicle& vehicle, MotionLimitKind kind, double max
       // linear in U.
       Mat3 dvdot_dv, dvdot_dU;
       vdotJacobian(vehicle, v, dvdot_dv, dvdot_dU);
-      const Eigen::Vector2d q = bodyAcceleration(vehicle, v, vdot(vehicle, v, U));
+      const Eigen::Vector2d q = accelerationOfSInPlatformFrame(vehicle, v, vdot(vehicle, v, U));
       Eigen::Matrix<double, 2, 6> J;
       J.leftCols<3>() = dvdot_dv.topRows<2>();
       J.rightCols<3>() = dvdot_dU.topRows<2>();

@@ -35,6 +35,13 @@ TEST_CASE("motion limit margins: values, gradients and Hessians", "[constraints]
     };
     const double accel_fd = ((world_velocity(dt) - world_velocity(-dt)) / (2 * dt)).norm();
     CHECK(accelerationOfS(vehicle, v, U) == Approx(accel_fd).epsilon(1e-6));
+    // The vector too (the path profile's acceleration caps use it): R(θ) times it.
+    const Eigen::Vector2d world_accel_fd = (world_velocity(dt) - world_velocity(-dt)) / (2 * dt);
+    const Eigen::Vector2d platform =
+        accelerationOfSInPlatformFrame(vehicle, v, vdot(vehicle, v, U));
+    const Eigen::Vector2d world(platform(0) * std::cos(theta) - platform(1) * std::sin(theta),
+                                platform(0) * std::sin(theta) + platform(1) * std::cos(theta));
+    CHECK((world - world_accel_fd).norm() < 1e-6 * (1 + world_accel_fd.norm()));
     CHECK(speedOfS(v) == Approx(poseRate(vehicle, theta, v).head<2>().norm()));
     CHECK(yawRate(vehicle, v) == Approx(poseRate(vehicle, theta, v)(2)));
 

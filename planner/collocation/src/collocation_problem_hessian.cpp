@@ -166,6 +166,26 @@ void CollocationTranscription::Impl::hessianEntries(Sink& out) const {
       for (const auto& rc :
            {std::make_pair(kY, kX), std::make_pair(kTheta, kX), std::make_pair(kTheta, kY)})
         out.add(base + rc.first, base + rc.second, H[p](rc.first, rc.second));
+    if (tasks.hasVoltageCurvature()) {  // acceleration caps: v–U and the U–U off the diagonal
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+          const double h = H[p](kU + a, kV + b);
+          if (knot) {
+            out.add(base + kU + a, base + kV + b, h);
+          } else {  // the midpoint's voltage is half of each neighbouring knot's
+            out.add(base + kV + b, pointIndex(p - 1) + kU + a, 0.5 * h);
+            out.add(pointIndex(p + 1) + kU + a, base + kV + b, 0.5 * h);
+          }
+        }
+      if (knot)
+        for (int a = 1; a < 3; ++a)
+          for (int b = 0; b < a; ++b) {
+            double h = H[p](kU + a, kU + b);
+            if (p > 0) h += 0.25 * H[p - 1](kU + a, kU + b);
+            if (p + 1 < P) h += 0.25 * H[p + 1](kU + a, kU + b);
+            out.add(base + kU + a, base + kU + b, h);
+          }
+    }
     // T–z entries: the duration of the point's interval (a knot's: the one ending there; knot
     // 0: interval 0), and at a waypoint knot also the next segment's, with the next midpoint's
     // voltage terms.
@@ -194,6 +214,13 @@ void CollocationTranscription::Impl::hessianEntries(Sink& out) const {
     for (int a = 0; a < 3; ++a)
       out.add(knotIndex(k + 1) + kU + a, knotIndex(k) + kU + a,
               rate_cross[k] + 0.25 * H[2 * k + 1](kU + a, kU + a));
+  if (tasks.hasVoltageCurvature())  // the rest of the midpoints' U–U blocks between the knots
+    for (int k = 0; k < K; ++k)
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b)
+          if (a != b)
+            out.add(knotIndex(k + 1) + kU + a, knotIndex(k) + kU + b,
+                    0.25 * H[2 * k + 1](kU + a, kU + b));
   for (int p = 1; p < P; ++p) {
     for (int q = 0; q < Q; ++q) {
       const Vec3& block = angle_block[(p - 1) * Q + q];

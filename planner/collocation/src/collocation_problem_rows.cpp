@@ -212,13 +212,14 @@ void CollocationTranscription::Impl::goalRows(const double* x, Sink& out) const 
   }
 }
 
-// Point p's task rows (the last of its path rows): every column is the point's own state.
+// Point p's task rows (the last of its path rows): every column is the point's own (x, v, U),
+// a midpoint's voltages the knots' mean.
 template <class Sink>
 void CollocationTranscription::Impl::taskRows(const CollocationPoint& z, int p, Sink& out) const {
   int row = pathRowStart(p + 1) - tasks.rowCount(p);
   for (int r = 0; r < tasks.rowCount(p); ++r, ++row) {
     const CollocationTaskRows::Row t = tasks.row(p, r, z);
-    for (int i = 0; i < t.count; ++i) out.add(row, pointIndex(p) + t.columns[i], t.gradient[i]);
+    for (int i = 0; i < t.count; ++i) addPointColumn(out, row, p, t.columns[i], t.gradient[i]);
     out.value(row, t.value);
   }
 }

@@ -10,6 +10,8 @@ CollocationTaskRows::CollocationTaskRows(const Map& map, double clearance_margin
     : vehicle_(map.vehicle),
       active_(!isSingleMove(map)),
       max_speed_(map.limits.motion.max_speed.value_or(0)),
+      max_acceleration_(map.limits.motion.max_acceleration.value_or(0)),
+      max_yaw_acceleration_(map.limits.motion.max_yaw_acceleration.value_or(0)),
       clearance_margin_(clearance_margin),
       point_segments_(point_segments) {
   if (!point_segments_.empty() && static_cast<int>(point_segments_.size()) != points)
@@ -27,7 +29,8 @@ CollocationTaskRows::CollocationTaskRows(const Map& map, double clearance_margin
 int CollocationTaskRows::rowCount(int p) const {
   if (!active_) return 0;
   const int s = segmentOf(p);
-  return (max_speed_ > 0 ? 1 : 0) + headingRowCount(headings_[s]) +
+  return (max_speed_ > 0 ? 1 : 0) + (max_acceleration_ > 0 ? 1 : 0) +
+         (max_yaw_acceleration_ > 0 ? 1 : 0) + headingRowCount(headings_[s]) +
          (p > 0 ? keep_in_[s].rowCount() : 0);
 }
 
@@ -47,6 +50,20 @@ CollocationTaskRows::Row CollocationTaskRows::row(int p, int r, const Collocatio
       out.value = m.value;
       add(kV, m.d_v(0));
       add(kV + 1, m.d_v(1));
+      return out;
+    }
+    --r;
+  }
+  // The acceleration caps at v̇(v, U): (max² − q²)/(2 max) ≥ 0 on the (v, U) columns.
+  for (const auto& [kind, max] :
+       {std::make_pair(MotionLimitKind::kAcceleration, max_acceleration_),
+        std::make_pair(MotionLimitKind::kYawAcceleration, max_yaw_acceleration_)}) {
+    if (!(max > 0)) continue;
+    if (r == 0) {
+      const LimitMargin m = motionLimitMargin(*vehicle_, kind, max, v, z.segment<3>(kU));
+      out.value = m.value;
+      for (int i = 0; i < 3; ++i) add(kV + i, m.d_v(i));
+      for (int i = 0; i < 3; ++i) add(kU + i, m.d_U(i));
       return out;
     }
     --r;
@@ -87,6 +104,14 @@ void CollocationTaskRows::addHessian(int p, const CollocationPoint& z, const dou
   if (max_speed_ > 0) {
     H(kV, kV) -= *l / max_speed_;
     H(kV + 1, kV + 1) -= *l / max_speed_;
+    ++l;
+  }
+  for (const auto& [kind, max] :
+       {std::make_pair(MotionLimitKind::kAcceleration, max_acceleration_),
+        std::make_pair(MotionLimitKind::kYawAcceleration, max_yaw_acceleration_)}) {
+    if (!(max > 0)) continue;
+    H.block<6, 6>(kV, kV) +=
+        *l * motionLimitHessian(*vehicle_, kind, max, z.segment<3>(kV), z.segment<3>(kU));
     ++l;
   }
   const HeadingRule& rule = headings_[segmentOf(p)];

@@ -181,6 +181,7 @@ struct SegmentSearch {
   bool solved = false;
   bool approximate = false;
   bool stopped_by_time = false;
+  bool dead_end = false;  // the tree never grew past its start (see kDeadEndIterations)
   unsigned long iterations = 0, first_solution_iteration = 0;
   double first_solution_time = 0;  // s since the whole search started
   double goal_distance = std::numeric_limits<double>::infinity();
@@ -193,7 +194,8 @@ struct SegmentSearch {
 SegmentSearch searchSegment(const Map& segment_map, const KinodynamicOptions& options,
                             unsigned long seed, double time_limit, unsigned long max_iterations,
                             std::chrono::steady_clock::time_point start,
-                            const std::string& planner_name, double progress_offset_iterations) {
+                            const std::string& planner_name, double progress_offset_iterations,
+                            unsigned long dead_end_iterations) {
   SegmentSearch out;
   std::unique_lock<std::mutex> construction(omplConstructionTurn());
   seedOmpl(seed);  // before any OMPL object of this segment exists
@@ -212,6 +214,10 @@ SegmentSearch searchSegment(const Map& segment_map, const KinodynamicOptions& op
     if (construction.owns_lock()) construction.unlock();  // every generator is built
     const unsigned long iteration = ++counters.iterations;
     if (max_iterations > 0 && iteration >= max_iterations) return true;
+    if (dead_end_iterations > 0 && iteration >= dead_end_iterations && counters.goal_tests == 0) {
+      out.dead_end = true;
+      return true;
+    }
     if (counters.first_solution_iteration > 0) {
       if (!improves) return true;
       const auto extra =
@@ -324,18 +330,28 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
   // one before it again with another seed (a few times per run): the state a waypoint was
   // reached in can be a dead end (inside a gate, moving at a wall).
   constexpr int kMaxBacktracks = 3;
+  // A segment whose tree is still its start alone after this many iterations starts in a dead
+  // end (every control leaves a rule at once: e.g. too fast to keep pointing at the target):
+  // it backtracks at once instead of spending its share of the time. Such retries cost little
+  // and have their own count.
+  constexpr unsigned long kDeadEndIterations = 20000;
+  constexpr int kMaxDeadEndBacktracks = 10;
   std::vector<SegmentSearch> found;
   std::vector<unsigned long> attempts(segments, 0);
-  int backtracks = 0;
+  int backtracks = 0, dead_end_backtracks = 0;
   unsigned long iterations = 0;
   result.goal_distance = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < segments;) {
     const PlanarState from = k == 0 ? start_state : found[k - 1].trajectory.states.back();
     const Map segment_map = segmentMap(map, k, from);
     // What is left of the budgets, shared equally by the segments still to plan: time a segment
-    // does not use goes to the later ones.
+    // does not use goes to the later ones. A segment with no retry to fall back on (the first,
+    // or the retries used up) may use all of the time left: ending at its share would end the
+    // run with no solution, and a segment before a waypoint stops at its first solution anyway.
     const std::size_t left = segments - k;
-    const double time_limit = elapsed() + (options.time_limit - elapsed()) / left;
+    const bool can_backtrack = k > 0 && backtracks < kMaxBacktracks;
+    const double time_limit =
+        can_backtrack ? elapsed() + (options.time_limit - elapsed()) / left : options.time_limit;
     const unsigned long used = std::min(iterations, options.max_iterations);
     const unsigned long max_iterations =
         options.max_iterations > 0 ? std::max(1ul, (options.max_iterations - used) / left) : 0;
@@ -351,7 +367,8 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
     SegmentSearch search;
     try {
       search = searchSegment(segment_map, segment_options, seed, time_limit, max_iterations, start,
-                             result.planner, static_cast<double>(iterations));
+                             result.planner, static_cast<double>(iterations),
+                             k > 0 ? kDeadEndIterations : 0);
     } catch (const InputError& e) {
       if (k == 0) throw;
       throw InputError("waypoints[" + std::to_string(k - 1) + "]",
@@ -365,8 +382,11 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
     iterations += search.iterations;
     result.stopped_by_time_limit = result.stopped_by_time_limit || search.stopped_by_time;
     result.goal_distance = search.goal_distance;
-    if (!search.solved && k > 0 && backtracks < kMaxBacktracks && elapsed() < options.time_limit) {
-      ++backtracks;
+    if (search.dead_end) ++result.dead_ends;
+    const bool retry =
+        search.dead_end ? dead_end_backtracks < kMaxDeadEndBacktracks : backtracks < kMaxBacktracks;
+    if (!search.solved && k > 0 && retry && elapsed() < options.time_limit) {
+      ++(search.dead_end ? dead_end_backtracks : backtracks);
       --k;
       ++attempts[k];
       found.pop_back();

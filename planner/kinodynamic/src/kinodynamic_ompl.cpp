@@ -440,6 +440,7 @@ bool Goal::isSatisfied(const ob::State* state, double* distance) const {
   const bool satisfied =
       goalSatisfied(goalError(model_->vehicle(), model_->map().goal, readPlanar(state)), tolerance_,
                     model_->map().goal.stop);
+  if (counters_) ++counters_->goal_tests;
   if (satisfied && counters_) {
     if (counters_->first_solution_iteration == 0) {
       counters_->first_solution_iteration = std::max(1ul, counters_->iterations);

@@ -95,6 +95,9 @@ struct SearchCounters {
   unsigned long first_solution_iteration = 0;                      // 0: none yet
   double first_solution_time = 0;                                  // s since start
   double best_duration = std::numeric_limits<double>::infinity();  // of exact solutions, s
+  // States the planner tested against the goal: every state it adds to its tree (0 while the
+  // tree is the start alone).
+  unsigned long goal_tests = 0;
 };
 
 class Propagator : public oc::StatePropagator {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "omniplan/constraints/input_ranges.hpp"
+#include "omniplan/constraints/motion_limits.hpp"
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
@@ -222,10 +223,9 @@ PathVelocityMap pathVelocityMap(const Vehicle& vehicle, const PathPoint& point) 
 MotionQuantities motionQuantities(const Vehicle& vehicle, const Vec3& v, const Vec3& U) {
   const Vec3 dv = vdot(vehicle, v, U);
   MotionQuantities q;
-  q.speed = std::hypot(v(0), v(1));
-  q.yaw_rate = v(2) / vehicle.lambda();
-  // d/dt R(θ)(v1, v2) = R(θ)[(v̇1, v̇2) + θ̇ (−v2, v1)] (docs/model.md §2).
-  q.acceleration = Eigen::Vector2d(dv(0) - q.yaw_rate * v(1), dv(1) + q.yaw_rate * v(0));
+  q.speed = speedOfS(v);
+  q.yaw_rate = yawRate(vehicle, v);
+  q.acceleration = accelerationOfSInPlatformFrame(vehicle, v, dv);
   q.yaw_acceleration = dv(2) / vehicle.lambda();
   return q;
 }

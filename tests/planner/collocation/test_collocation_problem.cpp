@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "collocation_problem.hpp"
+#include "omniplan/constraints/motion_limits.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "test_collocation_support.hpp"
 #include "test_support/uncertainty_box.hpp"
@@ -236,6 +237,62 @@ TEST_CASE("collocation: Jacobian and Hessian match finite differences", "[planne
   SECTION("waypoints at knots, three segments") {
     checkDerivatives(waypointMap(), ReactionConstraintKind::Exact);
   }
+  // The acceleration caps through v̇(v, U): v–U and U–U terms, a midpoint's voltages the knots'
+  // mean (caps far below the guess's accelerations, so the multipliers matter).
+  SECTION("max_acceleration and max_yaw_acceleration rows") {
+    Map map = taskMap(HeadingRuleKind::kFixed);
+    map.limits.motion.max_acceleration = 0.8;
+    map.limits.motion.max_yaw_acceleration = 1.5;
+    checkDerivatives(map, ReactionConstraintKind::Exact);
+  }
+  SECTION("acceleration caps with waypoints, ball condition") {
+    Map map = waypointMap();
+    map.limits.motion.max_acceleration = 0.8;
+    map.limits.motion.max_yaw_acceleration = 1.5;
+    checkDerivatives(map, ReactionConstraintKind::Ball);
+  }
+}
+
+TEST_CASE("collocation: acceleration-cap rows at every point are the caps' margins",
+          "[planner][collocation]") {
+  const int K = 3;
+  Map map = taskMap(HeadingRuleKind::kFree);
+  map.keep_in.clear();
+  map.limits.motion.max_yaw_rate.reset();
+  const CollocationSetup setup = setupFor(map, K, ReactionConstraintKind::Exact);
+  Map capped = map;
+  capped.limits.motion.max_acceleration = 0.8;
+  capped.limits.motion.max_yaw_acceleration = 1.5;
+  const CollocationTranscription plain(map, setup), problem(capped, setup);
+  // Two rows more per point (knots and midpoints), after its speed row.
+  REQUIRE(problem.constraints() - plain.constraints() == 2 * (2 * K + 1));
+  const CollocationGuess guess = straightGuess(map, K, 3.0);
+  const std::vector<double> x = perturbed(problem, guess, 11);
+  std::vector<double> g(problem.constraints()), g_plain(plain.constraints());
+  problem.constraintValues(x.data(), g.data());
+  plain.constraintValues(x.data(), g_plain.data());
+  // The values another way: the physical acceleration of S and θ'' from v̇ at each point (a
+  // midpoint's voltage the mean of its knots'), through (max² − q²)/(2 max). The rows of a point
+  // are the last of its path rows: find them as the values the plain problem lacks.
+  std::vector<double> expected;
+  const int stride = 15;
+  for (int p = 0; p < 2 * K + 1; ++p) {
+    const int base = stride * (p / 2) + (p % 2 ? 9 : 0);
+    const Vec3 v(x[base + 3], x[base + 4], x[base + 5]);
+    Vec3 U;
+    for (int i = 0; i < 3; ++i)
+      U(i) = p % 2 ? 0.5 * (x[stride * (p / 2) + 6 + i] + x[stride * (p / 2 + 1) + 6 + i])
+                   : x[base + 6 + i];
+    const double a = accelerationOfS(*map.vehicle, v, U);
+    const double w = yawAcceleration(*map.vehicle, v, U);
+    expected.push_back((0.8 * 0.8 - a * a) / (2 * 0.8));
+    expected.push_back((1.5 * 1.5 - w * w) / (2 * 1.5));
+  }
+  // Every expected value appears among the capped problem's rows, in order.
+  std::size_t found = 0;
+  for (std::size_t r = 0; r < g.size() && found < expected.size(); ++r)
+    if (std::abs(g[r] - expected[found]) < 1e-9 * (1 + std::abs(expected[found]))) ++found;
+  CHECK(found == expected.size());
 }
 
 TEST_CASE("collocation: waypoint knots with their segment durations and bounds",

@@ -46,6 +46,16 @@ bool isValidState(const ko::Problem& p, const PlanarState& s) {
   return valid;
 }
 
+// Seed `seed`, ended by the iteration budgets alone (deterministic).
+KinodynamicOptions budgetedOptions(unsigned long seed) {
+  KinodynamicOptions options;
+  options.seed = seed;
+  options.time_limit = 600;  // never reached: the budgets end every segment's search
+  options.min_improvement_iterations = 3000;
+  options.improvement_ratio = 0;
+  return options;
+}
+
 }  // namespace
 
 TEST_CASE("validity rejects a state over a speed or yaw-rate limit", "[kinodynamic][tasks]") {
@@ -171,11 +181,7 @@ TEST_CASE("segment by segment: the waypoints are passed in order, stopping where
   halt.position_tolerance = 0.12;
   halt.stop = true;
   map.waypoints = {pass, halt};
-  KinodynamicOptions options;
-  options.seed = 2;
-  options.time_limit = 600;  // never reached: the budgets end every segment's search
-  options.min_improvement_iterations = 3000;
-  options.improvement_ratio = 0;
+  const KinodynamicOptions options = budgetedOptions(2);
   const KinodynamicResult result = planKinodynamic(map, options);
   REQUIRE(result.status == KinodynamicStatus::kSolved);
   REQUIRE_FALSE(result.stopped_by_time_limit);
@@ -237,6 +243,22 @@ TEST_CASE("planned trajectories keep the speed and yaw-rate caps", "[kinodynamic
   CHECK(free_peak > 0.35);  // the cap binds
   CHECK(capped.trajectory.duration() > free.trajectory.duration());
   const VerificationReport report = verifyTrajectory(map, capped.trajectory);
+  INFO(report.summaryText());
+  CHECK(report.passed);
+}
+
+TEST_CASE("a segment that starts in a dead end is given up at once and the one before re-planned",
+          "[kinodynamic][tasks]") {
+  // orbit, seed 5: the second waypoint is reached with the heading 0.18 rad off the target and
+  // turning away, so that every control breaks the point_at rule at once; before the dead-end
+  // stop this segment spent the rest of the time limit on its start alone.
+  const Map map = loadMap(std::string(OMNIPLAN_SOURCE_DIR) + "/maps/orbit.json");
+  const KinodynamicOptions options = budgetedOptions(5);
+  const KinodynamicResult result = planKinodynamic(map, options);
+  REQUIRE(result.status == KinodynamicStatus::kSolved);
+  REQUIRE_FALSE(result.stopped_by_time_limit);
+  CHECK(result.dead_ends >= 1);
+  const VerificationReport report = verifyTrajectory(map, result.trajectory);
   INFO(report.summaryText());
   CHECK(report.passed);
 }

@@ -35,6 +35,10 @@ struct LimitMargin {
 double speedOfS(const Vec3& v);
 double yawRate(const Vehicle& vehicle, const Vec3& v);
 double accelerationOfS(const Vehicle& vehicle, const Vec3& v, const Vec3& U);
+// The acceleration of S in the platform frame, (v̇1 − θ' v2, v̇2 + θ' v1) for v̇ = `vdot_value`
+// (d/dt R(θ)(v1, v2) = R(θ)(that)): its norm is accelerationOfS.
+Eigen::Vector2d accelerationOfSInPlatformFrame(const Vehicle& vehicle, const Vec3& v,
+                                               const Vec3& vdot_value);
 double yawAcceleration(const Vehicle& vehicle, const Vec3& v, const Vec3& U);
 // |quantity| of `kind` (speed, |yaw rate|, ...).
 double motionQuantity(const Vehicle& vehicle, MotionLimitKind kind, const Vec3& v, const Vec3& U);

@@ -77,9 +77,12 @@ struct KinodynamicResult {
   GoalError goal_error;      // of the trajectory's end state (of the closest approach if unsolved,
                              // to the end of the segment that failed)
   std::size_t failed_segment = 0;  // when kNoSolution: the segment (0: to the first waypoint)
-  std::size_t segments = 0;        // control segments of the solution
-  double path_length = 0;          // m, of the solution's knots
-  MotionMargins margins;           // min over the RK4 rollout of the result (slack subtracted)
+  // Segment searches that started in a dead end (their tree never grew past the start) and
+  // were given up early (docs/planning.md §3.3).
+  std::size_t dead_ends = 0;
+  std::size_t segments = 0;  // control segments of the solution
+  double path_length = 0;    // m, of the solution's knots
+  MotionMargins margins;     // min over the RK4 rollout of the result (slack subtracted)
 };
 
 // The planners, in order: SST (default), RRT, KPIECE1, EST, PDST.
@@ -93,7 +96,9 @@ std::string canonicalPlannerName(const std::string& name);
 // motion limits in validity; each gets an equal share of what is left of time_limit and
 // max_iterations, and seed + 7919 k. A segment before a waypoint stops at its first solution
 // (the refinement retimes it). A segment that finds nothing sends the search back to plan the
-// one before it again, with seed + 104729 per retry (3 retries a run). The trajectory is the
+// one before it again, with seed + 104729 per retry (3 retries a run; a segment whose tree is
+// still its start after 20,000 iterations is a dead end, given up at once, with 10 retries of
+// its own). The trajectory is the
 // segments' rollouts joined, with waypoint_times the junctions. Without waypoints: one segment,
 // exactly the search of before. Throws InputError for an unknown planner, an invalid start
 // (footprint not clear, a task rule broken, or no admissible control) or invalid options.
