@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The time cost of each task feature (docs/planning.md §9.6): `omniplan plan` on each task map
-as shipped and with one feature taken out, the same SST seeds, one route each, and the median
-refined duration; plus `hairpin` with and without limits.max_yaw_rate 3 and the refined peak
+as shipped and with one feature taken out (or added: `warehouse` with acceleration caps,
+`hairpin` with limits.max_yaw_rate 3), the same SST seeds, one route each, the median refined
+duration, the counts of refined (and so verified) runs and the refined peak
 yaw rate (from the trajectory's own verification record, or its knots when the map has no task
 rows). Prints a Markdown table; per-run lines go to stderr.
 
@@ -39,21 +40,30 @@ def without(path):
     return make
 
 
-def with_yaw_cap(cap):
+def with_limits(**limits):
+    """A variant maker: the map with these entries added to its limits."""
     def make(m):
         m = copy.deepcopy(m)
-        m.setdefault("limits", {})["max_yaw_rate"] = cap
+        m.setdefault("limits", {}).update(limits)
         return m
     return make
 
 
-# (map, feature, variant maker): the shipped map against the variant.
+def shipped_map(m):
+    return m
+
+
+# (map, feature, with maker, without maker): the map with the feature against the map without
+# it, both made from the shipped map (an added feature: with = the maker, without = as shipped).
 FEATURES = [
-    ("warehouse", "max_speed 1 m/s", without(["limits", "max_speed"])),
-    ("warehouse", "stops at the stations", without(["waypoints", "*", "stop"])),
-    ("warehouse", "headings at the stations", without(["waypoints", "*", "theta"])),
-    ("gate_run", "max_yaw_rate 1.5 rad/s", without(["limits", "max_yaw_rate"])),
-    ("orbit", "point_at heading", without(["heading"])),
+    ("warehouse", "max_speed 1 m/s", shipped_map, without(["limits", "max_speed"])),
+    ("warehouse", "stops at the stations", shipped_map, without(["waypoints", "*", "stop"])),
+    ("warehouse", "headings at the stations", shipped_map, without(["waypoints", "*", "theta"])),
+    ("warehouse", "max_acceleration 2 m/s², max_yaw_acceleration 10 rad/s² (added)",
+     with_limits(max_acceleration=2.0, max_yaw_acceleration=10.0), shipped_map),
+    ("gate_run", "max_yaw_rate 1.5 rad/s", shipped_map, without(["limits", "max_yaw_rate"])),
+    ("orbit", "point_at heading", shipped_map, without(["heading"])),
+    ("hairpin", "max_yaw_rate 3 rad/s (added)", with_limits(max_yaw_rate=3.0), shipped_map),
 ]
 
 
@@ -108,21 +118,16 @@ def main():
     lo, hi = (int(s) for s in a.seeds.split("-"))
     wanted = a.maps.split(",")
     cases = [c for c in FEATURES if c[0] in wanted]
-    if "hairpin" in wanted:
-        cases.append(("hairpin", "max_yaw_rate 3 rad/s (added)", None))
     print("| map | feature | with: refined [s] (median) | without [s] (median) | cost | "
           "refined & verified with / without | peak yaw rate with / without [rad/s] |")
     print("|---|---|---:|---:|---:|---:|---:|")
     with tempfile.TemporaryDirectory() as tmp:
-        for name, feature, make in cases:
+        for name, feature, make_with, make_without in cases:
             with open(os.path.join(ROOT, "maps", name + ".json")) as f:
                 shipped = json.load(f)
             if isinstance(shipped.get("vehicle"), str):  # the variants are written elsewhere
                 shipped["vehicle"] = os.path.join(ROOT, "maps", shipped["vehicle"])
-            if make is None:  # hairpin: the cap is what is added
-                with_map, without_map = with_yaw_cap(3.0)(shipped), shipped
-            else:
-                with_map, without_map = shipped, make(shipped)
+            with_map, without_map = make_with(shipped), make_without(shipped)
             runs = []
             for seed in range(lo, hi + 1):
                 w = plan(a.omniplan, with_map, seed, a.time_limit, tmp)
