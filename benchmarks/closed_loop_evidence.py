@@ -51,7 +51,17 @@ def verify(omniplan, trajectory, map_file, uncertainty, samples, seed):
     return report
 
 
-def row(name, seed, duration, report):
+def retightening(trajectory):
+    """plan's re-refinements (docs/feedback.md §6): 'δ_N +x N, δ_μ y' of the last, or '–'."""
+    rounds = trajectory.get("verification", {}).get("closed_loop", {}).get("retightening", [])
+    if not rounds:
+        return "–"
+    last = rounds[-1]
+    return (f"{len(rounds)}: ε + {last['reaction_margin_raise']:.2f} N"
+            + (f", μ − {last['friction_lowering']:.3f}" if last["friction_lowering"] else ""))
+
+
+def row(name, seed, duration, report, nominal_duration=None, trajectory=None):
     lowest = min(report["all"], key=lambda r: r["min_reaction_margin"])  # the lowest N_i
     eps = report["reaction_margin"]
     vertices = [r for r in report["all"] if r["label"].startswith("vertex")]
@@ -70,12 +80,18 @@ def row(name, seed, duration, report):
             f"{lowest['min_reaction_margin'] + eps:.3f} ({lowest['label']}) | "
             f"{report['nominal']['max_tracking_error'] * 1e3:.3f} | "
             f"{max(r['max_tracking_error'] for r in report['all']) * 1e3:.1f} | "
-            f"{report['seconds']:.1f} |")
+            f"{report['seconds']:.1f} |"
+            + ("" if trajectory is None else
+               f" {retightening(trajectory)} | "
+               + (f"{100 * (duration / nominal_duration - 1):+.1f} % |" if nominal_duration
+                  else "– |")))
 
 
 HEADER = ("| map | seed | duration [s] | closed loop | vertices: failed / tip / below ε | "
           "samples: failed / tip / below ε | worst min N_i [N] (run) | nominal tracking [mm] | "
           "max tracking [mm] | verify [s] |\n|---|---:|---:|---|---:|---:|---:|---:|---:|---:|")
+ROBUST_HEADER = (HEADER.split("\n")[0] + " re-tightening | price vs nominal |\n"
+                 + HEADER.split("\n")[1] + "---|---:|")
 
 
 def main():
@@ -94,6 +110,7 @@ def main():
     os.makedirs(keep, exist_ok=True)
     kinds = ["nominal"] + ([] if a.no_robust else ["robust"])
     lines = {kind: [] for kind in kinds}
+    durations = {}  # (map, seed) -> the nominal plan's duration
     for name in a.maps.split(","):
         with open(os.path.join(ROOT, "maps", "robust", name + ".json")) as f:
             uncertainty = json.load(f)["uncertainty"]
@@ -105,7 +122,8 @@ def main():
                 code, seconds = plan(a.omniplan, map_file, seed, out, a.time_limit)
                 if not os.path.exists(out):
                     lines[kind].append(f"| {name} | {seed} | – | no plan (plan exit {code}, "
-                                       f"{seconds:.0f} s) | | | | | | |")
+                                       f"{seconds:.0f} s) | | | | | | |"
+                                       + (" | |" if kind == "robust" else ""))
                     print(lines[kind][-1], file=sys.stderr)
                     continue
                 with open(out) as f:
@@ -115,11 +133,16 @@ def main():
                                        "not refined (no feedback) | | | | | | |")
                     continue
                 report = verify(a.omniplan, out, map_file, uncertainty, a.samples, a.sample_seed)
-                lines[kind].append(row(name, seed, trajectory["duration"], report))
+                if kind == "nominal":
+                    durations[(name, seed)] = trajectory["duration"]
+                    lines[kind].append(row(name, seed, trajectory["duration"], report))
+                else:
+                    lines[kind].append(row(name, seed, trajectory["duration"], report,
+                                           durations.get((name, seed)), trajectory))
                 print(f"# {kind}: " + lines[kind][-1], file=sys.stderr)
     for kind in kinds:
         print(f"\n{kind} plans ({'maps/<map>.json' if kind == 'nominal' else 'maps/robust/<map>.json'}):\n")
-        print(HEADER)
+        print(HEADER if kind == "nominal" else ROBUST_HEADER)
         print("\n".join(lines[kind]))
 
 

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "omniplan/core/map_io.hpp"
+#include "omniplan/core/trajectory_io.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/json_fields.hpp"
 #include "omniplan/dynamics/parameter_uncertainty.hpp"
@@ -17,7 +18,8 @@ namespace {
 
 struct PlanArguments {
   std::string map = "slalom", condition = "exact", linear_solver = "ldlt", guess = "shortcut";
-  std::string uncertainty;  // a JSON object as the map's "uncertainty" block; "": the map's
+  std::string feedback_weights;  // a JSON object as the file's feedback.weights; "": defaults
+  std::string uncertainty;       // a JSON object as the map's "uncertainty" block; "": the map's
   PlanOptions plan;
   PlanOutputs outputs{"out/trajectory.json", "out/report.svg"};
   bool no_refine = false, json = false, quiet = false;
@@ -97,7 +99,10 @@ void printResult(const PlanResult& r, const PlanOutputs& outputs, bool written) 
           f.robust->vehicles, f.robust->min_reaction_margin, f.robust->max_voltage,
           f.robust->voltage_allowance, f.robust->passed() ? "passed" : "FAILED");
   }
-  if (r.closed_loop) std::cout << r.closed_loop->summaryText();  // docs/feedback.md §5
+  if (r.closed_loop) {
+    std::cout << r.closed_loop->summaryText();  // docs/feedback.md §5
+    std::cout << retighteningText(r.candidates[static_cast<std::size_t>(r.chosen)].retightening);
+  }
   for (const auto& [label, file] :
        {std::pair{"trajectory", outputs.trajectory_file}, std::pair{"report", outputs.report_file}})
     if (written && !file.empty()) std::cout << label << ": " << file << "\n";
@@ -112,6 +117,10 @@ int runPlan(PlanArguments& a) {
   if (!a.uncertainty.empty())
     o.uncertainty = parseUncertainty(
         json_fields::parseText(a.uncertainty, "--uncertainty", "--uncertainty"), "--uncertainty");
+  if (!a.feedback_weights.empty())
+    o.feedback_weights = trackingWeightsFromJson(
+        json_fields::parseText(a.feedback_weights, "--feedback-weights", "--feedback-weights"),
+        "--feedback-weights");
   validate(o);
   checkPlanOutputs(a.outputs);  // before the search: a refused path costs no planning
   const Map map = loadMap(resolveMapFile(a.map));
@@ -193,6 +202,13 @@ void addPlanCommand(CLI::App& app, Runner& run) {
   sub->add_option("--uncertainty", a->uncertainty,
                   "parameter tolerances as a JSON object, replacing the map's \"uncertainty\" "
                   "block, e.g. '{\"mass\": 0.1, \"com_offset\": 0.01}' (docs/robust.md)");
+  sub->add_option("--feedback-weights", a->feedback_weights,
+                  "LQR weights of the tracking gains as a JSON object like the trajectory file's "
+                  "feedback.weights, e.g. '{\"position\": 0.002}' (docs/feedback.md §1)");
+  sub->add_option("--closed-loop-rounds", o.closed_loop_rounds,
+                  "with an uncertainty block: re-refinements with raised margins when the "
+                  "closed-loop check fails (3; 0: none; docs/feedback.md §6)")
+      ->check(CLI::Range(0, 20));
   sub->add_option("--closed-loop-samples", o.closed_loop_samples,
                   "with an uncertainty block: random vehicles of the closed-loop robust check "
                   "besides the nominal one and the box's vertices, seeded with --seed (100)");

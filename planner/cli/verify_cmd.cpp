@@ -25,7 +25,7 @@ namespace omniplan::cli {
 namespace {
 
 struct VerifyArguments {
-  std::string trajectory, map, uncertainty, initial_error, report;
+  std::string trajectory, map, uncertainty, initial_error, report, feedback_weights;
   std::size_t samples = kDefaultClosedLoopSamples;
   unsigned long seed = 1;
   ClosedLoopOptions options;
@@ -77,8 +77,16 @@ int runVerify(VerifyArguments& a) {
   if (!a.uncertainty.empty())
     given = parseUncertainty(
         json_fields::parseText(a.uncertainty, "--uncertainty", "--uncertainty"), "--uncertainty");
+  std::optional<TrackingWeights> weights;
+  if (!a.feedback_weights.empty())
+    weights = trackingWeightsFromJson(
+        json_fields::parseText(a.feedback_weights, "--feedback-weights", "--feedback-weights"),
+        "--feedback-weights");
   if (!a.report.empty()) checkOutputPath(a.report, "--report");
-  const Trajectory trajectory = readTrajectoryFile(a.trajectory);
+  Trajectory trajectory = readTrajectoryFile(a.trajectory);
+  if (weights)  // the file's gains replaced by those of these weights, its reserve kept
+    trajectory.feedback = computeFeedback(
+        trajectory, *weights, trajectory.feedback ? trajectory.feedback->voltage_reserve : 0.0);
   Map map = loadMap(resolveMapFile(a.map.empty() ? trajectory.map : a.map));
   // The option, else the trajectory's own block, else the map's.
   const ParameterUncertainty uncertainty = given ? *given : trajectoryUncertainty(trajectory, map);
@@ -143,6 +151,10 @@ void addVerifyCommand(CLI::App& app, Runner& run) {
   sub->add_option("--initial-error", a->initial_error,
                   "start error of the measured state: x=..,y=..,theta=..,v1=..,v2=..,v3=.. "
                   "(each 0 unless given)");
+  sub->add_option("--feedback-weights", a->feedback_weights,
+                  "LQR weights as a JSON object like the file's feedback.weights, e.g. "
+                  "'{\"position\": 0.002}': the gains are recomputed with them (docs/feedback.md "
+                  "§1)");
   sub->add_option("--tracking-tolerance", a->options.tracking_tolerance,
                   "largest position tracking error [m] (0.05)");
   sub->add_flag("--json", a->json, "print one JSON object");

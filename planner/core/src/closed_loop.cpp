@@ -102,6 +102,12 @@ ClosedLoopRun runClosedLoop(const Map& map, const Trajectory& tr,
     checks.sample(t, measured.head<2>(), v, U);
     const Vec3 N = reactions(vehicle, v, U);
     min_reaction = std::min(min_reaction, N.minCoeff());
+    if (map.limits.friction) {
+      const Vec3 F = traction(vehicle, v, U);
+      for (int i = 0; i < 3; ++i)
+        if (N(i) > 0)
+          run.max_friction_ratio = std::max(run.max_friction_ratio, std::abs(F(i)) / N(i));
+    }
     if (U.cwiseAbs().maxCoeff() >= map.limits.voltage * (1 - 1e-12)) ++saturated;
     const Vec6 e = trackingError(referenceAt(reference, t).state, measured);
     const double position_error = e.head<2>().norm();
@@ -121,6 +127,7 @@ ClosedLoopRun runClosedLoop(const Map& map, const Trajectory& tr,
   run.min_reaction_margin_time = x.min_reaction_margin_time;
   run.max_voltage = x.max_voltage;
   run.min_clearance = x.min_clearance;
+  run.min_friction_margin = x.min_friction_margin;
   run.saturated_fraction =
       result.t.empty() ? 0 : static_cast<double>(saturated) / static_cast<double>(result.t.size());
   run.lost_contact = min_reaction < 0;
@@ -173,25 +180,30 @@ ClosedLoopReport verifyClosedLoop(const Map& map, const Trajectory& tr,
 }
 
 json ClosedLoopRun::toJson() const {
-  return {{"label", label},
-          {"deviation", deviation},
-          {"passed", passed},
-          {"min_reaction_margin", min_reaction_margin},
-          {"min_reaction_margin_time", min_reaction_margin_time},
-          {"lost_contact", lost_contact},
-          {"max_voltage", max_voltage},
-          {"saturated_fraction", saturated_fraction},
-          {"min_clearance", min_clearance},
-          {"max_tracking_error", max_tracking_error},
-          {"max_tracking_error_time", max_tracking_error_time},
-          {"max_heading_error", max_heading_error},
-          {"goal_reached", goal_reached},
-          {"goal_position_error", goal_position_error},
-          {"goal_theta_error", goal_theta_error},
-          {"final_speed", final_speed},
-          {"final_yaw_rate", final_yaw_rate},
-          {"violation_episodes", violation_episodes},
-          {"violations", violationsToJson(violations)}};
+  json j = {{"label", label},
+            {"deviation", deviation},
+            {"passed", passed},
+            {"min_reaction_margin", min_reaction_margin},
+            {"min_reaction_margin_time", min_reaction_margin_time},
+            {"lost_contact", lost_contact},
+            {"max_voltage", max_voltage},
+            {"saturated_fraction", saturated_fraction},
+            {"min_clearance", min_clearance},
+            {"max_tracking_error", max_tracking_error},
+            {"max_tracking_error_time", max_tracking_error_time},
+            {"max_heading_error", max_heading_error},
+            {"goal_reached", goal_reached},
+            {"goal_position_error", goal_position_error},
+            {"goal_theta_error", goal_theta_error},
+            {"final_speed", final_speed},
+            {"final_yaw_rate", final_yaw_rate},
+            {"violation_episodes", violation_episodes},
+            {"violations", violationsToJson(violations)}};
+  if (std::isfinite(min_friction_margin)) {
+    j["min_friction_margin"] = min_friction_margin;
+    j["max_friction_ratio"] = max_friction_ratio;
+  }
+  return j;
 }
 
 json ClosedLoopReport::toJson() const {

@@ -94,23 +94,29 @@ TrajectoryFeedback feedbackFromJson(const json& j, const std::string& path, std:
     f.gains.push_back(Eigen::Map<const Eigen::Matrix<double, 3, 6, Eigen::RowMajor>>(row.data()));
   f.voltage_reserve =
       jf::nonNegative(jf::member(j, path, "voltage_reserve"), jf::join(path, "voltage_reserve"));
-  if (jf::has(j, "weights")) {
-    const std::string wp = jf::join(path, "weights");
-    const json& w = jf::member(j, path, "weights");
-    jf::requireObject(w, wp);
-    jf::requireKnownKeys(w, wp,
-                         {"position", "heading", "speed", "yaw_speed", "voltage", "final_factor"});
-    TrackingWeights& out = f.weights;
-    for (auto [key, value] : {std::pair{"position", &out.position},
-                              {"heading", &out.heading},
-                              {"speed", &out.speed},
-                              {"yaw_speed", &out.yaw_speed},
-                              {"voltage", &out.voltage},
-                              {"final_factor", &out.final_factor}})
-      if (jf::has(w, key)) *value = jf::positive(jf::member(w, wp, key), jf::join(wp, key));
-  }
+  if (jf::has(j, "weights"))
+    f.weights = trackingWeightsFromJson(jf::member(j, path, "weights"), jf::join(path, "weights"));
   return f;
 }
+
+}  // namespace
+
+TrackingWeights trackingWeightsFromJson(const json& w, const std::string& path) {
+  jf::requireObject(w, path);
+  jf::requireKnownKeys(w, path,
+                       {"position", "heading", "speed", "yaw_speed", "voltage", "final_factor"});
+  TrackingWeights out;
+  for (auto [key, value] : {std::pair{"position", &out.position},
+                            {"heading", &out.heading},
+                            {"speed", &out.speed},
+                            {"yaw_speed", &out.yaw_speed},
+                            {"voltage", &out.voltage},
+                            {"final_factor", &out.final_factor}})
+    if (jf::has(w, key)) *value = jf::positive(jf::member(w, path, key), jf::join(path, key));
+  return out;
+}
+
+namespace {
 
 // A value on one line, except a table (an array of arrays): one row a line at `indent`.
 std::string valueText(const json& value, const std::string& indent) {

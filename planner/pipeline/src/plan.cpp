@@ -319,6 +319,7 @@ void validate(const PlanOptions& o) {
   if (o.geometric_routes < 0) throw InputError("--geometric-routes", "must be 0 (none) or more");
   if (o.searches_with_geometric < 1) throw InputError("--geometric-searches", "must be at least 1");
   if (o.jobs < 0) throw InputError("--jobs", "must be 0 (one per core) or more");
+  if (o.closed_loop_rounds < 0) throw InputError("--closed-loop-rounds", "must be 0 or more");
   if (o.improvement_iterations < -1)
     throw InputError("--improvement-iterations", "must be -1 (the search's own rule) or more");
   if (!(o.verification.state_deviation_tolerance >= 0))  // NaN too
@@ -405,7 +406,19 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     options.progress = inTurn(options.progress);
     candidate.refinement = refineTrajectory(
         map, candidate.geometric ? candidate.route : candidate.search.trajectory, options);
-    checkClosedLoop(map, o, candidate);  // with an uncertainty block
+    // With an uncertainty block: the closed-loop check, and re-refinements with raised margins.
+    refineUntilClosedLoopHolds(map, o, candidate, [&](const Map& tightened) {
+      RefinementOptions again =
+          refinementOptions(o, o.refine_time_limit - secondsSince(*refinement_start));
+      again.progress = options.progress;
+      if (!(again.time_limit > 0)) {
+        RefinementResult none;
+        none.message = "the refinement time limit was used up";
+        return none;
+      }
+      return refineTrajectory(
+          tightened, candidate.geometric ? candidate.route : candidate.search.trajectory, again);
+    });
   };
 
   TaskQueue tasks(threads > 1 ? threads : 0);

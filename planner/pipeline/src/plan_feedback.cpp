@@ -1,7 +1,11 @@
 #include "plan_feedback.hpp"
 
+#include <algorithm>
 #include <cstdio>
+#include <limits>
+#include <optional>
 
+#include "omniplan/collocation/robust_check.hpp"
 #include "omniplan/core/closed_loop.hpp"
 #include "omniplan/core/closed_loop_cases.hpp"
 
@@ -17,7 +21,127 @@ void withFeedback(const Map& map, const PlanOptions& options, Trajectory& tr) {
   if (robust) tr.uncertainty = map.uncertainty;
 }
 
+// The worst closed-loop figures over the runs: min N_i − ε and min μN_i − |F_i| [N].
+struct Shortfall {
+  double reaction = std::numeric_limits<double>::infinity();
+  double friction = std::numeric_limits<double>::infinity();
+  double friction_ratio = 0;  // max |F_i| / N_i
+};
+Shortfall worstMargins(const ClosedLoopReport& report) {
+  Shortfall s;
+  for (const ClosedLoopRun& run : report.runs) {
+    s.reaction = std::min(s.reaction, run.min_reaction_margin);
+    s.friction = std::min(s.friction, run.min_friction_margin);
+    s.friction_ratio = std::max(s.friction_ratio, run.max_friction_ratio);
+  }
+  return s;
+}
+
+// Growth of a margin from a shortfall: in closed loop about 0.8 of a raise of ε reaches the
+// worst run (open_field, docs/feedback.md §6), so 1.5 × the shortfall plus a step covers it.
+constexpr double kShortfallFactor = 1.5;
+constexpr double kReactionStep = 0.1;  // N
+constexpr double kFrictionStep = 0.02;
+constexpr double kMaxFrictionShare = 0.5;  // δ_μ stays below half of μ
+
+// The refinement `r` of the tightened map, held to `map`'s own ε: verified and corner-checked
+// again (a pass on the tightened rows implies one here; the figures are `map`'s).
+void toOwnLimits(const Map& map, const PlanOptions& options, RefinementResult& r) {
+  if (!r.success) return;
+  Trajectory& tr = r.trajectory;
+  tr.reaction_margin = map.limits.reaction_margin;
+  const nlohmann::json refinement = tr.verification.value("refinement", nlohmann::json());
+  r.verification = verifyTrajectory(map, tr, options.verification);
+  tr.verification = r.verification.toJson();
+  if (!refinement.is_null()) tr.verification["refinement"] = refinement;
+  r.success = r.verification.passed;
+  if (r.success) r.robust = checkRobustVertices(map, tr);
+}
+
 }  // namespace
+
+std::optional<ClosedLoopRetightening> nextRetightening(const ClosedLoopReport& report,
+                                                       const ClosedLoopRetightening& previous,
+                                                       std::optional<double> friction,
+                                                       double tolerance) {
+  const Shortfall worst = worstMargins(report);
+  const bool reactions_short = worst.reaction < -tolerance;
+  const bool friction_short = friction && worst.friction < -tolerance;
+  if (!reactions_short && !friction_short) return std::nullopt;
+  ClosedLoopRetightening next;
+  next.reaction_margin_raise = previous.reaction_margin_raise;
+  next.friction_lowering = previous.friction_lowering;
+  if (reactions_short)
+    next.reaction_margin_raise += kShortfallFactor * std::max(0.0, -worst.reaction) + kReactionStep;
+  if (friction_short)  // the μ the worst run needed over the map's
+    next.friction_lowering = std::min(
+        kMaxFrictionShare * *friction,
+        next.friction_lowering +
+            kShortfallFactor * std::max(0.0, worst.friction_ratio - *friction) + kFrictionStep);
+  return next;
+}
+
+void refineUntilClosedLoopHolds(const Map& map, const PlanOptions& options,
+                                RouteCandidate& candidate, const Refiner& refine) {
+  checkClosedLoop(map, options, candidate);
+  ClosedLoopRetightening margins;  // δ_N = δ_μ = 0
+  for (int round = 0; round < options.closed_loop_rounds; ++round) {
+    if (!candidate.closed_loop || candidate.closed_loop->passed) return;
+    const std::optional<ClosedLoopRetightening> next =
+        nextRetightening(*candidate.closed_loop, margins, map.limits.friction,
+                         options.verification.reaction_tolerance);
+    if (!next) return;  // tracking or the goal failed, not a margin: raising one cannot help
+    margins = *next;
+    const double raise = margins.reaction_margin_raise, lowering = margins.friction_lowering;
+    Map tightened = map;
+    tightened.limits.reaction_margin += raise;
+    if (tightened.limits.friction) *tightened.limits.friction -= lowering;
+    RefinementResult again = refine(tightened);
+    toOwnLimits(map, options, again);
+    ClosedLoopRetightening record;
+    record.reaction_margin_raise = raise;
+    record.friction_lowering = lowering;
+    record.refined = again.success && (!again.robust || again.robust->passed());
+    if (!record.refined) {
+      candidate.retightening.push_back(record);
+      return;  // the last refinement and its failed check stand
+    }
+    candidate.refinement = std::move(again);
+    checkClosedLoop(map, options, candidate);
+    record.failed_runs = candidate.closed_loop->failed;
+    record.min_reaction_margin = worstMargins(*candidate.closed_loop).reaction;
+    candidate.retightening.push_back(record);
+  }
+}
+
+nlohmann::json retighteningJson(const std::vector<ClosedLoopRetightening>& rounds) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const ClosedLoopRetightening& r : rounds) {
+    nlohmann::json j = {{"reaction_margin_raise", r.reaction_margin_raise},
+                        {"friction_lowering", r.friction_lowering},
+                        {"refined", r.refined}};
+    if (r.refined) {
+      j["failed_runs"] = r.failed_runs;
+      j["min_reaction_margin"] = r.min_reaction_margin;
+    }
+    out.push_back(j);
+  }
+  return out;
+}
+
+std::string retighteningText(const std::vector<ClosedLoopRetightening>& rounds) {
+  std::string text;
+  for (std::size_t k = 0; k < rounds.size(); ++k) {
+    const ClosedLoopRetightening& r = rounds[k];
+    char line[200];
+    std::snprintf(line, sizeof line, "%s%zu: eps + %.3f N, mu - %.3f -> %s", k ? "; " : "", k + 1,
+                  r.reaction_margin_raise, r.friction_lowering,
+                  r.refined ? (std::to_string(r.failed_runs) + " runs failed").c_str()
+                            : "no verified refinement");
+    text += line;
+  }
+  return text.empty() ? text : "closed-loop re-tightening (docs/feedback.md §6): " + text + "\n";
+}
 
 void checkClosedLoop(const Map& map, const PlanOptions& options, RouteCandidate& candidate) {
   if (map.uncertainty.empty() || !candidate.refined() ||
@@ -44,6 +168,8 @@ void addFeedback(const Map& map, const PlanOptions& options, PlanResult& result)
   if (!chosen.closed_loop) return;
   result.closed_loop = chosen.closed_loop;
   tr.verification["closed_loop"] = chosen.closed_loop->summaryJson();
+  if (!chosen.retightening.empty())
+    tr.verification["closed_loop"]["retightening"] = retighteningJson(chosen.retightening);
 }
 
 std::string closedLoopFailure(const std::vector<RouteCandidate>& candidates) {
@@ -51,14 +177,25 @@ std::string closedLoopFailure(const std::vector<RouteCandidate>& candidates) {
     if (c.closed_loop && !c.closed_loop->passed) {
       const ClosedLoopReport& r = *c.closed_loop;
       const ClosedLoopRun& worst = r.runs[r.worst];
-      char figures[160];
+      char figures[240];
       std::snprintf(figures, sizeof figures, "min N_i - eps %.4g N, tracking %.3g mm",
                     worst.min_reaction_margin, 1e3 * worst.max_tracking_error);
+      char first[80] = "";  // the worst run's first failed check
+      if (!worst.violations.empty())
+        std::snprintf(first, sizeof first, "%s by %.3g, ",
+                      violationName(worst.violations.front().what),
+                      worst.violations.front().amount);
+      char rounds[120] = "";
+      if (!c.retightening.empty())
+        std::snprintf(rounds, sizeof rounds,
+                      " after %zu re-refinement(s) (last: eps + %.3f N, mu - %.3f)",
+                      c.retightening.size(), c.retightening.back().reaction_margin_raise,
+                      c.retightening.back().friction_lowering);
       return "the refined trajectory failed the closed-loop robust verification "
              "(docs/feedback.md §5): " +
              std::to_string(r.failed) + " of " + std::to_string(r.runs.size()) + " runs failed, " +
-             std::to_string(r.lost_contact) + " lost contact; worst " + worst.label + " (" +
-             figures + "); nothing was written";
+             std::to_string(r.lost_contact) + " lost contact; worst " + worst.label + " (" + first +
+             figures + ")" + std::string(rounds) + "; nothing was written";
     }
   return "";
 }

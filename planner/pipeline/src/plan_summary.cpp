@@ -128,7 +128,11 @@ json toJson(const PlanResult& result, const PlanOptions& options, const PlanOutp
   j["stage"] = result.trajectory.stage;
   j["duration"] = result.trajectory.duration();
   j["verification"] = result.verification.toJson();
-  if (result.closed_loop) j["closed_loop"] = result.closed_loop->summaryJson();
+  if (result.closed_loop) {
+    j["closed_loop"] = result.closed_loop->summaryJson();
+    const auto& rounds = result.candidates[static_cast<std::size_t>(result.chosen)].retightening;
+    if (!rounds.empty()) j["closed_loop"]["retightening"] = retighteningJson(rounds);
+  }
   j["out"] = fileOrNull(written, outputs.trajectory_file);
   j["report"] = fileOrNull(written, outputs.report_file);
   return j;

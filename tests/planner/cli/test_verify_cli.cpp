@@ -135,3 +135,46 @@ TEST_CASE("verify: a bad uncertainty block is refused with one line", "[verify][
     CHECK(r.out.empty());
   }
 }
+
+TEST_CASE("verify and plan: bad --feedback-weights are refused with one line", "[verify][cli]") {
+  const std::string traj =
+      quoted(robustPlan().string()) + " --map " + quoted(dataFile("kinodynamic/tiny.json"));
+  for (const auto& [weights, field] :
+       {std::pair{"{\"position\": 0}", "--feedback-weights.position"},
+        std::pair{"{\"position\": -1}", "--feedback-weights.position"},
+        std::pair{"{\"positon\": 0.01}", "--feedback-weights.positon"},
+        std::pair{"[1]", "--feedback-weights"}, std::pair{"{position", "--feedback-weights"}}) {
+    for (const std::string& command :
+         {"verify " + traj, "plan " + quoted(dataFile("kinodynamic/tiny.json")) + " --out ''"}) {
+      const CliResult r = runCli(command + " --feedback-weights " + quoted(weights));
+      INFO(command << " " << weights << ": " << r.err);
+      CHECK(r.exit_code == 2);
+      CHECK(lines(r.err) == 1);
+      CHECK(r.err.rfind(std::string("omniplan: ") + field + ": ", 0) == 0);
+      CHECK(r.out.empty());
+    }
+  }
+}
+
+TEST_CASE("verify --feedback-weights recomputes the gains: looser weights track worse",
+          "[verify][cli]") {
+  const std::string traj = quoted(robustPlan().string()) + " --map " +
+                           quoted(dataFile("kinodynamic/tiny.json")) +
+                           " --samples 5 --json --quiet";
+  auto worstTracking = [&](const std::string& extra) {
+    const CliResult r = runCli("verify " + traj + extra);
+    INFO(r.err);
+    REQUIRE((r.exit_code == 0 || r.exit_code == 4));
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    double worst = 0;
+    for (const nlohmann::json& run : j.at("all"))
+      worst = std::max(worst, run.at("max_tracking_error").get<double>());
+    return worst;
+  };
+  const double file_gains = worstTracking("");
+  // The file's gains are the default weights' (plan wrote them): recomputing them changes nothing.
+  CHECK(worstTracking(" --feedback-weights '{}'") == Approx(file_gains).epsilon(1e-9));
+  // Ten times the position and speed scales: weaker gains, a larger tracking error.
+  CHECK(worstTracking(" --feedback-weights '{\"position\": 0.01, \"speed\": 0.1}'") >
+        2 * file_gains);
+}

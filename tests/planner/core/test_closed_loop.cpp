@@ -112,7 +112,7 @@ TEST_CASE("closed loop: a perturbed vehicle is measured at the file's centre of 
   CHECK(run.max_tracking_error == Approx(0.02).epsilon(1e-9));
   CHECK(run.max_tracking_error_time == 0);
   // The error decays under the feedback.
-  CHECK(band.first_tracking.back() < 0.6 * 0.02);  // 10.9 mm: the vehicle is not the file's
+  CHECK(band.first_tracking.back() < 0.6 * 0.02);  // not to 0: the vehicle is not the file's
 }
 
 TEST_CASE("closed loop: the band envelopes every run, and a failing run is the worst",
@@ -143,9 +143,9 @@ TEST_CASE("closed loop: the band envelopes every run, and a failing run is the w
     CHECK(report.runs[report.worst].min_reaction_margin <= r.min_reaction_margin);
 
   // A tracking tolerance that only the exact vehicle meets: the perturbed runs fail, one of
-  // them is the worst, and the report fails.
+  // them is the worst, and the report fails (default weights: 0.15 mm exact, 1.0 mm at ±10 %).
   ClosedLoopOptions strict;
-  strict.tracking_tolerance = 2e-3;
+  strict.tracking_tolerance = 0.5e-3;
   const ClosedLoopReport failing = verifyClosedLoop(f.map, f.trajectory, cases, strict);
   CHECK(!failing.passed);
   CHECK(failing.runs[0].passed);

@@ -51,3 +51,47 @@ TEST_CASE("plan: a refinement that fails the closed loop is not kept", "[pipelin
   candidates[1].search.trajectory.t = {0, 8.0};
   CHECK(bestCandidate(candidates) == 0);  // a search trajectory, not a refinement: by duration
 }
+
+namespace {
+
+// A failed closed-loop report whose worst runs have these margins [N].
+ClosedLoopReport shortfall(double reaction, double friction, double ratio = 0) {
+  ClosedLoopReport r = closedLoop(false);
+  r.runs[0].min_reaction_margin = 0.5;
+  r.runs[1].min_reaction_margin = reaction;  // the worst reaction and friction in different runs
+  r.runs[2].min_reaction_margin = 0.2;
+  r.runs[2].min_friction_margin = friction;
+  r.runs[0].max_friction_ratio = ratio;  // the largest |F|/N need not be the smallest margin's
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("plan: the re-tightening's margins grow from the closed-loop shortfall",
+          "[pipeline][closed_loop]") {
+  const double tol = 0.01;
+  const ClosedLoopRetightening none;
+  // Reactions 1.2 N short, no μ: δ_N = 1.5 × 1.2 + 0.1, δ_μ stays 0.
+  auto next = nextRetightening(shortfall(-1.2, 1.0), none, std::nullopt, tol);
+  REQUIRE(next);
+  CHECK(next->reaction_margin_raise == Approx(1.9));
+  CHECK(next->friction_lowering == 0);
+  // The next round adds to the previous margins.
+  auto again = nextRetightening(shortfall(-0.2, 1.0), *next, std::nullopt, tol);
+  REQUIRE(again);
+  CHECK(again->reaction_margin_raise == Approx(1.9 + 0.3 + 0.1));
+  // Friction short with μ = 1, a run needing |F|/N = 1.2: δ_μ = 1.5 × 0.2 + 0.02; the reactions
+  // hold, δ_N stays.
+  next = nextRetightening(shortfall(0.3, -2.0, 1.2), none, 1.0, tol);
+  REQUIRE(next);
+  CHECK(next->reaction_margin_raise == 0);
+  CHECK(next->friction_lowering == Approx(0.32));
+  // δ_μ never exceeds half of μ.
+  next = nextRetightening(shortfall(0.3, -20.0, 3.0), none, 0.8, tol);
+  REQUIRE(next);
+  CHECK(next->friction_lowering == Approx(0.4));
+  // Within the tolerance neither is short: the run failed on tracking or the goal, no round.
+  CHECK_FALSE(nextRetightening(shortfall(-0.005, -0.005), none, 1.0, tol));
+  // A friction shortfall without μ in the map is no friction check (the margin is +∞ then).
+  CHECK_FALSE(nextRetightening(shortfall(0.3, -2.0), none, std::nullopt, tol));
+}

@@ -21,9 +21,9 @@ using FeedbackGain = Eigen::Matrix<double, 3, 6>;  // K: volts per unit of state
 // 1/speed², 1/yaw_speed²), R = I / voltage², Q_f = final_factor · Q. Each scale is the error
 // (or the voltage correction) that costs as much as the others.
 struct TrackingWeights {
-  double position = 0.01;   // m
-  double heading = 0.02;    // rad
-  double speed = 0.05;      // m/s, of v1 and v2
+  double position = 0.001;  // m
+  double heading = 0.005;   // rad
+  double speed = 0.01;      // m/s, of v1 and v2
   double yaw_speed = 0.05;  // of v3 = Λθ̇ (the file's pseudovelocity units)
   double voltage = 1.0;     // V
   double final_factor = 10;

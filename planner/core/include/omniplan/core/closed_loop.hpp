@@ -5,6 +5,7 @@
 // clearance and bounds, the goal, and the tracking error.
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -47,6 +48,10 @@ struct ClosedLoopRun {
   double max_voltage = 0;         // max |U_i| [V] (after the clamp)
   double saturated_fraction = 0;  // share of the samples with some |U_i| at U_max
   double min_clearance = 0;       // m
+  // min_{t,i} μN_i − |F_i| [N]; +∞ without μ (then no "min_friction_margin" in the JSON)
+  double min_friction_margin = std::numeric_limits<double>::infinity();
+  // max_{t,i} |F_i| / N_i over the wheels on the ground: the μ this run needed; 0 without μ
+  double max_friction_ratio = 0;
   double max_tracking_error = 0;  // m, position of the measured point against the reference
   double max_tracking_error_time = 0;
   double max_heading_error = 0;  // rad

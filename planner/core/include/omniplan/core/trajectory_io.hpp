@@ -22,4 +22,8 @@ Trajectory readTrajectoryFile(const std::string& path);
 std::string controlInterpolationName(ControlInterpolation interpolation);
 ControlInterpolation controlInterpolationFromName(const std::string& name, const std::string& path);
 
+// The LQR weights of a JSON object like the file's feedback.weights (docs/feedback.md §1): each
+// member optional (defaults otherwise), each positive; errors name the member under `path`.
+TrackingWeights trackingWeightsFromJson(const nlohmann::json& j, const std::string& path);
+
 }  // namespace omniplan

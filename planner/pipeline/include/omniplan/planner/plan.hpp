@@ -63,6 +63,9 @@ struct PlanOptions {
   // robust refinement, besides the nominal vehicle and the box's vertices; their seed is `seed`
   // (docs/feedback.md §5).
   std::size_t closed_loop_samples = kDefaultClosedLoopSamples;
+  // Re-refinements with raised margins when a robust refinement fails the closed-loop check
+  // (docs/feedback.md §6); 0: none, the first refinement's check decides.
+  int closed_loop_rounds = 3;
 };
 
 // The "no answer" convention (docs/planning.md §1.1): a status, never an exception. Exceptions
@@ -72,6 +75,31 @@ enum class PlanStatus {
   kNoSolution,          // the search reached no goal within its limits
   kVerificationFailed,  // the search's trajectory failed its verification (nothing to output)
 };
+
+// One re-refinement of the closed-loop re-tightening (docs/feedback.md §6): the refinement's rows
+// used ε + reaction_margin_raise and μ − friction_lowering; verified on the map's own limits.
+struct ClosedLoopRetightening {
+  double reaction_margin_raise = 0;  // δ_N [N]
+  double friction_lowering = 0;      // δ_μ
+  bool refined = false;              // it converged, verified and held at the corners open loop
+  std::size_t failed_runs = 0;       // closed-loop runs that failed after it (when refined)
+  double min_reaction_margin = 0;    // worst closed-loop min N_i − ε after it [N] (when refined)
+};
+
+// The margins of the next re-refinement after a failed closed-loop check (docs/feedback.md §6):
+// δ_N grows by 1.5 × the worst shortfall of min N_i − ε plus 0.1 N when some run is below
+// −tolerance, δ_μ by 1.5 × (max |F_i|/N_i − μ) of the worst run plus 0.02 (at most μ/2) when
+// `friction` is set and some run's μN_i − |F_i| is below −tolerance. None when neither is short:
+// then tracking or the goal failed, which a margin does not mend. Only the margins are filled in.
+std::optional<ClosedLoopRetightening> nextRetightening(const ClosedLoopReport& report,
+                                                       const ClosedLoopRetightening& previous,
+                                                       std::optional<double> friction,
+                                                       double tolerance);
+
+// The re-refinements as JSON (an array of objects with the fields above) and as one line of
+// text for plan's summary ("" when there were none).
+nlohmann::json retighteningJson(const std::vector<ClosedLoopRetightening>& rounds);
+std::string retighteningText(const std::vector<ClosedLoopRetightening>& rounds);
 
 // One candidate route of the best of several routes.
 struct RouteCandidate {
@@ -88,8 +116,9 @@ struct RouteCandidate {
   std::optional<RefinementResult> refinement;  // when it ran
   // With an uncertainty block, of a refinement that held at the corners open loop.
   std::optional<ClosedLoopReport> closed_loop;
-  std::string skipped;  // why it was not refined ("" when it was)
-  bool chosen = false;  // its trajectory is the result's
+  std::vector<ClosedLoopRetightening> retightening;  // the re-refinements after a failed check
+  std::string skipped;                               // why it was not refined ("" when it was)
+  bool chosen = false;                               // its trajectory is the result's
   // The refinement ran and its trajectory passed dense verification (RefinementResult::success
   // means both); keepsRefinement in plan.cpp adds the robust checks.
   bool refined() const { return refinement && refinement->success; }
