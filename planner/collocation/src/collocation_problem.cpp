@@ -151,8 +151,12 @@ CollocationTranscription::CollocationTranscription(const Map& map, const Colloca
   d.reaction_rows = setup.condition == ReactionConstraintKind::Exact ? 3 : 6;
   d.friction_rows = d.friction ? 6 : 0;
   if (!map.uncertainty.empty()) {
-    d.robust.emplace(*map.vehicle, map.uncertainty, d.reaction_floor, d.voltage_limit,
-                     voltageReserve(map.uncertainty, d.voltage_limit));
+    // With μ, the no-slip rows of every vehicle of the box too (docs/robust.md §3.1); the
+    // block's closed-loop reserves tighten these rows only (§5).
+    const ParameterUncertainty& u = map.uncertainty;
+    d.robust.emplace(*map.vehicle, u, d.reaction_floor + u.reaction_reserve, d.voltage_limit,
+                     voltageReserve(u, d.voltage_limit), d.friction ? d.mu - u.friction_reserve : 0,
+                     setup.friction_margin_extra);
     d.robust_rows = d.robust->rows();
   }
   layOutPathRows(d);
@@ -209,10 +213,10 @@ void CollocationTranscription::scaling(double* x_scaling, double* g_scaling) con
   for (int p = 0; p < d.P; ++p) {
     const int row = d.pathRowStart(p);
     for (int r = 0; r < d.reaction_rows + d.friction_rows; ++r) g_scaling[row + r] = 1.0 / load;
-    if (d.robust) {  // robust reaction rows in newtons, voltage rows in volts
+    if (d.robust) {  // robust reaction and no-slip rows in newtons, voltage rows in volts
       const int first = row + d.reaction_rows + d.friction_rows;
       for (int r = 0; r < d.robust_rows; ++r)
-        g_scaling[first + r] = r < d.robust->reactionRows() ? 1.0 / load : 1.0 / d.voltage_limit;
+        g_scaling[first + r] = d.robust->isForceRow(r) ? 1.0 / load : 1.0 / d.voltage_limit;
     }
   }
 }
