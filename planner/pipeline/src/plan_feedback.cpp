@@ -44,18 +44,11 @@ constexpr double kReactionStep = 0.1;  // N
 constexpr double kFrictionStep = 0.02;
 constexpr double kMaxFrictionShare = 0.5;  // δ_μ stays below half of μ
 
-// The refinement `r` of the tightened map, held to `map`'s own ε: verified and corner-checked
-// again (a pass on the tightened rows implies one here; the figures are `map`'s).
-void toOwnLimits(const Map& map, const PlanOptions& options, RefinementResult& r) {
-  if (!r.success) return;
-  Trajectory& tr = r.trajectory;
-  tr.reaction_margin = map.limits.reaction_margin;
-  const nlohmann::json refinement = tr.verification.value("refinement", nlohmann::json());
-  r.verification = verifyTrajectory(map, tr, options.verification);
-  tr.verification = r.verification.toJson();
-  if (!refinement.is_null()) tr.verification["refinement"] = refinement;
-  r.success = r.verification.passed;
-  if (r.success) r.robust = checkRobustVertices(map, tr);
+// The refinement `r` of the tightened map, corner-checked again with `map`'s own reserves (a
+// pass with the raised ones implies one here; the figures are `map`'s). The nominal rows and
+// the dense verification did not change.
+void toOwnLimits(const Map& map, RefinementResult& r) {
+  if (r.success) r.robust = checkRobustVertices(map, r.trajectory);
 }
 
 }  // namespace
@@ -93,11 +86,14 @@ void refineUntilClosedLoopHolds(const Map& map, const PlanOptions& options,
     if (!next) return;  // tracking or the goal failed, not a margin: raising one cannot help
     margins = *next;
     const double raise = margins.reaction_margin_raise, lowering = margins.friction_lowering;
+    // The robust rows' closed-loop reserves (docs/robust.md §1) raised; the nominal rows stay.
     Map tightened = map;
-    tightened.limits.reaction_margin += raise;
-    if (tightened.limits.friction) *tightened.limits.friction -= lowering;
+    tightened.uncertainty.reaction_reserve += raise;
+    if (tightened.limits.friction)
+      tightened.uncertainty.friction_reserve = std::min(map.uncertainty.friction_reserve + lowering,
+                                                        kMaxFrictionShare * *map.limits.friction);
     RefinementResult again = refine(tightened);
-    toOwnLimits(map, options, again);
+    toOwnLimits(map, again);
     ClosedLoopRetightening record;
     record.reaction_margin_raise = raise;
     record.friction_lowering = lowering;
