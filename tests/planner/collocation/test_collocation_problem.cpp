@@ -101,7 +101,11 @@ std::vector<std::vector<int>> alternatingObstacles(const Map& map, int points) {
 // rule for the segment ending there) on a mesh of 5 intervals in 3 segments, not uniform.
 Map waypointMap() {
   Map map = taskMap(HeadingRuleKind::kPointAt);
-  MapWaypoint first, second;
+  // Filled in place: copying a waypoint with a disengaged optional heading trips GCC 12's
+  // -Wmaybe-uninitialized under the sanitizers (a false positive, as in test_docs).
+  map.waypoints.resize(2);
+  MapWaypoint& first = map.waypoints[0];
+  MapWaypoint& second = map.waypoints[1];
   first.x = 1.0;
   first.y = 0.3;
   first.theta = 0.5;
@@ -109,7 +113,6 @@ Map waypointMap() {
   second.x = 2.0;
   second.y = -0.2;
   second.heading = HeadingRule{HeadingRuleKind::kTangent, 0, Eigen::Vector2d::Zero(), 0.3};
-  map.waypoints = {first, second};
   return map;
 }
 void addSegments(const Map& map, CollocationSetup& setup) {
