@@ -40,15 +40,18 @@ std::vector<double> corners(double t) {
 }
 }  // namespace
 
-std::vector<ParameterDeviation> boxVertices(const ParameterUncertainty& u) {
-  std::vector<std::pair<double, double>> offsets;  // (ξ, η) corners of the polygon
+namespace {
+// Every ± combination of the non-zero scalar tolerances, times kComOffsetDirections offsets at
+// `offset_radius` (first on +ξ), or the zero offset when com_offset is 0.
+std::vector<ParameterDeviation> scalarCornersTimesOffsets(const ParameterUncertainty& u,
+                                                          double offset_radius) {
+  std::vector<std::pair<double, double>> offsets;  // (ξ, η)
   if (u.com_offset == 0) {
     offsets.emplace_back(0.0, 0.0);
   } else {
-    const double circumradius = u.com_offset / std::cos(kPi / kComOffsetDirections);
     for (int k = 0; k < kComOffsetDirections; ++k) {
       const double angle = 2 * kPi * k / kComOffsetDirections;
-      offsets.emplace_back(circumradius * std::cos(angle), circumradius * std::sin(angle));
+      offsets.emplace_back(offset_radius * std::cos(angle), offset_radius * std::sin(angle));
     }
   }
   std::vector<ParameterDeviation> vertices;
@@ -60,6 +63,15 @@ std::vector<ParameterDeviation> boxVertices(const ParameterUncertainty& u) {
             for (const auto& [xi, eta] : offsets)
               vertices.push_back({mass, height, xi, eta, yaw, c1, c2});
   return vertices;
+}
+}  // namespace
+
+std::vector<ParameterDeviation> boxVertices(const ParameterUncertainty& u) {
+  return scalarCornersTimesOffsets(u, u.com_offset / std::cos(kPi / kComOffsetDirections));
+}
+
+std::vector<ParameterDeviation> boxRimVertices(const ParameterUncertainty& u) {
+  return scalarCornersTimesOffsets(u, u.com_offset);
 }
 
 std::vector<ParameterDeviation> boxCornersOnRim(const ParameterUncertainty& u, int directions) {

@@ -105,7 +105,7 @@ int runVerify(VerifyArguments& a) {
     writeReport(a.report, map, trajectory,
                 verifyTrajectory(map, trajectory, a.options.verification), options);
   }
-  const std::size_t vertices = uncertainty.empty() ? 0 : boxVertices(uncertainty).size();
+  const std::size_t vertices = uncertainty.empty() ? 0 : boxRimVertices(uncertainty).size();
   const std::size_t samples = uncertainty.empty() ? 0 : a.samples;
   if (a.json) {
     nlohmann::json j = report.toJson();

@@ -115,6 +115,27 @@ TEST_CASE("box vertices: every sign combination, the disk inside the polygon",
   REQUIRE(largest_radius > 0.99 * u.com_offset);  // the samples reach the rim
 }
 
+TEST_CASE("rim vertices: the same scalar corners, the offset on the disk's rim",
+          "[dynamics][uncertainty]") {
+  const ParameterUncertainty u = issueBlock();
+  const std::vector<ParameterDeviation> polygon = boxVertices(u);
+  const std::vector<ParameterDeviation> rim = boxRimVertices(u);
+  REQUIRE(rim.size() == polygon.size());
+  const double shrink = std::cos(kPi / kComOffsetDirections);
+  for (std::size_t k = 0; k < rim.size(); ++k) {
+    REQUIRE(std::hypot(rim[k].com_offset_xi, rim[k].com_offset_eta) == Approx(u.com_offset));
+    // The same direction as the polygon's corner, scaled onto the rim.
+    REQUIRE(rim[k].com_offset_xi == Approx(polygon[k].com_offset_xi * shrink).margin(1e-15));
+    REQUIRE(rim[k].com_offset_eta == Approx(polygon[k].com_offset_eta * shrink).margin(1e-15));
+    REQUIRE(rim[k].mass == polygon[k].mass);
+    REQUIRE(rim[k].motor_c2 == polygon[k].motor_c2);
+  }
+  ParameterUncertainty no_offset = u;
+  no_offset.com_offset = 0;
+  REQUIRE(boxRimVertices(no_offset).size() == 32u);
+  REQUIRE(boxRimVertices(ParameterUncertainty{}).size() == 1);
+}
+
 TEST_CASE("perturbed parameters", "[dynamics][uncertainty]") {
   const VehicleParams nominal = paperSymmetricParams();
   ParameterDeviation d;

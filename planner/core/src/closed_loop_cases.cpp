@@ -22,7 +22,7 @@ std::vector<VehicleCase> robustCases(const VehicleParams& nominal, const Paramet
   auto add = [&](const std::string& label, const ParameterDeviation& d) {
     cases.push_back({label, perturbedParams(nominal, d), toJson(d)});
   };
-  const std::vector<ParameterDeviation> vertices = boxVertices(u);
+  const std::vector<ParameterDeviation> vertices = boxRimVertices(u);
   for (std::size_t k = 0; k < vertices.size(); ++k)
     add("vertex " + std::to_string(k + 1), vertices[k]);
   std::mt19937_64 rng(seed);

@@ -193,8 +193,9 @@ TEST_CASE("closed-loop cases: the nominal vehicle, every vertex, seeded samples 
   CHECK(cases[64].label == "vertex 64");
   CHECK(cases[65].label == "sample 1");
   CHECK(cases.back().label == "sample 30");
-  const std::vector<ParameterDeviation> vertices = boxVertices(u);
+  const std::vector<ParameterDeviation> vertices = boxRimVertices(u);
   for (std::size_t k = 0; k < vertices.size(); ++k) {
+    REQUIRE(std::hypot(vertices[k].com_offset_xi, vertices[k].com_offset_eta) == Approx(0.01));
     const VehicleParams expected = perturbedParams(nominal, vertices[k]);
     REQUIRE(cases[1 + k].params.mass == expected.mass);
     REQUIRE(cases[1 + k].params.com_offset_xi == expected.com_offset_xi);

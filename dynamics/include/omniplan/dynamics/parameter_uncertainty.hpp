@@ -50,6 +50,9 @@ constexpr int kComOffsetDirections = 8;
 // com_offset disk (radius r / cos(π/8), first corner on +ξ), which contains the disk; a zero
 // tolerance contributes one value (0). The nominal vehicle alone when u is empty.
 std::vector<ParameterDeviation> boxVertices(const ParameterUncertainty& u);
+// The same scalar corners, with the offset at the kComOffsetDirections points of the disk's rim
+// (first on +ξ), not the polygon's corners: members of the box, the closed loop's vertices.
+std::vector<ParameterDeviation> boxRimVertices(const ParameterUncertainty& u);
 // The scalar corners as in boxVertices, each with the offset at `directions` points evenly spaced
 // on the disk's rim (first on +ξ) and at its centre: members of the box, for checks.
 std::vector<ParameterDeviation> boxCornersOnRim(const ParameterUncertainty& u, int directions);

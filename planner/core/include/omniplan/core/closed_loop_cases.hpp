@@ -15,7 +15,7 @@ namespace omniplan {
 // The default number of random samples besides the vertices (`verify --samples`, plan's check).
 constexpr std::size_t kDefaultClosedLoopSamples = 100;
 
-// "nominal" (the file's vehicle), then "vertex 1" … (boxVertices) and "sample 1" … `samples`
+// "nominal" (the file's vehicle), then "vertex 1" … (boxRimVertices) and "sample 1" … `samples`
 // (sampleDeviation with std::mt19937_64(seed)); only the nominal one when `uncertainty` is empty.
 std::vector<VehicleCase> robustCases(const VehicleParams& nominal,
                                      const ParameterUncertainty& uncertainty, std::size_t samples,
