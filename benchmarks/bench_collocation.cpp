@@ -30,6 +30,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -148,6 +149,11 @@ int main(int argc, char** argv) {
   int fd_seeds = 3, plan_seeds = 5;
   std::vector<int> plan_routes = {PlanOptions{}.routes};
   std::string ipopt_options;  // "name value" lines passed to every solve
+  // --done-when: the mesh rounds' warm-start options instead of the default; no MUMPS runs;
+  // the FD solve's CPU-time limit.
+  std::optional<std::string> warm_start_options;
+  bool with_mumps = true;
+  double fd_max_cpu = 60;
   double rate_weight = RefinementOptions{}.control_rate_weight;
   double time_limit = 30;
   LinearSolverKind linear_solver = LinearSolverKind::Ldlt;
@@ -168,6 +174,12 @@ int main(int argc, char** argv) {
       quick = true;
     } else if (flag == "--fd-seeds" && has_value) {
       fd_seeds = std::atoi(argv[++i]);
+    } else if (flag == "--warm-start-ipopt" && has_value) {
+      warm_start_options = std::string(argv[++i]);
+    } else if (flag == "--no-mumps") {
+      with_mumps = false;
+    } else if (flag == "--fd-max-cpu" && has_value) {
+      fd_max_cpu = std::atof(argv[++i]);
     } else if (flag == "--plan-seeds" && has_value) {
       plan_seeds = std::atoi(argv[++i]);
     } else if (flag == "--plan-routes" && has_value) {
@@ -208,7 +220,8 @@ int main(int argc, char** argv) {
                    "usage: bench_collocation [--maps a,b] [--seeds N] [--intervals 50,100,200] "
                    "[--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value'] "
                    "[--linear-solver ldlt|mumps] [--resampled | --route] [--compare-guesses] "
-                   "[--done-when [--quick] [--fd-seeds N] [--plan-seeds N] [--plan-routes 4,1]]\n");
+                   "[--done-when [--quick] [--fd-seeds N] [--fd-max-cpu S] [--plan-seeds N] "
+                   "[--plan-routes 4,1] [--no-mumps] [--warm-start-ipopt 'name value\\n...']]\n");
       return 2;
     }
   }
@@ -216,8 +229,12 @@ int main(int argc, char** argv) {
   std::map<std::string, MapFigures> figures;
   try {
     if (compare_guesses) return compareGuesses(maps, seeds, time_limit);
-    if (issue_figures)
-      return done_when::run(maps, seeds, fd_seeds, plan_seeds, plan_routes, time_limit, quick);
+    if (issue_figures) {
+      RefinementOptions base;
+      if (warm_start_options) base.warm_start_ipopt_options = *warm_start_options;
+      return done_when::run(maps, seeds, fd_seeds, plan_seeds, plan_routes, time_limit, quick,
+                            fd_max_cpu, base, with_mumps);
+    }
     for (const std::string& name : maps) {
       const Map map = loadMap(resolveMapFile(name));
       MapFigures& f = figures[name];

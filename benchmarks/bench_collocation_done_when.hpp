@@ -44,6 +44,72 @@ struct Variant {
   int failures = 0;
 };
 
+// Ipopt's finite-difference Jacobian against ours on one seed's first solve, both from the same
+// RefinementOptions, in CPU seconds. A per-solve ratio only when both converged; when FD stopped
+// at its iteration or time limit, FD / ours is a lower bound (it needed at least that long);
+// when it failed otherwise, only the per-iteration ratio means anything.
+struct FdComparison {
+  std::string fd_status;
+  int fd_iterations = 0, our_iterations = 0;
+  double fd_cpu = std::nan(""), our_cpu = std::nan("");
+  bool per_solve = false, lower_bound = false;
+  double ratio() const { return fd_cpu / our_cpu; }
+  double perIterationRatio() const {
+    return (fd_cpu / std::max(fd_iterations, 1)) / (our_cpu / std::max(our_iterations, 1));
+  }
+};
+
+inline bool converged(const std::string& status) {
+  return status == "Solve_Succeeded" || status == "Solved_To_Acceptable_Level";
+}
+
+inline FdComparison compareFd(const Map& map, const Trajectory& planned,
+                              const RefinementOptions& ours, const RefinementRound& our_first,
+                              double fd_max_cpu) {
+  RefinementOptions fd = ours;
+  fd.finite_difference_jacobian = true;
+  fd.max_mesh_rounds = 0;
+  fd.max_cpu_time = fd_max_cpu;
+  fd.time_limit = 0;
+  const RefinementResult slow = refineTrajectory(map, planned, fd);
+  FdComparison c;
+  c.our_cpu = our_first.ipopt_cpu_time;
+  c.our_iterations = our_first.iterations;
+  if (slow.rounds.empty()) {
+    c.fd_status = slow.ipopt_status.empty() ? "no solve" : slow.ipopt_status;
+    return c;
+  }
+  const RefinementRound& first = slow.rounds.front();
+  c.fd_status = first.ipopt_status;
+  c.fd_cpu = first.ipopt_cpu_time;
+  c.fd_iterations = first.iterations;
+  const bool ours_converged = converged(our_first.ipopt_status);
+  c.per_solve = ours_converged && converged(first.ipopt_status);
+  c.lower_bound = ours_converged && (first.ipopt_status == "Maximum_CpuTime_Exceeded" ||
+                                     first.ipopt_status == "Maximum_Iterations_Exceeded");
+  return c;
+}
+
+// The per-solve figure of a map: the median of the per-solve ratios and lower bounds (">= m"
+// when any entered as a lower bound: the median is then at least m), and the seeds whose FD
+// solve failed early (only per iteration).
+inline std::string fdCell(const std::vector<FdComparison>& runs) {
+  std::vector<double> ratios;
+  bool bound = false;
+  int early = 0;
+  for (const FdComparison& c : runs) {
+    if (c.per_solve || c.lower_bound) {
+      ratios.push_back(c.ratio());
+      bound = bound || c.lower_bound;
+    } else {
+      ++early;
+    }
+  }
+  std::string cell = ratios.empty() ? "-" : (bound ? ">= " : "") + format(medianOr(ratios), 0);
+  if (early > 0) cell += " (" + std::to_string(early) + " FD failed early)";
+  return cell;
+}
+
 struct PlanFigures {
   std::vector<double> duration, wall;
   std::vector<int> chosen_seed;
@@ -56,19 +122,38 @@ inline double spreadOf(const std::vector<double>& values) {
   return (*hi - *lo) / *lo;
 }
 
+// Where the whole refinement's CPU time goes: each round's solve, and the rest (first guess,
+// dense verification after each round, mesh decisions).
+inline void printRounds(const RefinementResult& r) {
+  double in_solves = 0;
+  for (const RefinementRound& round : r.rounds) {
+    in_solves += round.ipopt_cpu_time;
+    std::printf(
+        "      K %d: %d it, %.3f s CPU (%.0f %% linear system), %ld factorisations, T "
+        "%.4f s%s\n",
+        round.intervals, round.iterations, round.ipopt_cpu_time,
+        100 * round.linear_system_time / round.ipopt_time, round.factorizations, round.duration,
+        round.verified ? ", verified" : "");
+  }
+  std::printf("      whole %.3f s CPU, outside the solves %.3f s\n", r.cpu_time,
+              r.cpu_time - in_solves);
+}
+
 // quick (benchmarks/done_when_13.sh): routes from searches stopped at their first solution (as
 // plan's), only ldlt and MUMPS, MUMPS for the first solve only (its "whole" column is then the
 // first solve too).
 inline int run(const std::vector<std::string>& maps, int seeds, int fd_seeds, int plan_seeds,
-               const std::vector<int>& plan_routes, double time_limit, bool quick = false) {
+               const std::vector<int>& plan_routes, double time_limit, bool quick = false,
+               double fd_max_cpu = 60, const RefinementOptions& base = {}, bool with_mumps = true) {
   std::printf("load average at start: %s\n", loadAverage().c_str());
   const std::vector<std::string> variants =
       quick
-          ? std::vector<std::string>{"ldlt", "mumps"}
+          ? (with_mumps ? std::vector<std::string>{"ldlt", "mumps"}
+                        : std::vector<std::string>{"ldlt"})
           : std::vector<std::string>{
                 "ldlt", "mumps", "ldlt no skip", "route start", "resampled start", "K 50", "K 200"};
   std::map<std::string, std::map<std::string, Variant>> figures;
-  std::map<std::string, std::vector<double>> fd_ratio;
+  std::map<std::string, std::vector<FdComparison>> fd_runs;
   std::map<std::string, std::map<int, PlanFigures>> plans;
   const std::string scratch =
       (std::filesystem::temp_directory_path() / "omniplan_done_when").string();
@@ -79,9 +164,10 @@ inline int run(const std::vector<std::string>& maps, int seeds, int fd_seeds, in
       const std::optional<Trajectory> planned =
           refinement_bench::verifiedOmplTrajectory(map, seed, time_limit, quick);
       if (!planned) continue;
-      double ldlt_first = std::nan("");
+      std::optional<RefinementRound> ldlt_first;
+      RefinementOptions ldlt_options;
       for (const std::string& variant : variants) {
-        RefinementOptions options;
+        RefinementOptions options = base;
         if (variant == "mumps") options.linear_solver = LinearSolverKind::Mumps;
         if (variant == "mumps" && quick) options.max_mesh_rounds = 0;
         if (variant == "ldlt no skip") options.ldlt_skip_doomed_trial = false;
@@ -100,7 +186,10 @@ inline int run(const std::vector<std::string>& maps, int seeds, int fd_seeds, in
           v.duration.push_back(r.trajectory.duration());
         else
           ++v.failures;
-        if (variant == "ldlt" && !r.rounds.empty()) ldlt_first = r.rounds.front().ipopt_time;
+        if (variant == "ldlt" && !r.rounds.empty()) {
+          ldlt_first = r.rounds.front();
+          ldlt_options = options;
+        }
         std::printf(
             "  %-16s %s, first solve %s s (%d it), whole %s s, T %s s%s\n", variant.c_str(),
             r.success ? "verified" : "FAILED",
@@ -108,19 +197,17 @@ inline int run(const std::vector<std::string>& maps, int seeds, int fd_seeds, in
             r.rounds.empty() ? 0 : r.rounds.front().iterations, format(r.solve_time, 3).c_str(),
             format(r.success ? r.trajectory.duration() : std::nan(""), 3).c_str(),
             r.mumps_fallback ? " (MUMPS fallback)" : "");
+        if (variant == "ldlt") printRounds(r);
       }
-      if (seed <= fd_seeds) {
-        RefinementOptions fd;
-        fd.finite_difference_jacobian = true;
-        fd.max_mesh_rounds = 0;
-        const RefinementResult slow = refineTrajectory(map, *planned, fd);
-        if (!slow.rounds.empty()) {
-          const double t = slow.rounds.front().ipopt_time;
-          fd_ratio[name].push_back(t / ldlt_first);
-          std::printf("  FD Jacobian      %s, one solve %.3f s (%d it): %.1fx ours\n",
-                      slow.rounds.front().ipopt_status.c_str(), t, slow.rounds.front().iterations,
-                      t / ldlt_first);
-        }
+      if (seed <= fd_seeds && ldlt_first) {
+        const FdComparison c = compareFd(map, *planned, ldlt_options, *ldlt_first, fd_max_cpu);
+        fd_runs[name].push_back(c);
+        std::printf(
+            "  FD Jacobian      %s, one solve %.3f s CPU (%d it) against ours %.3f s (%d "
+            "it): %s%.1fx per solve, %.1fx per iteration\n",
+            c.fd_status.c_str(), c.fd_cpu, c.fd_iterations, c.our_cpu, c.our_iterations,
+            c.per_solve ? "" : (c.lower_bound ? ">= " : "(not a per-solve ratio) "), c.ratio(),
+            c.perIterationRatio());
       }
       std::fflush(stdout);
     }
@@ -161,13 +248,13 @@ inline int run(const std::vector<std::string>& maps, int seeds, int fd_seeds, in
   for (const std::string& name : maps) {
     auto& f = figures[name];
     const double ldlt = medianOr(f["ldlt"].first_solve), mumps = medianOr(f["mumps"].first_solve);
-    std::printf(
-        "| %s | %s | %s | %s | %s | %s | %s | %s | %d/%d |\n", name.c_str(),
-        format(ldlt, 3).c_str(), format(mumps, 3).c_str(), format(mumps / ldlt, 1).c_str(),
-        format(medianOr(f["ldlt"].whole), 3).c_str(), format(medianOr(f["mumps"].whole), 3).c_str(),
-        format(medianOr(f["ldlt no skip"].first_solve), 3).c_str(),
-        format(medianOr(fd_ratio[name]), 1).c_str(), static_cast<int>(f["ldlt"].duration.size()),
-        static_cast<int>(f["ldlt"].duration.size()) + f["ldlt"].failures);
+    std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %d/%d |\n", name.c_str(),
+                format(ldlt, 3).c_str(), format(mumps, 3).c_str(), format(mumps / ldlt, 1).c_str(),
+                format(medianOr(f["ldlt"].whole), 3).c_str(),
+                format(medianOr(f["mumps"].whole), 3).c_str(),
+                format(medianOr(f["ldlt no skip"].first_solve), 3).c_str(),
+                fdCell(fd_runs[name]).c_str(), static_cast<int>(f["ldlt"].duration.size()),
+                static_cast<int>(f["ldlt"].duration.size()) + f["ldlt"].failures);
   }
   std::printf(
       "\nStart guesses and K (medians over seeds): first-solve iterations, first solve [s], "

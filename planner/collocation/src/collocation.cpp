@@ -181,6 +181,7 @@ RefinementRound roundSummary(const CollocationSolution& solution, int intervals,
   summary.ipopt_status = solution.status;
   summary.iterations = solution.iterations;
   summary.ipopt_time = solution.solve_time;
+  summary.ipopt_cpu_time = solution.solve_cpu_time;
   summary.linear_system_time = solution.linear_system_time;
   summary.variables = solution.variables;
   summary.constraints = solution.constraints;
@@ -292,6 +293,7 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
                                   const RefinementOptions& options) {
   checkRefinementInput(map, initial, options);
   const auto wall_start = Clock::now();
+  const double cpu_start = threadCpuSeconds();
   const FirstGuess first = firstGuess(map, initial, options);
   CollocationSetup setup = firstSetup(map, initial, options, first);
   IpoptSettings ipopt = ipoptSettings(options);  // MUMPS after an ldlt failure (solveRound)
@@ -365,6 +367,7 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
     if (!setup.interval_segments.empty()) bisectSegments(next.bisect, setup.interval_segments);
   }
   result.solve_time = secondsSince(wall_start);
+  result.cpu_time = threadCpuSeconds() - cpu_start;
   concludeRefinement(initial, options, static_cast<int>(fractions.size()), result);
   return result;
 }

@@ -101,6 +101,7 @@ struct CollocationSolution {
   std::string status;   // Ipopt's ApplicationReturnStatus name
   int iterations = 0;
   double solve_time = 0;            // s, wall clock of Ipopt's OptimizeTNLP
+  double solve_cpu_time = 0;        // s, this thread's CPU time in it
   double linear_system_time = 0;    // s of it in the primal-dual system solves
   long factorizations = 0;          // ldlt only: numeric factorisations of the KKT matrix
   long skipped_factorizations = 0;  // ldlt only: δ_w = 0 trials answered without factorising
@@ -158,6 +159,9 @@ class CollocationTranscription {
 std::vector<int> pointSegmentsOf(const std::vector<int>& interval_segments);
 
 // Solves the transcription with Ipopt from the guess.
+// s of CPU time this thread has used: the refinement's timings that hold on a shared machine.
+double threadCpuSeconds();
+
 CollocationSolution solveCollocation(const Map& map, const CollocationSetup& setup,
                                      const CollocationGuess& guess, const IpoptSettings& ipopt);
 

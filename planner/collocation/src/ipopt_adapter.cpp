@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <mutex>
 #include <sstream>
 
@@ -157,6 +158,12 @@ void CollocationNlp::finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, cons
                               .TotalWallclockTime();
 }
 
+double threadCpuSeconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return double(now.tv_sec) + 1e-9 * double(now.tv_nsec);
+}
+
 CollocationSolution solveCollocation(const Map& map, const CollocationSetup& setup,
                                      const CollocationGuess& guess, const IpoptSettings& ipopt) {
   const CollocationTranscription problem(map, setup);
@@ -227,9 +234,11 @@ CollocationSolution solveCollocation(const Map& map, const CollocationSetup& set
   }
   kkt::resetKktStatistics();  // per thread: Ipopt runs the factorisation in this one
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = threadCpuSeconds();
   status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
   solution.solve_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  solution.solve_cpu_time = threadCpuSeconds() - cpu_start;
   solution.status = applicationStatusName(status);
   solution.solved = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
   if (Ipopt::IsValid(app->Statistics())) solution.iterations = app->Statistics()->IterationCount();

@@ -63,6 +63,16 @@ TEST_CASE("refinement: straight rest-to-rest move at the reaction limit",
   CHECK(tr.verification["refinement"]["mesh_rounds"] == result.mesh_rounds);
   // Minimum time drives the vehicle to its reaction limit on a good part of the nodes.
   CHECK(result.active_fraction >= 0.1);
+  // CPU time (this thread's): each solve's inside the whole's, which one thread cannot spend
+  // faster than the wall clock runs.
+  double solves_cpu = 0;
+  for (const RefinementRound& round : result.rounds) {
+    CHECK(round.ipopt_cpu_time > 0);
+    CHECK(round.ipopt_cpu_time <= round.ipopt_time + 1e-3);
+    solves_cpu += round.ipopt_cpu_time;
+  }
+  CHECK(solves_cpu <= result.cpu_time);
+  CHECK(result.cpu_time <= result.solve_time + 1e-3);
   WARN("straight 4 m: T = " << tr.duration() << " s (initial " << initial.duration()
                             << " s), rounds " << result.mesh_rounds << ", nodes " << tr.t.size()
                             << ", active " << result.active_fraction << ", " << result.solve_time

@@ -95,6 +95,7 @@ struct RefinementRound {
   std::string ldlt_failure;
   int iterations = 0;
   double ipopt_time = 0;               // s, wall
+  double ipopt_cpu_time = 0;           // s, this thread's CPU time in the same solve
   double linear_system_time = 0;       // s of it in Ipopt's primal-dual system solves
   long factorizations = 0;             // ldlt: numeric factorisations (0 with MUMPS: not counted)
   long skipped_factorizations = 0;     // ldlt: δ_w = 0 trials answered without factorising
@@ -117,6 +118,7 @@ struct RefinementResult {
   std::string fallback_reason;  // why (the ldlt solve's status and message)
   int iterations = 0;           // total Ipopt iterations, a failed ldlt solve's included
   double solve_time = 0;        // s, wall
+  double cpu_time = 0;          // s, this thread's CPU time over the same span (load-independent)
   double active_fraction = 0;   // fraction of nodes with min_i N_i − ε < 0.05 N
   std::vector<RefinementRound> rounds;
   // With an uncertainty block in the map: the rows were robust (docs/robust.md), and this is the
