@@ -18,11 +18,13 @@
 // --compare-guesses: only K = 100, from the retimed route and from its shortcut (the default),
 // seeds outermost; after each seed the table so far (first-solve iterations, refined durations).
 //
-// --done-when [--seeds 10] [--fd-seeds 3] [--plan-seeds 5] [--plan-routes 4,1]: issue 13's
+// --done-when [--seeds 10] [--fd-seeds 3] [--fd-max-cpu 60] [--plan-seeds 5] [--plan-routes 4,1]
+// [--no-mumps] [--warm-start-ipopt 'name value\n...']: issue 13's
 // figures in one run (bench_collocation_done_when.hpp): ldlt against MUMPS, the skip, the start
 // guesses, K = 50/100/200, the FD Jacobian ratio, and `plan` with default options end to end.
 // --quick: only ldlt and MUMPS (MUMPS for the first solve), on routes from searches stopped at
-// their first solution, as benchmarks/done_when_13.sh runs it.
+// their first solution, as benchmarks/done_when_13.sh runs it. --no-mumps: only ldlt;
+// --warm-start-ipopt: other warm-start options for the mesh rounds (to compare them).
 //
 // It ends with one Markdown table per figure group; benchmarks/README.md quotes them.
 #include <fmt/core.h>

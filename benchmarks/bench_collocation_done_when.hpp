@@ -7,8 +7,9 @@
 //   - the start guesses: shortcut (default), route, resampled (first-solve iterations, time and
 //     refined duration);
 //   - K = 50 and K = 200 (first solve, whole refinement);
-//   - Ipopt's finite-difference Jacobian against ours, one solve each (seeds 1..fd_seeds), the
-//     median of the per-solve ratios;
+//   - Ipopt's finite-difference Jacobian against ours, one first solve each from the ldlt run's
+//     options (seeds 1..fd_seeds, CPU seconds, FD limited to fd_max_cpu): the median of the
+//     per-solve ratios, ">= m" when a lower bound entered (compareFd);
 // then `plan MAP` with default options (planTrajectory, writing both outputs) over seeds
 // 1..plan_seeds for each --plan-routes value: refined durations, their spread, wall time.
 #include <fmt/core.h>

@@ -6,7 +6,9 @@
 #     how many runs ended refined and verified;
 #   - bench_collocation --done-when --quick, seeds 1-10: K = 100 first solve with ldlt and with
 #     MUMPS in the same run (medians, ratio), the whole ldlt refinement (median), and Ipopt's
-#     finite-difference Jacobian against ours (FD_SEEDS seeds, median ratio).
+#     finite-difference Jacobian against ours (FD_SEEDS seeds, from the ldlt run's options, CPU
+#     seconds, median ratio; ">= x" when an FD solve hit its FD_MAX_CPU limit, a lower bound; FD
+#     solves that failed early are counted apart, never as a per-solve ratio).
 # Targets: wall <= 3 s, spread <= 2 %, first solve <= 0.5 s and >= 5x MUMPS, whole <= 0.7 s,
 # FD >= 20x. Build first with -DOMNIPLAN_BUILD_BENCHMARKS=ON (targets omniplan, bench_collocation).
 #
@@ -20,6 +22,7 @@ MAPS=${MAPS:-open_field pillar slalom corridor cluttered hairpin}
 PLAN_SEEDS=${PLAN_SEEDS:-1 2 3 4 5}
 SEEDS=${SEEDS:-10}
 FD_SEEDS=${FD_SEEDS:-1}
+FD_MAX_CPU=${FD_MAX_CPU:-60}
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 
@@ -36,7 +39,7 @@ for map in $MAPS; do
 done
 maps_csv=$(echo $MAPS | tr ' ' ',')
 "$BENCH" --done-when --quick --maps "$maps_csv" --seeds "$SEEDS" --fd-seeds "$FD_SEEDS" \
-  --plan-seeds 0 >"$scratch/bench.txt"
+  --fd-max-cpu "$FD_MAX_CPU" --plan-seeds 0 >"$scratch/bench.txt"
 echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
 
 python3 - "$scratch" $MAPS <<'PY'
