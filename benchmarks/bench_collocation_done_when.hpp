@@ -200,7 +200,8 @@ inline int run(const std::vector<std::string>& maps, int seeds, int fd_seeds, in
             r.mumps_fallback ? " (MUMPS fallback)" : "");
         if (variant == "ldlt") printRounds(r);
       }
-      if (seed <= fd_seeds && ldlt_first) {
+      // Ours must be an ldlt solve (not a MUMPS retry) for the comparison.
+      if (seed <= fd_seeds && ldlt_first && ldlt_first->ldlt_failure.empty()) {
         const FdComparison c = compareFd(map, *planned, ldlt_options, *ldlt_first, fd_max_cpu);
         fd_runs[name].push_back(c);
         std::printf(
