@@ -108,9 +108,10 @@ ParameterDeviation sampleDeviation(const ParameterUncertainty& u, std::mt19937_6
 
 ParameterUncertainty parseUncertainty(const json& j, const std::string& field_path) {
   jf::requireObject(j, field_path);
-  jf::requireKnownKeys(j, field_path,
-                       {"mass", "com_height", "com_offset", "yaw_inertia", "motor_c1", "motor_c2",
-                        "voltage_reserve", "reaction_reserve", "friction_reserve"});
+  jf::requireKnownKeys(
+      j, field_path,
+      {"mass", "com_height", "com_offset", "yaw_inertia", "motor_c1", "motor_c2", "voltage_reserve",
+       "reaction_reserve", "friction_reserve", "clearance_reserve"});
   ParameterUncertainty u;
   auto length = [&](const char* key, double& out) {
     if (!jf::has(j, key)) return;
@@ -138,6 +139,7 @@ ParameterUncertainty parseUncertainty(const json& j, const std::string& field_pa
   for (const auto& [key, out] : {std::pair{"reaction_reserve", &u.reaction_reserve},
                                  std::pair{"friction_reserve", &u.friction_reserve}})
     if (jf::has(j, key)) *out = jf::nonNegative(j[key], jf::join(field_path, key));
+  length("clearance_reserve", u.clearance_reserve);
   return u;
 }
 
@@ -151,6 +153,7 @@ json toJson(const ParameterUncertainty& u) {
   if (u.voltage_reserve) j["voltage_reserve"] = *u.voltage_reserve;
   if (u.reaction_reserve != 0) j["reaction_reserve"] = u.reaction_reserve;
   if (u.friction_reserve != 0) j["friction_reserve"] = u.friction_reserve;
+  if (u.clearance_reserve != 0) j["clearance_reserve"] = u.clearance_reserve;
   return j;
 }
 

@@ -47,6 +47,11 @@ TEST_CASE("uncertainty block: parse, defaults, round trip", "[dynamics][uncertai
   REQUIRE(reserve.empty());  // a reserve alone makes no box
   REQUIRE(voltageReserve(reserve, 40) == 2.5);
   REQUIRE(parseUncertainty(toJson(reserve), "x").voltage_reserve == 2.5);
+  const ParameterUncertainty room = parseUncertainty(
+      json::parse(R"({"mass": 0.1, "clearance_reserve": 0.004})"), "map.uncertainty");
+  REQUIRE(room.clearance_reserve == 0.004);
+  REQUIRE(parseUncertainty(toJson(room), "x").clearance_reserve == 0.004);
+  REQUIRE_FALSE(toJson(u).contains("clearance_reserve"));  // 0 is left out
 }
 
 TEST_CASE("bad uncertainty blocks are refused with one line naming the field",
@@ -63,7 +68,12 @@ TEST_CASE("bad uncertainty blocks are refused with one line naming the field",
       {R"({"friction_reserve": "0.1"})", "map.uncertainty.friction_reserve: must be a number"},
       {R"({"mas": 0.1})",
        "map.uncertainty.mas: unknown field (known: mass, com_height, com_offset, yaw_inertia, "
-       "motor_c1, motor_c2, voltage_reserve, reaction_reserve, friction_reserve)"},
+       "motor_c1, motor_c2, voltage_reserve, reaction_reserve, friction_reserve, "
+       "clearance_reserve)"},
+      {R"({"clearance_reserve": -0.001})",
+       "map.uncertainty.clearance_reserve: must not be negative"},
+      {R"({"clearance_reserve": 150})",
+       "map.uncertainty.clearance_reserve: must be at most 100 (m)"},
   };
   for (const auto& [text, message] : cases) {
     INFO(text);

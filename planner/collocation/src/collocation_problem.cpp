@@ -133,12 +133,15 @@ CollocationTranscription::CollocationTranscription(const Map& map, const Colloca
   d.reaction_floor = map.limits.reaction_margin + setup.reaction_margin_extra;
   d.friction = map.limits.friction.has_value();
   d.mu = d.friction ? *map.limits.friction : 0.0;
-  d.keep_out = map.vehicle->params().footprint_radius + setup.clearance_margin;
+  // A robust map's clearance reserve keeps room for the closed loop's tracking error.
+  const double clearance_margin =
+      setup.clearance_margin + (map.uncertainty.empty() ? 0.0 : map.uncertainty.clearance_reserve);
+  d.keep_out = map.vehicle->params().footprint_radius + clearance_margin;
   d.circles = map.circles;
   for (const BoxObstacle& box : map.boxes) d.hulls.push_back(boxVertices(box));
   for (const PolygonObstacle& polygon : map.polygons) d.hulls.push_back(polygon.vertices);
   d.ball_scale = map.vehicle->staticReactions().cwiseMax(1.0);
-  d.tasks = CollocationTaskRows(map, setup.clearance_margin,
+  d.tasks = CollocationTaskRows(map, clearance_margin,
                                 2 * static_cast<int>(setup.interval_fractions.size()) + 1,
                                 d.setup.point_segments);
   if (map.limits.motion.max_yaw_rate)

@@ -21,11 +21,13 @@ void withFeedback(const Map& map, const PlanOptions& options, Trajectory& tr) {
   if (robust) tr.uncertainty = map.uncertainty;
 }
 
-// The worst closed-loop figures over the runs: min N_i − ε and min μN_i − |F_i| [N].
+// The worst closed-loop figures over the runs: min N_i − ε and min μN_i − |F_i| [N], the
+// smallest clearance [m].
 struct Shortfall {
   double reaction = std::numeric_limits<double>::infinity();
   double friction = std::numeric_limits<double>::infinity();
   double friction_ratio = 0;  // max |F_i| / N_i
+  double clearance = std::numeric_limits<double>::infinity();
 };
 Shortfall worstMargins(const ClosedLoopReport& report) {
   Shortfall s;
@@ -33,6 +35,7 @@ Shortfall worstMargins(const ClosedLoopReport& report) {
     s.reaction = std::min(s.reaction, run.min_reaction_margin);
     s.friction = std::min(s.friction, run.min_friction_margin);
     s.friction_ratio = std::max(s.friction_ratio, run.max_friction_ratio);
+    s.clearance = std::min(s.clearance, run.min_clearance);
   }
   return s;
 }
@@ -42,7 +45,9 @@ Shortfall worstMargins(const ClosedLoopReport& report) {
 constexpr double kShortfallFactor = 1.5;
 constexpr double kReactionStep = 0.1;  // N
 constexpr double kFrictionStep = 0.02;
-constexpr double kMaxFrictionShare = 0.5;  // δ_μ stays below half of μ
+constexpr double kMaxFrictionShare = 0.5;    // δ_μ stays below half of μ
+constexpr double kClearanceStep = 0.001;     // m
+constexpr double kMaxClearanceRaise = 0.05;  // m: the closed loop's tracking tolerance
 
 // The refinement `r` of the tightened map, corner-checked again with `map`'s own reserves (a
 // pass with the raised ones implies one here; the figures are `map`'s). The nominal rows and
@@ -56,14 +61,21 @@ void toOwnLimits(const Map& map, RefinementResult& r) {
 std::optional<ClosedLoopRetightening> nextRetightening(const ClosedLoopReport& report,
                                                        const ClosedLoopRetightening& previous,
                                                        std::optional<double> friction,
-                                                       double tolerance) {
+                                                       double tolerance,
+                                                       double clearance_tolerance) {
   const Shortfall worst = worstMargins(report);
   const bool reactions_short = worst.reaction < -tolerance;
   const bool friction_short = friction && worst.friction < -tolerance;
-  if (!reactions_short && !friction_short) return std::nullopt;
+  const bool clearance_short = worst.clearance < -clearance_tolerance;
+  if (!reactions_short && !friction_short && !clearance_short) return std::nullopt;
   ClosedLoopRetightening next;
   next.reaction_margin_raise = previous.reaction_margin_raise;
   next.friction_lowering = previous.friction_lowering;
+  next.clearance_raise = previous.clearance_raise;
+  if (clearance_short)  // the tracking error's reach past the obstacles
+    next.clearance_raise =
+        std::min(kMaxClearanceRaise,
+                 next.clearance_raise + kShortfallFactor * -worst.clearance + kClearanceStep);
   if (reactions_short)
     next.reaction_margin_raise += kShortfallFactor * std::max(0.0, -worst.reaction) + kReactionStep;
   if (friction_short)  // the μ the worst run needed over the map's
@@ -80,15 +92,17 @@ void refineUntilClosedLoopHolds(const Map& map, const PlanOptions& options,
   ClosedLoopRetightening margins;  // δ_N = δ_μ = 0
   for (int round = 0; round < options.closed_loop_rounds; ++round) {
     if (!candidate.closed_loop || candidate.closed_loop->passed) return;
-    const std::optional<ClosedLoopRetightening> next =
-        nextRetightening(*candidate.closed_loop, margins, map.limits.friction,
-                         options.verification.reaction_tolerance);
+    const std::optional<ClosedLoopRetightening> next = nextRetightening(
+        *candidate.closed_loop, margins, map.limits.friction,
+        options.verification.reaction_tolerance, options.verification.clearance_tolerance);
     if (!next) return;  // tracking or the goal failed, not a margin: raising one cannot help
     margins = *next;
     const double raise = margins.reaction_margin_raise, lowering = margins.friction_lowering;
+    const double clearance_raise = margins.clearance_raise;
     // The robust rows' closed-loop reserves (docs/robust.md §1) raised; the nominal rows stay.
     Map tightened = map;
     tightened.uncertainty.reaction_reserve += raise;
+    tightened.uncertainty.clearance_reserve += clearance_raise;
     if (tightened.limits.friction)
       tightened.uncertainty.friction_reserve = std::min(map.uncertainty.friction_reserve + lowering,
                                                         kMaxFrictionShare * *map.limits.friction);
@@ -97,6 +111,7 @@ void refineUntilClosedLoopHolds(const Map& map, const PlanOptions& options,
     ClosedLoopRetightening record;
     record.reaction_margin_raise = raise;
     record.friction_lowering = lowering;
+    record.clearance_raise = clearance_raise;
     record.refined = again.success && (!again.robust || again.robust->passed());
     if (!record.refined) {
       candidate.retightening.push_back(record);
@@ -115,6 +130,7 @@ nlohmann::json retighteningJson(const std::vector<ClosedLoopRetightening>& round
   for (const ClosedLoopRetightening& r : rounds) {
     nlohmann::json j = {{"reaction_margin_raise", r.reaction_margin_raise},
                         {"friction_lowering", r.friction_lowering},
+                        {"clearance_raise", r.clearance_raise},
                         {"refined", r.refined}};
     if (r.refined) {
       j["failed_runs"] = r.failed_runs;
@@ -130,8 +146,9 @@ std::string retighteningText(const std::vector<ClosedLoopRetightening>& rounds) 
   for (std::size_t k = 0; k < rounds.size(); ++k) {
     const ClosedLoopRetightening& r = rounds[k];
     char line[200];
-    std::snprintf(line, sizeof line, "%s%zu: eps + %.3f N, mu - %.3f -> %s", k ? "; " : "", k + 1,
-                  r.reaction_margin_raise, r.friction_lowering,
+    std::snprintf(line, sizeof line, "%s%zu: eps + %.3f N, mu - %.3f, clearance + %.1f mm -> %s",
+                  k ? "; " : "", k + 1, r.reaction_margin_raise, r.friction_lowering,
+                  1e3 * r.clearance_raise,
                   r.refined ? (std::to_string(r.failed_runs) + " runs failed").c_str()
                             : "no verified refinement");
     text += line;
@@ -184,9 +201,11 @@ std::string closedLoopFailure(const std::vector<RouteCandidate>& candidates) {
       char rounds[120] = "";
       if (!c.retightening.empty())
         std::snprintf(rounds, sizeof rounds,
-                      " after %zu re-refinement(s) (last: eps + %.3f N, mu - %.3f)",
+                      " after %zu re-refinement(s) (last: eps + %.3f N, mu - %.3f, clearance + "
+                      "%.1f mm)",
                       c.retightening.size(), c.retightening.back().reaction_margin_raise,
-                      c.retightening.back().friction_lowering);
+                      c.retightening.back().friction_lowering,
+                      1e3 * c.retightening.back().clearance_raise);
       return "the refined trajectory failed the closed-loop robust verification "
              "(docs/feedback.md §5): " +
              std::to_string(r.failed) + " of " + std::to_string(r.runs.size()) + " runs failed, " +

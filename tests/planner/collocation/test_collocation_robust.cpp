@@ -146,6 +146,58 @@ TEST_CASE("robust collocation rows: the closed-loop reserves tighten the robust 
   CHECK(tightened == (2 * K + 1) * rows.frictionRows());
 }
 
+TEST_CASE(
+    "robust collocation rows: the clearance reserve widens the footprint in the "
+    "clearance rows only",
+    "[planner][robust]") {
+  // docs/robust.md §1: clearance_reserve δ_c adds to the footprint in every clearance row of a
+  // robust map (the hull rows n·(p − V) − keep_out move by exactly δ_c, the circle rows
+  // (‖d‖² − ρ²)/(2ρ) fall, the position bounds move in by δ_c); without a box it does nothing.
+  Map map = withRobustMapsBlock(test::collocationTestMap(true, true));
+  Map reserved = map;
+  reserved.uncertainty.clearance_reserve = 0.004;
+  const int K = 4;
+  CollocationSetup setup = robustSetup(map, K);
+  const CollocationTranscription a(map, setup), b(reserved, setup);
+  REQUIRE(a.constraints() == b.constraints());
+  const std::vector<double> x = a.pack(test::straightGuess(map, K, 3.0));
+  const std::vector<double> ga = values(a, x), gb = values(b, x);
+  int shifted = 0, lowered = 0, other = 0;
+  for (std::size_t r = 0; r < ga.size(); ++r) {
+    if (ga[r] == gb[r]) continue;
+    if (std::abs(ga[r] - gb[r] - 0.004) < 1e-12)
+      ++shifted;
+    else if (gb[r] < ga[r])  // a circle row: by δ_c (‖d‖² + ρ'ρ)/(2ρ'ρ) ≥ δ_c, ρ' = ρ + δ_c
+      ++lowered;
+    else
+      ++other;
+  }
+  CHECK(shifted > 0);
+  CHECK(lowered > 0);
+  CHECK(other == 0);
+  const int n = a.variables(), m = a.constraints();
+  std::vector<double> xl_a(n), xu_a(n), gl_a(m), gu_a(m), xl_b(n), xu_b(n), gl_b(m), gu_b(m);
+  a.bounds(xl_a.data(), xu_a.data(), gl_a.data(), gu_a.data());
+  b.bounds(xl_b.data(), xu_b.data(), gl_b.data(), gu_b.data());
+  int moved_in = 0;
+  for (int k = 0; k < n; ++k) {
+    if (xl_a[k] == xl_b[k] && xu_a[k] == xu_b[k]) continue;
+    REQUIRE(xl_b[k] - xl_a[k] == Approx(0.004));
+    REQUIRE(xu_a[k] - xu_b[k] == Approx(0.004));
+    ++moved_in;
+  }
+  CHECK(moved_in == 2 * (2 * K + 1) - 2);  // x and y of every point but the fixed start
+  REQUIRE(gl_a == gl_b);
+  REQUIRE(gu_a == gu_b);
+
+  // Without a box the reserve is no robust map's: the nominal problem is unchanged.
+  Map nominal = test::collocationTestMap(true, true), nominal_reserved = nominal;
+  nominal_reserved.uncertainty.clearance_reserve = 0.004;
+  const CollocationTranscription c(nominal, setup), d(nominal_reserved, setup);
+  REQUIRE(values(c, c.pack(test::straightGuess(nominal, K, 3.0))) ==
+          values(d, d.pack(test::straightGuess(nominal, K, 3.0))));
+}
+
 TEST_CASE("robust refinement: every corner vehicle keeps N_i >= eps, and it costs time",
           "[planner][robust][collocation]") {
   const Map nominal_map = test::collocationTestMap(false, false);

@@ -69,29 +69,45 @@ ClosedLoopReport shortfall(double reaction, double friction, double ratio = 0) {
 
 TEST_CASE("plan: the re-tightening's margins grow from the closed-loop shortfall",
           "[pipeline][closed_loop]") {
-  const double tol = 0.01;
+  const double tol = 0.01, ctol = 0.001;
   const ClosedLoopRetightening none;
   // Reactions 1.2 N short, no μ: δ_N = 1.5 × 1.2 + 0.1, δ_μ stays 0.
-  auto next = nextRetightening(shortfall(-1.2, 1.0), none, std::nullopt, tol);
+  auto next = nextRetightening(shortfall(-1.2, 1.0), none, std::nullopt, tol, ctol);
   REQUIRE(next);
   CHECK(next->reaction_margin_raise == Approx(1.9));
   CHECK(next->friction_lowering == 0);
   // The next round adds to the previous margins.
-  auto again = nextRetightening(shortfall(-0.2, 1.0), *next, std::nullopt, tol);
+  auto again = nextRetightening(shortfall(-0.2, 1.0), *next, std::nullopt, tol, ctol);
   REQUIRE(again);
   CHECK(again->reaction_margin_raise == Approx(1.9 + 0.3 + 0.1));
   // Friction short with μ = 1, a run needing |F|/N = 1.2: δ_μ = 1.5 × 0.2 + 0.02; the reactions
   // hold, δ_N stays.
-  next = nextRetightening(shortfall(0.3, -2.0, 1.2), none, 1.0, tol);
+  next = nextRetightening(shortfall(0.3, -2.0, 1.2), none, 1.0, tol, ctol);
   REQUIRE(next);
   CHECK(next->reaction_margin_raise == 0);
   CHECK(next->friction_lowering == Approx(0.32));
   // δ_μ never exceeds half of μ.
-  next = nextRetightening(shortfall(0.3, -20.0, 3.0), none, 0.8, tol);
+  next = nextRetightening(shortfall(0.3, -20.0, 3.0), none, 0.8, tol, ctol);
   REQUIRE(next);
   CHECK(next->friction_lowering == Approx(0.4));
   // Within the tolerance neither is short: the run failed on tracking or the goal, no round.
-  CHECK_FALSE(nextRetightening(shortfall(-0.005, -0.005), none, 1.0, tol));
+  CHECK_FALSE(nextRetightening(shortfall(-0.005, -0.005), none, 1.0, tol, ctol));
   // A friction shortfall without μ in the map is no friction check (the margin is +∞ then).
-  CHECK_FALSE(nextRetightening(shortfall(0.3, -2.0), none, std::nullopt, tol));
+  CHECK_FALSE(nextRetightening(shortfall(0.3, -2.0), none, std::nullopt, tol, ctol));
+  // A run 4 mm into an obstacle: δ_c = 1.5 × 4 mm + 1 mm, the other margins stay; the next round
+  // adds; δ_c never exceeds 5 cm; within the tolerance no round.
+  ClosedLoopReport into = shortfall(0.3, 1.0);
+  into.runs[1].min_clearance = -0.004;
+  next = nextRetightening(into, none, 1.0, tol, ctol);
+  REQUIRE(next);
+  CHECK(next->clearance_raise == Approx(0.007));
+  CHECK(next->reaction_margin_raise == 0);
+  CHECK(next->friction_lowering == 0);
+  again = nextRetightening(into, *next, 1.0, tol, ctol);
+  REQUIRE(again);
+  CHECK(again->clearance_raise == Approx(0.014));
+  into.runs[1].min_clearance = -0.1;
+  CHECK(nextRetightening(into, none, 1.0, tol, ctol)->clearance_raise == Approx(0.05));
+  into.runs[1].min_clearance = -0.0005;
+  CHECK_FALSE(nextRetightening(into, none, 1.0, tol, ctol));
 }

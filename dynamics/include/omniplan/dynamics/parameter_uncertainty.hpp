@@ -26,6 +26,9 @@ struct ParameterUncertainty {  // the map's "uncertainty" block; all ≥ 0, defa
   // (friction_reserve: of μ, below it; no effect without μ). Default 0.
   double reaction_reserve = 0;
   double friction_reserve = 0;
+  // m added to the footprint in the robust refinement's clearance rows (obstacles, bounds,
+  // keep-in): room for the closed loop's tracking error. Default 0.
+  double clearance_reserve = 0;
   bool empty() const;  // every tolerance 0 (the reserve alone makes no box)
 };
 
