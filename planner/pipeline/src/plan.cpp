@@ -32,22 +32,6 @@ std::string fixed(double value) {
   return buffer;
 }
 
-std::string noSolutionMessage(const KinodynamicResult& search, const PlanOptions& o) {
-  std::ostringstream m;
-  // The limit that ended the search: the iteration cap when it was reached, else the time.
-  if (o.max_iterations > 0 && search.iterations >= o.max_iterations)
-    m << "no solution within --max-iterations " << o.max_iterations;
-  else
-    m << "no solution within " << o.time_limit << " s";
-  m << " (" << search.planner << ", seed " << o.seed << ", " << search.iterations << " iterations";
-  const GoalError& e = search.goal_error;
-  if (search.approximate)
-    m << "; closest approach " << fixed(e.position) << " m, " << fixed(e.theta) << " rad, "
-      << fixed(e.speed) << " m/s from the goal";
-  m << ")";
-  return m.str();
-}
-
 using Clock = std::chrono::steady_clock;
 
 const char* const kNoSearchTime = "the search time limit was used up";
@@ -200,8 +184,21 @@ void choose(PlanResult& result, const PlanOptions& o, bool robust_required) {
 
   if (chosen < 0) {  // no search solved
     result.search = candidates.front().search;
+    // Refinements verified but none robust: that is why there is no answer, not the search.
+    if (robust_required)
+      for (const RouteCandidate& c : candidates)
+        if (!robustRejection(c).empty()) {
+          result.status = PlanStatus::kVerificationFailed;
+          result.message = closedLoopFailure(candidates);
+          if (result.message.empty())
+            result.message =
+                "no refined trajectory held at every corner vehicle of the "
+                "uncertainty box (docs/robust.md §4): " +
+                robustRejection(c) + "; nothing was written";
+          return;
+        }
     result.status = PlanStatus::kNoSolution;
-    result.message = noSolutionMessage(result.search, o);
+    result.message = noSolutionMessage(candidates.front(), o);
     std::size_t searched = 0;  // the searches that ran, in seed order
     while (searched < candidates.size() && !candidates[searched].geometric &&
            candidates[searched].skipped != kNoSearchTime)
@@ -294,6 +291,26 @@ ReportCandidate reportRow(const RouteCandidate& c) {
 }
 }  // namespace
 
+std::string noSolutionMessage(const RouteCandidate& first, const PlanOptions& o) {
+  const KinodynamicResult& search = first.search;
+  std::ostringstream m;
+  // The limit that ended the search: an iteration cap when it was reached, else the time.
+  if (first.search_cap > 0 && search.iterations >= first.search_cap)
+    m << "no solution within the fallback search's cap of " << first.search_cap
+      << " iterations (--geometric-search-iterations)";
+  else if (o.max_iterations > 0 && search.iterations >= o.max_iterations)
+    m << "no solution within --max-iterations " << o.max_iterations;
+  else
+    m << "no solution within " << o.time_limit << " s";
+  m << " (" << search.planner << ", seed " << o.seed << ", " << search.iterations << " iterations";
+  const GoalError& e = search.goal_error;
+  if (search.approximate)
+    m << "; closest approach " << fixed(e.position) << " m, " << fixed(e.theta) << " rad, "
+      << fixed(e.speed) << " m/s from the goal";
+  m << ")";
+  return m.str();
+}
+
 int bestCandidate(const std::vector<RouteCandidate>& candidates) {
   const int refined = fastestCandidate(candidates, [](const RouteCandidate& c) {
     return keepsRefinement(c) ? c.refinement->trajectory.duration() : kNoDuration;
@@ -366,7 +383,10 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
   std::condition_variable searched;
   std::vector<char> search_done(candidates.size(), 0);
   std::optional<Clock::time_point> refinement_start;  // of the first refinement
-  const Clock::time_point search_start = Clock::now();
+  // The searches' clock: from the first one's start; the reruns without the fallback cap (below)
+  // continue it from where the first searches ended, not counting the refinements between.
+  Clock::time_point search_start = Clock::now();
+  Clock::time_point searches_end = search_start;
   auto inTurn = [&](auto callback) {
     using Callback = decltype(callback);
     return callback && threads > 1 ? Callback([&turn, callback](const auto&... arguments) {
@@ -498,6 +518,7 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
       {
         std::lock_guard<std::mutex> lock(turn);
         search_done[k] = 1;
+        searches_end = std::max(searches_end, Clock::now());
       }
       searched.notify_all();
     }));
@@ -581,11 +602,16 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
   // budget, on this thread, in seed order (a decision on the results alone: deterministic).
   const bool geometric_kept = std::any_of(candidates.begin() + static_cast<long>(searches),
                                           candidates.end(), keepsRefinement);
+  if (!geometric_kept) search_start = Clock::now() - (searches_end - search_start);
   for (std::size_t k = 0; k < searches && !geometric_kept; ++k) {
     RouteCandidate& candidate = candidates[k];
     if (candidate.search_cap == 0 || candidate.search.status == KinodynamicStatus::kSolved ||
         candidate.search.stopped_by_time_limit)
       continue;
+    if (!(o.time_limit - secondsSince(search_start) > 0)) {  // the capped search's result stands
+      candidate.skipped += "; no search time left to run it again without the cap";
+      continue;
+    }
     candidate.search_cap = 0;
     candidate.skipped.clear();
     search(candidate);

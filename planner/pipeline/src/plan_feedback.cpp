@@ -185,33 +185,71 @@ void addFeedback(const Map& map, const PlanOptions& options, PlanResult& result)
     tr.verification["closed_loop"]["retightening"] = retighteningJson(chosen.retightening);
 }
 
+namespace {
+
+// The worst run's first failed check with its amount, e.g. "friction by 0.3, " ("" when none).
+std::string firstViolation(const ClosedLoopRun& worst) {
+  if (worst.violations.empty()) return "";
+  char text[80];
+  std::snprintf(text, sizeof text, "%s by %.3g, ", violationName(worst.violations.front().what),
+                worst.violations.front().amount);
+  return text;
+}
+
+// " after n re-refinement(s) (last: ...)" ("" without re-tightening rounds).
+std::string roundsSuffix(const std::vector<ClosedLoopRetightening>& rounds) {
+  if (rounds.empty()) return "";
+  const ClosedLoopRetightening& last = rounds.back();
+  char text[160];
+  std::snprintf(
+      text, sizeof text,
+      " after %zu re-refinement(s) (last: eps + %.3f N, mu - %.3f, clearance + %.1f mm%s)",
+      rounds.size(), last.reaction_margin_raise, last.friction_lowering, 1e3 * last.clearance_raise,
+      last.refined ? "" : ": no verified refinement");
+  return text;
+}
+
+// "n of m runs failed, k lost contact; worst LABEL (check by x, figures)" of a failed report.
+std::string closedLoopFigures(const ClosedLoopReport& r) {
+  const ClosedLoopRun& worst = r.runs[r.worst];
+  char figures[120];
+  std::snprintf(figures, sizeof figures, "min N_i - eps %.4g N, tracking %.3g mm",
+                worst.min_reaction_margin, 1e3 * worst.max_tracking_error);
+  return std::to_string(r.failed) + " of " + std::to_string(r.runs.size()) + " runs failed, " +
+         std::to_string(r.lost_contact) + " lost contact; worst " + worst.label + " (" +
+         firstViolation(worst) + figures + ")";
+}
+
+}  // namespace
+
 std::string closedLoopFailure(const std::vector<RouteCandidate>& candidates) {
   for (const RouteCandidate& c : candidates)
-    if (c.closed_loop && !c.closed_loop->passed) {
-      const ClosedLoopReport& r = *c.closed_loop;
-      const ClosedLoopRun& worst = r.runs[r.worst];
-      char figures[240];
-      std::snprintf(figures, sizeof figures, "min N_i - eps %.4g N, tracking %.3g mm",
-                    worst.min_reaction_margin, 1e3 * worst.max_tracking_error);
-      char first[80] = "";  // the worst run's first failed check
-      if (!worst.violations.empty())
-        std::snprintf(first, sizeof first, "%s by %.3g, ",
-                      violationName(worst.violations.front().what),
-                      worst.violations.front().amount);
-      char rounds[120] = "";
-      if (!c.retightening.empty())
-        std::snprintf(rounds, sizeof rounds,
-                      " after %zu re-refinement(s) (last: eps + %.3f N, mu - %.3f, clearance + "
-                      "%.1f mm)",
-                      c.retightening.size(), c.retightening.back().reaction_margin_raise,
-                      c.retightening.back().friction_lowering,
-                      1e3 * c.retightening.back().clearance_raise);
+    if (c.closed_loop && !c.closed_loop->passed)
       return "the refined trajectory failed the closed-loop robust verification "
              "(docs/feedback.md §5): " +
-             std::to_string(r.failed) + " of " + std::to_string(r.runs.size()) + " runs failed, " +
-             std::to_string(r.lost_contact) + " lost contact; worst " + worst.label + " (" + first +
-             figures + ")" + std::string(rounds) + "; nothing was written";
-    }
+             closedLoopFigures(*c.closed_loop) + roundsSuffix(c.retightening) +
+             "; nothing was written";
+  return "";
+}
+
+std::string robustRejection(const RouteCandidate& c) {
+  if (!c.refined()) return "";
+  if (c.refinement->robust && !c.refinement->robust->passed()) {
+    const RobustVertexReport& r = *c.refinement->robust;
+    char text[240];
+    std::snprintf(text, sizeof text,
+                  "open-loop corner check failed (docs/robust.md §4, %d corner vehicles): min N_i "
+                  "- eps %.4g N, max |U_i| %.3f V of %.3f V",
+                  r.vehicles, r.min_reaction_margin, r.max_voltage, r.voltage_allowance);
+    char friction[80] = "";
+    if (r.min_friction_margin)
+      std::snprintf(friction, sizeof friction, ", min mu N_i - |F_i| %.4g N",
+                    *r.min_friction_margin);
+    return text + std::string(friction) + roundsSuffix(c.retightening);
+  }
+  if (c.closed_loop && !c.closed_loop->passed)
+    return "closed loop (docs/feedback.md §5): " + closedLoopFigures(*c.closed_loop) +
+           roundsSuffix(c.retightening);
   return "";
 }
 

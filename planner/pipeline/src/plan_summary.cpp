@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "plan_feedback.hpp"
+
 namespace omniplan {
 namespace {
 
@@ -53,6 +55,8 @@ json routesJson(const PlanResult& result, const PlanOptions& options) {
     if (refined && !refined->success)
       failure = "refinement failed (" + refined->ipopt_status +
                 (refined->message.empty() ? "" : ": " + refined->message) + ")";
+    else if (failure.empty() && !c.chosen)  // refined and verified, but not robust
+      failure = robustRejection(c);
     candidates.push_back(
         {{"index", c.index},
          {"source", c.geometric ? "visibility-graph" : "ompl"},

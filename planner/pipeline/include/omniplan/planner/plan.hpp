@@ -84,7 +84,8 @@ struct PlanOptions {
 enum class PlanStatus {
   kVerified,            // `trajectory` passed its dense verification: the answer
   kNoSolution,          // the search reached no goal within its limits
-  kVerificationFailed,  // the search's trajectory failed its verification (nothing to output)
+  kVerificationFailed,  // the search's trajectory failed its verification (nothing to output), or,
+                        // with an uncertainty block, no refinement held in the robust checks
 };
 
 // One re-refinement of the closed-loop re-tightening (docs/feedback.md §6): the refinement's rows
@@ -181,6 +182,11 @@ std::string reactionConstraintName(ReactionConstraintKind kind);
 // did; -1 when none passed. It decides on the results alone, never on which thread finished
 // first.
 int bestCandidate(const std::vector<RouteCandidate>& candidates);
+
+// The kNoSolution message of the first search's candidate: the limit that ended it (the fallback
+// search's --geometric-search-iterations cap, --max-iterations, or the time), the planner, the
+// seed and, for an approximate solution, the closest approach.
+std::string noSolutionMessage(const RouteCandidate& first, const PlanOptions& options);
 
 // Plans on `map`. Throws InputError for bad options or an invalid start; every other outcome is
 // the result's status. Deterministic for a fixed seed (whatever `jobs`) unless a search was
