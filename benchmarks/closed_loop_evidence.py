@@ -3,7 +3,11 @@
 refined plans of every shipped map (maps/<map>.json) and the robust plans (maps/robust/<map>.json)
 run through `omniplan verify` under the robust maps' uncertainty block: the nominal vehicle, every
 vertex of the box and --samples seeded random vehicles, closed loop with the file's feedback.
-Prints a Markdown table per kind of plan.
+Prints a Markdown table per kind of plan, then one summary line per map: how many seeds' robust
+plans pass, the price (median robust against nominal duration over the seeds where both were
+refined), the refinement time of the kept candidate (`verification.refinement.refine_time`,
+wall: robust against nominal, the same routes and seeds, in one run), and how many vehicles the
+nominal plans tip.
 
 usage: benchmarks/closed_loop_evidence.py build/planner/omniplan [--seeds 1-5] [--samples 100]
        [--maps open_field,pillar,...] [--keep DIR] [--robust/--no-robust]
@@ -14,6 +18,7 @@ there, so that a run can be resumed; without it they go to a temporary folder.
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -52,13 +57,15 @@ def verify(omniplan, trajectory, map_file, uncertainty, samples, seed):
 
 
 def retightening(trajectory):
-    """plan's re-refinements (docs/feedback.md §6): 'δ_N +x N, δ_μ y' of the last, or '–'."""
+    """plan's re-refinements (docs/feedback.md §6): the count and the last one's margins, or '–'."""
     rounds = trajectory.get("verification", {}).get("closed_loop", {}).get("retightening", [])
     if not rounds:
         return "–"
     last = rounds[-1]
     return (f"{len(rounds)}: ε + {last['reaction_margin_raise']:.2f} N"
-            + (f", μ − {last['friction_lowering']:.3f}" if last["friction_lowering"] else ""))
+            + (f", μ − {last['friction_lowering']:.3f}" if last["friction_lowering"] else "")
+            + (f", clearance + {1e3 * last['clearance_raise']:.1f} mm"
+               if last.get("clearance_raise") else ""))
 
 
 def row(name, seed, duration, report, nominal_duration=None, trajectory=None):
@@ -111,6 +118,7 @@ def main():
     kinds = ["nominal"] + ([] if a.no_robust else ["robust"])
     lines = {kind: [] for kind in kinds}
     durations = {}  # (map, seed) -> the nominal plan's duration
+    summary = {}  # map -> kind -> list of per-seed figures
     for name in a.maps.split(","):
         with open(os.path.join(ROOT, "maps", "robust", name + ".json")) as f:
             uncertainty = json.load(f)["uncertainty"]
@@ -133,6 +141,12 @@ def main():
                                        "not refined (no feedback) | | | | | | |")
                     continue
                 report = verify(a.omniplan, out, map_file, uncertainty, a.samples, a.sample_seed)
+                summary.setdefault(name, {}).setdefault(kind, []).append({
+                    "seed": seed, "duration": trajectory["duration"], "passed": report["passed"],
+                    "refine_time": trajectory["verification"]["refinement"].get("refine_time"),
+                    "tips": sum(1 for r in report["all"] if r["lost_contact"]),
+                    "runs": len(report["all"]),
+                    "worst": min(r["min_reaction_margin"] for r in report["all"])})
                 if kind == "nominal":
                     durations[(name, seed)] = trajectory["duration"]
                     lines[kind].append(row(name, seed, trajectory["duration"], report))
@@ -144,6 +158,32 @@ def main():
         print(f"\n{kind} plans ({'maps/<map>.json' if kind == 'nominal' else 'maps/robust/<map>.json'}):\n")
         print(HEADER if kind == "nominal" else ROBUST_HEADER)
         print("\n".join(lines[kind]))
+    print_summary(summary, hi - lo + 1)
+
+
+def print_summary(summary, seeds):
+    med = lambda xs: statistics.median(xs) if xs else float("nan")
+    print(f"\nsummary per map ({seeds} seeds; medians over the seeds where both plans were "
+          "refined):\n")
+    print("| map | robust plans passing the closed loop | nominal [s] | robust [s] | price | "
+          "nominal refine [s] | robust refine [s] | robust / nominal refine | nominal plans: "
+          "runs that tip (median of seeds) | robust: worst min N_i − ε [N] |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for name, kinds in summary.items():
+        nominal = {f["seed"]: f for f in kinds.get("nominal", [])}
+        robust = {f["seed"]: f for f in kinds.get("robust", [])}
+        both = [s for s in robust if s in nominal]
+        nd = med([nominal[s]["duration"] for s in both])
+        rd = med([robust[s]["duration"] for s in both])
+        nt = med([nominal[s]["refine_time"] for s in both if nominal[s]["refine_time"]])
+        rt = med([robust[s]["refine_time"] for s in both if robust[s]["refine_time"]])
+        tips = med([f["tips"] for f in nominal.values()])
+        runs = max((f["runs"] for f in nominal.values()), default=0)
+        worst = min((f["worst"] for f in robust.values()), default=float("nan"))
+        passing = sum(1 for f in robust.values() if f["passed"])
+        print(f"| {name} | {passing} of {seeds} | {nd:.3f} | {rd:.3f} | "
+              f"{100 * (rd / nd - 1):+.1f} % | {nt:.2f} | {rt:.2f} | {rt / nt:.1f} × | "
+              f"{tips:g} of {runs} | {worst:+.3f} |")
 
 
 if __name__ == "__main__":
