@@ -41,10 +41,12 @@ void printCandidates(const PlanResult& r) {
       std::cout << "seed " << c.seed << ", [" << c.signature << "], "
                 << fixed(c.search.planning_time, 2) << " s";
     if (solved) std::cout << ", " << fixed(c.search.trajectory.duration(), 3) << " s";
-    if (c.refined())
+    if (c.refined()) {
       std::cout << " -> refined " << fixed(c.refinement->trajectory.duration(), 3) << " s in "
                 << fixed(c.refinement->solve_time, 2) << " s, verified";
-    else if (c.refinement)
+      const std::string rejection = robustRejection(c);  // under an uncertainty block
+      if (!rejection.empty()) std::cout << "; not kept: " << rejection;
+    } else if (c.refinement)
       std::cout << " -> refinement failed (" << c.refinement->ipopt_status << ")";
     else if (!c.skipped.empty())
       std::cout << " (" << c.skipped << ")";

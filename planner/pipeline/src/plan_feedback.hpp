@@ -36,8 +36,4 @@ void addFeedback(const Map& map, const PlanOptions& options, PlanResult& result)
 // Why no refinement was kept when one failed the closed loop ("" when none did): one line.
 std::string closedLoopFailure(const std::vector<RouteCandidate>& candidates);
 
-// Why a refined candidate is no answer under an uncertainty block: its open-loop corner check or
-// its closed-loop check failed, with the figures and the re-refinements ("" when neither did).
-std::string robustRejection(const RouteCandidate& candidate);
-
 }  // namespace omniplan

@@ -74,6 +74,8 @@ TEST_CASE("plan CLI: exit 4 and the closed-loop line when every refinement fails
   CHECK_THAT(r.err, StartsWith("omniplan plan: " + kClosedLoopLine));
   CHECK(r.err.find('\n') == r.err.size() - 1);  // one line
   CHECK_FALSE(std::filesystem::exists(out));
+  // The candidate list names why the verified refinement was not kept.
+  CHECK_THAT(r.out, Contains(", verified; not kept: closed loop (docs/feedback.md §5): "));
 }
 
 TEST_CASE("plan: the no-solution message names the limit that ended the search", "[pipeline]") {

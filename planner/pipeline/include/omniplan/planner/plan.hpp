@@ -148,6 +148,10 @@ struct RouteCandidate {
   bool refined() const { return refinement && refinement->success; }
 };
 
+// Why a refined candidate is no answer under an uncertainty block: its open-loop corner check or
+// its closed-loop check failed, with the figures and the re-refinements ("" when neither did).
+std::string robustRejection(const RouteCandidate& candidate);
+
 struct PlanResult {
   PlanStatus status = PlanStatus::kNoSolution;
   std::string map_name, map_file;  // of the map planned on
