@@ -38,22 +38,22 @@ std::vector<double> corners(double t) {
   if (t == 0) return {0.0};
   return {-t, t};
 }
-}  // namespace
 
-namespace {
-// Every ± combination of the non-zero scalar tolerances, times kComOffsetDirections offsets at
-// `offset_radius` (first on +ξ), or the zero offset when com_offset is 0.
-std::vector<ParameterDeviation> scalarCornersTimesOffsets(const ParameterUncertainty& u,
-                                                          double offset_radius) {
-  std::vector<std::pair<double, double>> offsets;  // (ξ, η)
-  if (u.com_offset == 0) {
-    offsets.emplace_back(0.0, 0.0);
-  } else {
-    for (int k = 0; k < kComOffsetDirections; ++k) {
-      const double angle = 2 * kPi * k / kComOffsetDirections;
-      offsets.emplace_back(offset_radius * std::cos(angle), offset_radius * std::sin(angle));
-    }
+using Offsets = std::vector<std::pair<double, double>>;  // (ξ, η)
+
+// `directions` points on the circle of `radius` about the nominal S, the first on +ξ.
+Offsets circleOffsets(double radius, int directions) {
+  Offsets offsets;
+  for (int k = 0; k < directions; ++k) {
+    const double angle = 2 * kPi * k / directions;
+    offsets.emplace_back(radius * std::cos(angle), radius * std::sin(angle));
   }
+  return offsets;
+}
+
+// Every ± combination of the non-zero scalar tolerances, each with every offset of `offsets`.
+std::vector<ParameterDeviation> scalarCornersTimes(const ParameterUncertainty& u,
+                                                   const Offsets& offsets) {
   std::vector<ParameterDeviation> vertices;
   for (double mass : corners(u.mass))
     for (double height : corners(u.com_height))
@@ -64,30 +64,28 @@ std::vector<ParameterDeviation> scalarCornersTimesOffsets(const ParameterUncerta
               vertices.push_back({mass, height, xi, eta, yaw, c1, c2});
   return vertices;
 }
+
+const Offsets kNoOffset = {{0.0, 0.0}};
 }  // namespace
 
 std::vector<ParameterDeviation> boxVertices(const ParameterUncertainty& u) {
-  return scalarCornersTimesOffsets(u, u.com_offset / std::cos(kPi / kComOffsetDirections));
+  if (u.com_offset == 0) return scalarCornersTimes(u, kNoOffset);
+  return scalarCornersTimes(
+      u, circleOffsets(u.com_offset / std::cos(kPi / kComOffsetDirections), kComOffsetDirections));
 }
 
 std::vector<ParameterDeviation> boxRimVertices(const ParameterUncertainty& u) {
-  return scalarCornersTimesOffsets(u, u.com_offset);
+  if (u.com_offset == 0) return scalarCornersTimes(u, kNoOffset);
+  return scalarCornersTimes(u, circleOffsets(u.com_offset, kComOffsetDirections));
 }
 
 std::vector<ParameterDeviation> boxCornersOnRim(const ParameterUncertainty& u, int directions) {
-  ParameterUncertainty scalars = u;
-  scalars.com_offset = 0;
-  std::vector<ParameterDeviation> out;
-  for (ParameterDeviation d : boxVertices(scalars)) {
-    out.push_back(d);
-    for (int k = 0; u.com_offset > 0 && k < directions; ++k) {
-      const double angle = 2 * kPi * k / directions;
-      d.com_offset_xi = u.com_offset * std::cos(angle);
-      d.com_offset_eta = u.com_offset * std::sin(angle);
-      out.push_back(d);
-    }
+  Offsets offsets = kNoOffset;  // the centre, then the rim
+  if (u.com_offset > 0) {
+    const Offsets rim = circleOffsets(u.com_offset, directions);
+    offsets.insert(offsets.end(), rim.begin(), rim.end());
   }
-  return out;
+  return scalarCornersTimes(u, offsets);
 }
 
 ParameterDeviation sampleDeviation(const ParameterUncertainty& u, std::mt19937_64& rng) {

@@ -49,6 +49,14 @@ constexpr double kMaxFrictionShare = 0.5;    // δ_μ stays below half of μ
 constexpr double kClearanceStep = 0.001;     // m
 constexpr double kMaxClearanceRaise = 0.05;  // m: the closed loop's tracking tolerance
 
+// "eps + δ_N N, mu - δ_μ, clearance + δ_c mm": one round's margins, as the texts print them.
+std::string marginsText(const ClosedLoopRetightening& r) {
+  char text[100];
+  std::snprintf(text, sizeof text, "eps + %.3f N, mu - %.3f, clearance + %.1f mm",
+                r.reaction_margin_raise, r.friction_lowering, 1e3 * r.clearance_raise);
+  return text;
+}
+
 // The refinement `r` of the tightened map, corner-checked again with `map`'s own reserves (a
 // pass with the raised ones implies one here; the figures are `map`'s). The nominal rows and
 // the dense verification did not change.
@@ -97,21 +105,17 @@ void refineUntilClosedLoopHolds(const Map& map, const PlanOptions& options,
         options.verification.reaction_tolerance, options.verification.clearance_tolerance);
     if (!next) return;  // tracking or the goal failed, not a margin: raising one cannot help
     margins = *next;
-    const double raise = margins.reaction_margin_raise, lowering = margins.friction_lowering;
-    const double clearance_raise = margins.clearance_raise;
     // The robust rows' closed-loop reserves (docs/robust.md §1) raised; the nominal rows stay.
     Map tightened = map;
-    tightened.uncertainty.reaction_reserve += raise;
-    tightened.uncertainty.clearance_reserve += clearance_raise;
+    tightened.uncertainty.reaction_reserve += margins.reaction_margin_raise;
+    tightened.uncertainty.clearance_reserve += margins.clearance_raise;
     if (tightened.limits.friction)
-      tightened.uncertainty.friction_reserve = std::min(map.uncertainty.friction_reserve + lowering,
-                                                        kMaxFrictionShare * *map.limits.friction);
+      tightened.uncertainty.friction_reserve =
+          std::min(map.uncertainty.friction_reserve + margins.friction_lowering,
+                   kMaxFrictionShare * *map.limits.friction);
     RefinementResult again = refine(tightened);
     toOwnLimits(map, again);
-    ClosedLoopRetightening record;
-    record.reaction_margin_raise = raise;
-    record.friction_lowering = lowering;
-    record.clearance_raise = clearance_raise;
+    ClosedLoopRetightening record = margins;
     record.refined = again.success && (!again.robust || again.robust->passed());
     if (!record.refined) {
       candidate.retightening.push_back(record);
@@ -145,13 +149,8 @@ std::string retighteningText(const std::vector<ClosedLoopRetightening>& rounds) 
   std::string text;
   for (std::size_t k = 0; k < rounds.size(); ++k) {
     const ClosedLoopRetightening& r = rounds[k];
-    char line[200];
-    std::snprintf(line, sizeof line, "%s%zu: eps + %.3f N, mu - %.3f, clearance + %.1f mm -> %s",
-                  k ? "; " : "", k + 1, r.reaction_margin_raise, r.friction_lowering,
-                  1e3 * r.clearance_raise,
-                  r.refined ? (std::to_string(r.failed_runs) + " runs failed").c_str()
-                            : "no verified refinement");
-    text += line;
+    text += (k ? "; " : "") + std::to_string(k + 1) + ": " + marginsText(r) + " -> " +
+            (r.refined ? std::to_string(r.failed_runs) + " runs failed" : "no verified refinement");
   }
   return text.empty() ? text : "closed-loop re-tightening (docs/feedback.md §6): " + text + "\n";
 }
@@ -200,13 +199,9 @@ std::string firstViolation(const ClosedLoopRun& worst) {
 std::string roundsSuffix(const std::vector<ClosedLoopRetightening>& rounds) {
   if (rounds.empty()) return "";
   const ClosedLoopRetightening& last = rounds.back();
-  char text[160];
-  std::snprintf(
-      text, sizeof text,
-      " after %zu re-refinement(s) (last: eps + %.3f N, mu - %.3f, clearance + %.1f mm%s)",
-      rounds.size(), last.reaction_margin_raise, last.friction_lowering, 1e3 * last.clearance_raise,
-      last.refined ? "" : ": no verified refinement");
-  return text;
+  return " after " + std::to_string(rounds.size()) +
+         " re-refinement(s) (last: " + marginsText(last) +
+         (last.refined ? "" : ": no verified refinement") + ")";
 }
 
 // "n of m runs failed, k lost contact; worst LABEL (check by x, figures)" of a failed report.
