@@ -19,12 +19,15 @@
 // seeds outermost; after each seed the table so far (first-solve iterations, refined durations).
 //
 // --done-when [--seeds 10] [--fd-seeds 3] [--fd-max-cpu 60] [--plan-seeds 5] [--plan-routes 4,1]
-// [--no-mumps] [--warm-start-ipopt 'name value\n...']: issue 13's
+// [--no-mumps] [--warm-start-ipopt 'name value\n...'] [--coarse-nodes K]
+// [--no-warm-multipliers]: issue 13's
 // figures in one run (bench_collocation_done_when.hpp): ldlt against MUMPS, the skip, the start
 // guesses, K = 50/100/200, the FD Jacobian ratio, and `plan` with default options end to end.
 // --quick: only ldlt and MUMPS (MUMPS for the first solve), on routes from searches stopped at
 // their first solution, as benchmarks/done_when_13.sh runs it. --no-mumps: only ldlt;
-// --warm-start-ipopt: other warm-start options for the mesh rounds (to compare them).
+// --warm-start-ipopt: other warm-start options for the mesh rounds (to compare them);
+// --coarse-nodes: the coarse start's K (0: none); --no-warm-multipliers: re-solves from the last
+// answer only, without its multipliers.
 //
 // It ends with one Markdown table per figure group; benchmarks/README.md quotes them.
 #include <fmt/core.h>
@@ -156,6 +159,8 @@ int main(int argc, char** argv) {
   std::optional<std::string> warm_start_options;
   bool with_mumps = true;
   double fd_max_cpu = 60;
+  int coarse_intervals = RefinementOptions{}.coarse_intervals;
+  bool warm_multipliers = true;
   double rate_weight = RefinementOptions{}.control_rate_weight;
   double time_limit = 30;
   LinearSolverKind linear_solver = LinearSolverKind::Ldlt;
@@ -180,6 +185,10 @@ int main(int argc, char** argv) {
       warm_start_options = std::string(argv[++i]);
     } else if (flag == "--no-mumps") {
       with_mumps = false;
+    } else if (flag == "--coarse-nodes" && has_value) {
+      coarse_intervals = std::atoi(argv[++i]);
+    } else if (flag == "--no-warm-multipliers") {
+      warm_multipliers = false;
     } else if (flag == "--fd-max-cpu" && has_value) {
       fd_max_cpu = std::atof(argv[++i]);
     } else if (flag == "--plan-seeds" && has_value) {
@@ -223,7 +232,8 @@ int main(int argc, char** argv) {
                    "[--no-fd] [--no-ball] [--time-limit S] [--verbose] [--ipopt 'name value'] "
                    "[--linear-solver ldlt|mumps] [--resampled | --route] [--compare-guesses] "
                    "[--done-when [--quick] [--fd-seeds N] [--fd-max-cpu S] [--plan-seeds N] "
-                   "[--plan-routes 4,1] [--no-mumps] [--warm-start-ipopt 'name value\\n...']]\n");
+                   "[--plan-routes 4,1] [--no-mumps] [--warm-start-ipopt 'name value\\n...'] "
+                   "[--coarse-nodes K] [--no-warm-multipliers]]\n");
       return 2;
     }
   }
@@ -234,6 +244,8 @@ int main(int argc, char** argv) {
     if (issue_figures) {
       RefinementOptions base;
       if (warm_start_options) base.warm_start_ipopt_options = *warm_start_options;
+      base.coarse_intervals = coarse_intervals;
+      base.warm_start_multipliers = warm_multipliers;
       return done_when::run(maps, seeds, fd_seeds, plan_seeds, plan_routes, time_limit, quick,
                             fd_max_cpu, base, with_mumps);
     }
@@ -260,7 +272,7 @@ int main(int argc, char** argv) {
           options.linear_solver = linear_solver;
           const RefinementResult r = refineTrajectory(map, *planned, options);
           printRefinement("exact K " + std::to_string(K), r);
-          if (!r.rounds.empty()) f.solve_time_by_k[K].push_back(r.rounds.front().ipopt_time);
+          if (!r.rounds.empty()) f.solve_time_by_k[K].push_back(r.firstSolveTime());
           f.refine_time_by_k[K].push_back(r.solve_time);
           if (K != 100) continue;
           if (!r.rounds.empty() && r.rounds.front().iterations > 0) {

@@ -64,8 +64,29 @@ inline bool converged(const std::string& status) {
   return status == "Solve_Succeeded" || status == "Solved_To_Acceptable_Level";
 }
 
+// The first solve's record of a refinement: its coarse start and first round together (CPU,
+// iterations), the status of the one that ended it.
+struct FirstSolve {
+  std::string status;
+  double cpu = std::nan("");
+  int iterations = 0;
+};
+inline FirstSolve firstSolveOf(const RefinementResult& r) {
+  FirstSolve f;
+  if (r.coarse_start) {
+    f.iterations = r.coarse_start->iterations;
+    f.status = r.coarse_start->ipopt_status;
+  }
+  if (!r.rounds.empty()) {
+    f.iterations += r.rounds.front().iterations;
+    f.status = r.rounds.front().ipopt_status;
+  }
+  if (r.coarse_start || !r.rounds.empty()) f.cpu = r.firstSolveCpuTime();
+  return f;
+}
+
 inline FdComparison compareFd(const Map& map, const Trajectory& planned,
-                              const RefinementOptions& ours, const RefinementRound& our_first,
+                              const RefinementOptions& ours, const FirstSolve& our_first,
                               double fd_max_cpu) {
   RefinementOptions fd = ours;
   fd.finite_difference_jacobian = true;
@@ -74,20 +95,25 @@ inline FdComparison compareFd(const Map& map, const Trajectory& planned,
   fd.time_limit = 0;
   const RefinementResult slow = refineTrajectory(map, planned, fd);
   FdComparison c;
-  c.our_cpu = our_first.ipopt_cpu_time;
+  c.our_cpu = our_first.cpu;
   c.our_iterations = our_first.iterations;
-  if (slow.rounds.empty()) {
+  const FirstSolve first = firstSolveOf(slow);
+  if (first.status.empty()) {
     c.fd_status = slow.ipopt_status.empty() ? "no solve" : slow.ipopt_status;
     return c;
   }
-  const RefinementRound& first = slow.rounds.front();
-  c.fd_status = first.ipopt_status;
-  c.fd_cpu = first.ipopt_cpu_time;
+  c.fd_status = first.status;
+  c.fd_cpu = first.cpu;
   c.fd_iterations = first.iterations;
-  const bool ours_converged = converged(our_first.ipopt_status);
-  c.per_solve = ours_converged && converged(first.ipopt_status);
-  c.lower_bound = ours_converged && (first.ipopt_status == "Maximum_CpuTime_Exceeded" ||
-                                     first.ipopt_status == "Maximum_Iterations_Exceeded");
+  // A coarse start stopped by its limit stops the FD first solve there (its round then starts
+  // from the guess): a lower bound as well.
+  const std::string limit = slow.coarse_start && !converged(slow.coarse_start->ipopt_status)
+                                ? slow.coarse_start->ipopt_status
+                                : first.status;
+  const bool ours_converged = converged(our_first.status);
+  c.per_solve = ours_converged && converged(first.status) && limit == first.status;
+  c.lower_bound = ours_converged &&
+                  (limit == "Maximum_CpuTime_Exceeded" || limit == "Maximum_Iterations_Exceeded");
   return c;
 }
 
@@ -127,6 +153,12 @@ inline double spreadOf(const std::vector<double>& values) {
 // dense verification after each round, mesh decisions).
 inline void printRounds(const RefinementResult& r) {
   double in_solves = 0;
+  if (r.coarse_start) {
+    const RefinementRound& c = *r.coarse_start;
+    in_solves += c.ipopt_cpu_time;
+    std::printf("      coarse start K %d: %d it, %.3f s CPU, %s, T %.4f s\n", c.intervals,
+                c.iterations, c.ipopt_cpu_time, c.ipopt_status.c_str(), c.duration);
+  }
   for (const RefinementRound& round : r.rounds) {
     in_solves += round.ipopt_cpu_time;
     std::printf(
@@ -134,7 +166,10 @@ inline void printRounds(const RefinementResult& r) {
         "%.4f s%s\n",
         round.intervals, round.iterations, round.ipopt_cpu_time,
         100 * round.linear_system_time / round.ipopt_time, round.factorizations, round.duration,
-        round.verified ? ", verified" : "");
+        round.verified ? ", verified"
+                       : (", replay: " + round.worst_violation + " by " +
+                          fmt::format("{:.3g}", round.worst_amount))
+                             .c_str());
   }
   std::printf("      whole %.3f s CPU, outside the solves %.3f s\n", r.cpu_time,
               r.cpu_time - in_solves);
@@ -165,7 +200,8 @@ inline int run(const std::vector<std::string>& maps, int seeds, int fd_seeds, in
       const std::optional<Trajectory> planned =
           refinement_bench::verifiedOmplTrajectory(map, seed, time_limit, quick);
       if (!planned) continue;
-      std::optional<RefinementRound> ldlt_first;
+      std::optional<FirstSolve> ldlt_first;
+      bool ldlt_failed = false;
       RefinementOptions ldlt_options;
       for (const std::string& variant : variants) {
         RefinementOptions options = base;
@@ -179,8 +215,8 @@ inline int run(const std::vector<std::string>& maps, int seeds, int fd_seeds, in
         const RefinementResult r = refineTrajectory(map, *planned, options);
         Variant& v = figures[name][variant];
         if (!r.rounds.empty()) {
-          v.first_solve.push_back(r.rounds.front().ipopt_time);
-          v.iterations.push_back(r.rounds.front().iterations);
+          v.first_solve.push_back(r.firstSolveTime());
+          v.iterations.push_back(firstSolveOf(r).iterations);
         }
         v.whole.push_back(r.solve_time);
         if (r.success && verifyTrajectory(map, r.trajectory).passed)
@@ -188,20 +224,20 @@ inline int run(const std::vector<std::string>& maps, int seeds, int fd_seeds, in
         else
           ++v.failures;
         if (variant == "ldlt" && !r.rounds.empty()) {
-          ldlt_first = r.rounds.front();
+          ldlt_first = firstSolveOf(r);
+          ldlt_failed = !r.rounds.front().ldlt_failure.empty();
           ldlt_options = options;
         }
-        std::printf(
-            "  %-16s %s, first solve %s s (%d it), whole %s s, T %s s%s\n", variant.c_str(),
-            r.success ? "verified" : "FAILED",
-            format(r.rounds.empty() ? std::nan("") : r.rounds.front().ipopt_time, 3).c_str(),
-            r.rounds.empty() ? 0 : r.rounds.front().iterations, format(r.solve_time, 3).c_str(),
-            format(r.success ? r.trajectory.duration() : std::nan(""), 3).c_str(),
-            r.mumps_fallback ? " (MUMPS fallback)" : "");
+        std::printf("  %-16s %s, first solve %s s (%d it), whole %s s, T %s s%s\n", variant.c_str(),
+                    r.success ? "verified" : "FAILED",
+                    format(r.rounds.empty() ? std::nan("") : r.firstSolveTime(), 3).c_str(),
+                    firstSolveOf(r).iterations, format(r.solve_time, 3).c_str(),
+                    format(r.success ? r.trajectory.duration() : std::nan(""), 3).c_str(),
+                    r.mumps_fallback ? " (MUMPS fallback)" : "");
         if (variant == "ldlt") printRounds(r);
       }
       // Ours must be an ldlt solve (not a MUMPS retry) for the comparison.
-      if (seed <= fd_seeds && ldlt_first && ldlt_first->ldlt_failure.empty()) {
+      if (seed <= fd_seeds && ldlt_first && !ldlt_failed) {
         const FdComparison c = compareFd(map, *planned, ldlt_options, *ldlt_first, fd_max_cpu);
         fd_runs[name].push_back(c);
         std::printf(

@@ -70,7 +70,7 @@ RefinementResult refine(const Map& map, const Trajectory& initial, int intervals
   ++f.runs;
   if (!r.rounds.empty() && r.rounds.front().iterations > 0) {
     const RefinementRound& first = r.rounds.front();
-    f.first_solve.push_back(first.ipopt_time);
+    f.first_solve.push_back(r.firstSolveTime());
     f.iterations.push_back(first.iterations);
     f.ms_per_iteration.push_back(1e3 * first.ipopt_time / first.iterations);
     f.linear_share.push_back(first.linear_system_time / first.ipopt_time);

@@ -132,9 +132,10 @@ int runPlan(PlanArguments& a) {
     };
     o.refinement_progress = [](const RefinementProgress& p) {
       std::cerr << fmt::format(
-          "plan: refining, {:.1f} s, mesh round {} (K = {}): {} Ipopt iterations, T {:.3f} s, "
+          "plan: refining, {:.1f} s, {} (K = {}): {} Ipopt iterations, T {:.3f} s, "
           "infeasibility {:.1e}\n",
-          p.elapsed, p.round, p.intervals, p.iterations, p.objective, p.infeasibility);
+          p.elapsed, p.coarse_start ? "coarse start" : "mesh round " + std::to_string(p.round),
+          p.intervals, p.iterations, p.objective, p.infeasibility);
     };
   }
   const OmplMessages ompl_messages(std::cerr, a.quiet, "plan");
@@ -195,6 +196,10 @@ void addPlanCommand(CLI::App& app, Runner& run) {
   sub->add_flag("--no-refine", a->no_refine, "skip the collocation refinement");
   sub->add_option("--nodes", o.intervals, "collocation intervals K (100)")
       ->check(wholeNumber(2, 10'000));
+  sub->add_option("--coarse-nodes", o.coarse_intervals,
+                  "K of the coarse solve the refinement starts from (30; 0: from the first "
+                  "guess directly)")
+      ->check(wholeNumber(0, 10'000));
   sub->add_option("--refine-time-limit", o.refine_time_limit,
                   "wall-clock limit of the refinements, every route and mesh round [s] (120)");
   sub->add_option("--condition", a->condition,

@@ -137,7 +137,8 @@ CollocationSolution solveRound(const Map& map, const CollocationSetup& setup,
 // Ipopt's settings for one round: the time left, warm-start options, progress reports. False
 // (and result.message set) when the refinement's time limit has run out.
 bool roundIpopt(const RefinementOptions& options, Clock::time_point wall_start, int round,
-                int intervals, bool cold_start, IpoptSettings& ipopt, RefinementResult& result) {
+                int intervals, bool cold_start, IpoptSettings& ipopt, RefinementResult& result,
+                bool coarse_start = false) {
   if (options.time_limit > 0) {
     const double left = options.time_limit - secondsSince(wall_start);
     if (left <= 0) {
@@ -153,7 +154,7 @@ bool roundIpopt(const RefinementOptions& options, Clock::time_point wall_start, 
   // iterate back into the interior and rediscover the active set.
   if (!cold_start) ipopt.options = options.warm_start_ipopt_options + "\n" + ipopt.options;
   if (options.progress)
-    ipopt.on_iteration = [&options, wall_start, round, intervals,
+    ipopt.on_iteration = [&options, wall_start, round, intervals, coarse_start,
                           last_report = -std::numeric_limits<double>::infinity()](
                              int iteration, double objective, double infeasibility) mutable {
       const double elapsed = secondsSince(wall_start);
@@ -162,6 +163,7 @@ bool roundIpopt(const RefinementOptions& options, Clock::time_point wall_start, 
       RefinementProgress progress;
       progress.elapsed = elapsed;
       progress.round = round;
+      progress.coarse_start = coarse_start;
       progress.intervals = intervals;
       progress.iterations = iteration;
       progress.objective = objective;
@@ -187,6 +189,42 @@ RefinementRound roundSummary(const CollocationSolution& solution, int intervals,
   summary.constraints = solution.constraints;
   summary.duration = solution.duration;
   return summary;
+}
+
+// The first guess solved on the coarse mesh of options.coarse_intervals and carried to the
+// first round's mesh, when that applies and the coarse solve succeeds (else the first guess as it
+// is). The coarse solve's figures go to result.coarse_start.
+bool coarseStart(const Map& map, const Trajectory& initial, const RefinementOptions& options,
+                 const FirstGuess& first, const std::vector<double>& fractions, bool every_obstacle,
+                 Clock::time_point wall_start, const IpoptSettings& ipopt, CollocationGuess& guess,
+                 RefinementResult& result) {
+  const int K = options.coarse_intervals;
+  if (K <= 0 || K >= options.intervals || !first.fractions.empty()) return false;
+  RefinementOptions coarse_options = options;
+  coarse_options.intervals = K;
+  const FirstGuess coarse_first = firstGuess(map, initial, coarse_options);
+  CollocationSetup setup = firstSetup(map, initial, coarse_options, coarse_first);
+  if (!every_obstacle)
+    setup.clearance_obstacles = nearbyObstacles(map, coarse_first.guess, options.clearance_window);
+  IpoptSettings coarse_ipopt = ipopt;
+  if (!roundIpopt(options, wall_start, 0, K, true, coarse_ipopt, result, true)) {
+    result.ipopt_status.clear();  // the first round says so again, with its own message
+    result.message.clear();
+    return false;
+  }
+  if (coarse_ipopt.linear_solver == LinearSolverKind::Ldlt)
+    coarse_ipopt.options += "\n" + options.ldlt_ipopt_options;
+  const CollocationSolution solution =
+      solveCollocation(map, setup, coarse_first.guess, coarse_ipopt);
+  result.coarse_start = roundSummary(solution, K, coarse_ipopt.linear_solver);
+  result.iterations += solution.iterations;
+  if (!solution.solved) return false;
+  CollocationGuess coarse;
+  coarse.points = solution.points;
+  coarse.duration = solution.duration;
+  if (options.warm_start_multipliers) coarse.duals = solution.duals;
+  guess = resampleSolution(*map.vehicle, coarse, setup.interval_fractions, fractions);
+  return true;
 }
 
 // The refined trajectory as written: every knot and midpoint, voltages linear between them.
@@ -255,6 +293,12 @@ void concludeRefinement(const Trajectory& initial, const RefinementOptions& opti
     };
     if (result.mumps_fallback)
       out.verification["refinement"]["fallback_reason"] = result.fallback_reason;
+    // The coarse solve the first round started from (null: from the first guess).
+    out.verification["refinement"]["coarse_start"] =
+        result.coarse_start ? nlohmann::json{{"intervals", result.coarse_start->intervals},
+                                             {"ipopt_status", result.coarse_start->ipopt_status},
+                                             {"ipopt_iterations", result.coarse_start->iterations}}
+                            : nlohmann::json(nullptr);
     if (result.robust) out.verification["refinement"]["robust_vertices"] = result.robust->toJson();
   } else if (!result.message.empty()) {
     // the time limit: said above
@@ -302,8 +346,10 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
   std::vector<double> fractions = first_fractions;
   CollocationGuess guess = first.guess;
   bool every_obstacle = !(options.clearance_window > 0);
-  bool cold_start = true;  // from the first guess (else from the previous round's answer)
   RefinementResult result;
+  // From the first guess (else from the coarse start's or the previous round's answer).
+  bool cold_start = !coarseStart(map, initial, options, first, fractions, every_obstacle,
+                                 wall_start, ipopt, guess, result);
   for (int round = 0;; ++round) {
     setup.interval_fractions = fractions;
     setup.clearance_obstacles.clear();
@@ -363,6 +409,7 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
     }
     guess.points = solution.points;
     guess.duration = solution.duration;
+    if (options.warm_start_multipliers) guess.duals = solution.duals;
     bisect(*map.vehicle, next.bisect, fractions, guess, solution.duration);
     if (!setup.interval_segments.empty()) bisectSegments(next.bisect, setup.interval_segments);
   }

@@ -198,6 +198,9 @@ int CollocationTranscription::variables() const {
 int CollocationTranscription::constraints() const {
   return impl_->m;
 }
+int CollocationTranscription::durationIndex() const {
+  return impl_->durationIndex();
+}
 int CollocationTranscription::jacobianNonzeros() const {
   return impl_->jac_nonzeros;
 }

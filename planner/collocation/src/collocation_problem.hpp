@@ -15,6 +15,7 @@
 //   the goal disk at the last knot; the tangent-circle rows when asked for; one disk row per
 //   waypoint knot.
 #include <Eigen/Core>
+#include <array>
 #include <functional>
 #include <memory>
 #include <string>
@@ -67,12 +68,44 @@ struct CollocationSetup {
   double max_duration = 1e3;
 };
 
+// Ipopt's multipliers on one transcription: z_L, z_U per variable, λ per row.
+struct CollocationDuals {
+  std::vector<double> lower, upper, constraints;
+  bool fits(int variables, int rows) const {
+    return static_cast<int>(lower.size()) == variables &&
+           static_cast<int>(upper.size()) == variables &&
+           static_cast<int>(constraints.size()) == rows;
+  }
+};
+
+// Multipliers in a mesh-free form, so that one solve's can start another on a different mesh
+// (a mesh round's bisected one, or a finer K): per point, each row's and bound's multiplier
+// per unit of its quadrature weight (Simpson: (τ_{k−1} + τ_k)/6 at a knot, 4τ_k/6 at a
+// midpoint), keyed by what the row is (which wheel row, obstacle and vertex, bound); per interval
+// the Simpson defects' multipliers (costates) and the Hermite ones' per τ_k.
+struct MeshDuals {
+  struct Entry {
+    int key;
+    double density;
+  };
+  std::vector<double> point_times;                     // s_p ∈ [0, 1]
+  std::vector<std::vector<Entry>> points;              // per point, sorted by key
+  std::vector<double> interval_times;                  // the intervals' midpoints
+  std::vector<std::array<double, 12>> intervals;       // Simpson λ, Hermite λ / τ_k
+  std::vector<double> global_rows;                     // goal, tangent-circle, waypoint rows
+  std::vector<double> duration_lower, duration_upper;  // per segment duration T_s
+  bool empty() const { return point_times.empty(); }
+};
+
 struct CollocationGuess {
   std::vector<CollocationPoint> points;  // 2K + 1
   double duration = 1;                   // T
   // Per point p ≥ 1 and per box/polygon (boxes first): φ. Empty: from the nearest-point
   // direction of each guess point.
   std::vector<double> separation_angles;
+  // Multipliers of an earlier solve (empty: Ipopt's own start); with them, Ipopt starts from
+  // warm_start_init_point.
+  MeshDuals duals;
 };
 
 struct IpoptSettings {
@@ -110,6 +143,7 @@ struct CollocationSolution {
   double objective = 0;
   std::vector<CollocationPoint> points;
   std::vector<double> separation_angles;
+  MeshDuals duals;  // at the final iterate
   // The mesh as solved: the setup's fractions with one segment, else τ_k T_s / Σ_s T_s.
   std::vector<double> interval_fractions;
   std::vector<double> segment_durations;  // T_s (one: T)
@@ -130,12 +164,16 @@ class CollocationTranscription {
   int constraints() const;
   int jacobianNonzeros() const;
   int hessianNonzeros() const;
-  int durationIndex() const { return 9 * points(); }
+  int durationIndex() const;  // T's variable (T_0's with waypoints); the angles follow it
 
   void bounds(double* x_lower, double* x_upper, double* g_lower, double* g_upper) const;
   // Ipopt's user scaling: voltages per U_max, reaction and no-slip rows per m g / 3.
   void scaling(double* x_scaling, double* g_scaling) const;
   std::vector<double> pack(const CollocationGuess& guess) const;
+  // Multipliers to and from the mesh-free form (collocation_problem_duals.cpp); `fractions`: the
+  // mesh as solved (CollocationSolution::interval_fractions).
+  MeshDuals meshDuals(const CollocationDuals& duals, const std::vector<double>& fractions) const;
+  CollocationDuals packDuals(const MeshDuals& duals) const;
   void unpack(const double* x, CollocationSolution& solution) const;
 
   double objective(const double* x) const;

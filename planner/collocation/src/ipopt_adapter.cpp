@@ -97,10 +97,16 @@ bool CollocationNlp::get_scaling_parameters(Ipopt::Number& obj_scaling, bool& us
 }
 
 bool CollocationNlp::get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z,
-                                        Ipopt::Number*, Ipopt::Number*, Ipopt::Index,
-                                        bool init_lambda, Ipopt::Number*) {
-  if (init_z || init_lambda) return false;
+                                        Ipopt::Number* z_L, Ipopt::Number* z_U, Ipopt::Index m,
+                                        bool init_lambda, Ipopt::Number* lambda) {
+  if ((init_z || init_lambda) && !(start_duals_ && start_duals_->fits(n, m))) return false;
   if (init_x) std::copy(start_.begin(), start_.begin() + n, x);
+  if (init_z) {
+    std::copy(start_duals_->lower.begin(), start_duals_->lower.end(), z_L);
+    std::copy(start_duals_->upper.begin(), start_duals_->upper.end(), z_U);
+  }
+  if (init_lambda)
+    std::copy(start_duals_->constraints.begin(), start_duals_->constraints.end(), lambda);
   return true;
 }
 
@@ -143,11 +149,15 @@ bool CollocationNlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::N
 }
 
 void CollocationNlp::finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
-                                       const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
-                                       const Ipopt::Number*, const Ipopt::Number*,
-                                       Ipopt::Number obj_value, const Ipopt::IpoptData* data,
+                                       const Ipopt::Number* z_L, const Ipopt::Number* z_U,
+                                       Ipopt::Index m, const Ipopt::Number*,
+                                       const Ipopt::Number* lambda, Ipopt::Number obj_value,
+                                       const Ipopt::IpoptData* data,
                                        Ipopt::IpoptCalculatedQuantities*) {
   best_.assign(x, x + n);
+  duals_.lower.assign(z_L, z_L + n);
+  duals_.upper.assign(z_U, z_U + n);
+  duals_.constraints.assign(lambda, lambda + m);
   objective_ = obj_value;
   // Where the solve's time went: the primal-dual system solves (factorisations, inertia
   // corrections, back-solves) are the linear solver's. TimingStats() is a non-const accessor.
@@ -167,8 +177,11 @@ double threadCpuSeconds() {
 CollocationSolution solveCollocation(const Map& map, const CollocationSetup& setup,
                                      const CollocationGuess& guess, const IpoptSettings& ipopt) {
   const CollocationTranscription problem(map, setup);
-  Ipopt::SmartPtr<CollocationNlp> nlp =
-      new CollocationNlp(problem, problem.pack(guess), ipopt.on_iteration);
+  const CollocationDuals start_duals =
+      guess.duals.empty() ? CollocationDuals{} : problem.packDuals(guess.duals);
+  const bool warm = start_duals.fits(problem.variables(), problem.constraints());
+  Ipopt::SmartPtr<CollocationNlp> nlp = new CollocationNlp(
+      problem, problem.pack(guess), ipopt.on_iteration, warm ? &start_duals : nullptr);
   // Debian's sequential MUMPS (with its MPI stub) keeps global state, so `plan`'s parallel
   // refinements take turns with it; held until `app`, and MUMPS with it, is gone.
   std::unique_lock<std::mutex> mumps_turn;
@@ -205,6 +218,7 @@ CollocationSolution solveCollocation(const Map& map, const CollocationSetup& set
     // result).
     options.SetIntegerValue("mumps_pivot_order", 2);
   }
+  if (warm) options.SetStringValue("warm_start_init_point", "yes");
   if (ipopt.user_scaling) options.SetStringValue("nlp_scaling_method", "user-scaling");
   options.SetStringValue("hessian_approximation", ipopt.exact_hessian ? "exact" : "limited-memory");
   if (ipopt.finite_difference_jacobian)
@@ -243,6 +257,8 @@ CollocationSolution solveCollocation(const Map& map, const CollocationSetup& set
   solution.solved = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
   if (Ipopt::IsValid(app->Statistics())) solution.iterations = app->Statistics()->IterationCount();
   problem.unpack(nlp->solution().data(), solution);
+  if (nlp->duals().fits(problem.variables(), problem.constraints()))
+    solution.duals = problem.meshDuals(nlp->duals(), solution.interval_fractions);
   solution.objective = nlp->objectiveValue();
   solution.linear_system_time = nlp->linearSystemTime();
   if (ipopt.linear_solver == LinearSolverKind::Ldlt) {

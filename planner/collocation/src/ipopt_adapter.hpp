@@ -18,10 +18,12 @@ const char* applicationStatusName(Ipopt::ApplicationReturnStatus status);
 class CollocationNlp : public Ipopt::TNLP {
  public:
   CollocationNlp(const CollocationTranscription& problem, std::vector<double> start,
-                 std::function<void(int, double, double)> on_iteration)
+                 std::function<void(int, double, double)> on_iteration,
+                 const CollocationDuals* start_duals = nullptr)
       : problem_(problem),
         start_(std::move(start)),
         best_(start_),
+        start_duals_(start_duals),
         on_iteration_(std::move(on_iteration)) {}
 
   bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index iteration, Ipopt::Number objective,
@@ -55,6 +57,7 @@ class CollocationNlp : public Ipopt::TNLP {
                          const Ipopt::IpoptData* data, Ipopt::IpoptCalculatedQuantities*) override;
 
   const std::vector<double>& solution() const { return best_; }
+  const CollocationDuals& duals() const { return duals_; }
   double objectiveValue() const { return objective_; }
   double linearSystemTime() const { return linear_system_time_; }
 
@@ -62,6 +65,8 @@ class CollocationNlp : public Ipopt::TNLP {
   const CollocationTranscription& problem_;
   std::vector<double> start_;
   std::vector<double> best_;
+  const CollocationDuals* start_duals_;  // warm start's multipliers (null: Ipopt's own)
+  CollocationDuals duals_;               // the final iterate's
   double objective_ = 0;
   double linear_system_time_ = 0;
   std::function<void(int, double, double)> on_iteration_;

@@ -2,6 +2,7 @@
 #include "mesh.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace omniplan {
 
@@ -110,6 +111,40 @@ void bisect(const Vehicle& vehicle, const std::set<int>& marked, std::vector<dou
   fractions = std::move(new_fractions);
   guess.points = std::move(points);
   guess.separation_angles.clear();
+}
+
+CollocationGuess resampleSolution(const Vehicle& vehicle, const CollocationGuess& from,
+                                  const std::vector<double>& from_fractions,
+                                  const std::vector<double>& fractions) {
+  const std::vector<double> t_from = pointTimes(from_fractions), t = pointTimes(fractions);
+  CollocationGuess out;
+  out.duration = from.duration;
+  out.duals = from.duals;
+  out.points.reserve(t.size());
+  for (double s : t) {
+    const std::size_t k = std::min(segmentOf(t_from, s) / 2, from_fractions.size() - 1);
+    const double start = t_from[2 * k], tau = from_fractions[k];
+    const double a = std::clamp((s - start) / tau, 0.0, 1.0);
+    const CollocationPoint& z0 = from.points[2 * k];
+    const CollocationPoint& zm = from.points[2 * k + 1];
+    const CollocationPoint& z1 = from.points[2 * k + 2];
+    const double hits[3] = {0.0, 0.5, 1.0};  // a point of the old mesh: itself, exactly
+    const CollocationPoint* own[3] = {&z0, &zm, &z1};
+    const CollocationPoint* hit = nullptr;
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(a - hits[i]) * tau <= 1e-12) hit = own[i];
+    if (hit) {
+      out.points.push_back(*hit);
+      continue;
+    }
+    CollocationPoint z;
+    z.head<6>() = hermiteState(vehicle, z0, z1, tau * from.duration, a);
+    // Voltages linear on each half interval, as the solve has them.
+    z.tail<3>() = a < 0.5 ? Vec3((1 - 2 * a) * z0.tail<3>() + 2 * a * zm.tail<3>())
+                          : Vec3((2 - 2 * a) * zm.tail<3>() + (2 * a - 1) * z1.tail<3>());
+    out.points.push_back(z);
+  }
+  return out;
 }
 
 void bisectSegments(const std::set<int>& marked, std::vector<int>& interval_segments) {

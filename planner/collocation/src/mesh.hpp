@@ -25,6 +25,12 @@ std::vector<double> intervalReplayErrors(const Vehicle& vehicle,
 // from the HS interpolant (states) and linear interpolation (voltages).
 void bisect(const Vehicle& vehicle, const std::set<int>& marked, std::vector<double>& fractions,
             CollocationGuess& guess, double duration);
+// A solution (points, T, multipliers) on another mesh of the same segment: its own points where
+// the meshes share them, elsewhere states from the HS interpolant and voltages linear on each
+// half interval.
+CollocationGuess resampleSolution(const Vehicle& vehicle, const CollocationGuess& from,
+                                  const std::vector<double>& from_fractions,
+                                  const std::vector<double>& fractions);
 // The interval segments (CollocationSetup::interval_segments) after bisect(marked): both halves
 // in the segment of the interval split, so every waypoint knot stays a knot.
 void bisectSegments(const std::set<int>& marked, std::vector<int>& interval_segments);

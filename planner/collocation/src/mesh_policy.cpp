@@ -22,11 +22,16 @@ Eigen::Vector2d positionAt(const Trajectory& trajectory, double time) {
   return (1 - a) * trajectory.states[j].head<2>() + a * trajectory.states[j + 1].head<2>();
 }
 
-// Between nodes the replay may dip a little below what the nodes hold: the node margin grows
-// by a bounded step (it stays small next to the 0.05 N "active" band).
+// Between nodes the replay may dip below what the nodes hold: the node margin grows by the
+// excess, at most `step` per round and `cap` in all.
 double tightened(double margin, double excess, double step, double cap) {
   return excess > 0 ? std::min(cap, margin + std::min(excess, step)) : margin;
 }
+
+// Wheel rows (N_i − ε, μN_i ± F_i) take the whole excess at once, up to 0.1 N: a smaller step
+// (5 mN before) left the friction-limited cluttered map up to four rounds behind its replay.
+// 0.1 N is 1 % of the shipped 3 kg vehicle's static wheel load m g / 3.
+constexpr double kForceStep = 0.1, kForceCap = 0.1;  // N
 
 }  // namespace
 
@@ -71,9 +76,9 @@ MeshDecision decideNextMesh(const Map& map, const MeshRoundOutcome& round) {
     }
   }
   decision.reaction_margin_extra =
-      tightened(setup.reaction_margin_extra, reaction_excess, 0.005, 0.03);
+      tightened(setup.reaction_margin_extra, reaction_excess, kForceStep, kForceCap);
   decision.friction_margin_extra =
-      tightened(setup.friction_margin_extra, friction_excess, 0.005, 0.03);
+      tightened(setup.friction_margin_extra, friction_excess, kForceStep, kForceCap);
   decision.clearance_margin = tightened(setup.clearance_margin, clearance_excess, 0.002, 0.01);
   const std::vector<double>& errors = round.replay_errors;
   double worst = 0;

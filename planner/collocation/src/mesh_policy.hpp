@@ -27,7 +27,7 @@ struct MeshDecision {
   // through it. Solve again from the first guess and mesh, with every obstacle.
   bool restart_with_every_obstacle = false;
   std::set<int> bisect;  // otherwise: the intervals to split (never empty)
-  // The next round's node margins (tightened by bounded steps after violations between nodes).
+  // The next round's node margins (raised by the excess after violations between nodes).
   double reaction_margin_extra = 0, friction_margin_extra = 0, clearance_margin = 0;
 };
 

@@ -71,6 +71,7 @@ KinodynamicOptions searchOptions(const PlanOptions& o, unsigned long seed, doubl
 RefinementOptions refinementOptions(const PlanOptions& o, double time_limit) {
   RefinementOptions refine;
   refine.intervals = o.intervals;
+  refine.coarse_intervals = o.coarse_intervals;
   refine.condition = o.condition;
   refine.linear_solver = o.linear_solver;
   refine.initial_guess = o.initial_guess;
@@ -343,6 +344,8 @@ void validate(const PlanOptions& o) {
   if (o.geometric_routes < 0) throw InputError("--geometric-routes", "must be 0 (none) or more");
   if (o.searches_with_geometric < 1) throw InputError("--geometric-searches", "must be at least 1");
   if (o.jobs < 0) throw InputError("--jobs", "must be 0 (one per core) or more");
+  if (o.coarse_intervals < 0 || o.coarse_intervals == 1)
+    throw InputError("--coarse-nodes", "must be 0 (no coarse start) or at least 2");
   if (o.screen_intervals < 0 || o.screen_intervals == 1)
     throw InputError("--screen-nodes", "must be 0 (no screening) or at least 2");
   if (!(std::isfinite(o.screen_margin) && o.screen_margin >= 0))

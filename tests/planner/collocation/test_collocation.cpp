@@ -26,15 +26,26 @@ TEST_CASE("refinement: straight rest-to-rest move at the reaction limit",
   const RefinementResult result = refineTrajectory(map, initial, options);
   INFO(result.ipopt_status << " " << result.message);
   REQUIRE(result.success);
-  // Progress: one report per Ipopt iteration (and its iteration 0) of every round, in order.
+  // Progress: one report per Ipopt iteration (and its iteration 0) of the coarse start and of
+  // every round, in order.
   REQUIRE(!result.rounds.empty());
-  std::size_t expected = 0;
+  REQUIRE(result.coarse_start);
+  CHECK(result.coarse_start->intervals == options.coarse_intervals);
+  std::size_t expected = result.coarse_start->iterations + 1;
   for (const RefinementRound& round : result.rounds) expected += round.iterations + 1;
   CHECK(reports.size() == expected);
+  CHECK(reports.front().coarse_start);
+  CHECK(reports.front().intervals == options.coarse_intervals);
   for (std::size_t i = 1; i < reports.size(); ++i) {
-    if (reports[i].round == reports[i - 1].round)
+    CHECK(reports[i].round >= reports[i - 1].round);
+    if (reports[i].round == reports[i - 1].round &&
+        reports[i].coarse_start == reports[i - 1].coarse_start)
       CHECK(reports[i].iterations == reports[i - 1].iterations + 1);
+    else
+      CHECK(reports[i].iterations == 0);
   }
+  CHECK(reports[result.coarse_start->iterations + 1].intervals == options.intervals);
+  CHECK_FALSE(reports[result.coarse_start->iterations + 1].coarse_start);
   CHECK(reports.back().round == result.mesh_rounds);
   CHECK(reports.back().iterations == result.rounds.back().iterations);
   CHECK(reports.back().objective == Approx(result.trajectory.duration()).epsilon(1e-3));

@@ -62,15 +62,18 @@ TEST_CASE("mesh policy: a reaction violation bisects its interval and tightens i
       decide(map, setup, reportOf({{1.2, ViolationKind::kReaction, 0.002, 1.1, 1.3}}), kOpen);
   CHECK_FALSE(next.restart_with_every_obstacle);
   CHECK(next.bisect == std::set<int>{1});
-  CHECK(next.reaction_margin_extra == Approx(0.007));  // by the excess, below the step
+  CHECK(next.reaction_margin_extra == Approx(0.007));  // by the excess
   CHECK(next.friction_margin_extra == 0.005);
   CHECK(next.clearance_margin == 0.001);
-  // A large excess moves the margin by one step (5 mN), never past the cap (30 mN).
+  // The whole excess at once (here 55 mN, as cluttered's friction rows once needed over four
+  // rounds), never past the cap (0.1 N).
+  next = decide(map, setup, reportOf({{1.2, ViolationKind::kReaction, 0.055, 1.1, 1.3}}), kOpen);
+  CHECK(next.reaction_margin_extra == Approx(0.060));
   next = decide(map, setup, reportOf({{1.2, ViolationKind::kReaction, 0.5, 1.1, 1.3}}), kOpen);
-  CHECK(next.reaction_margin_extra == Approx(0.010));
-  setup.reaction_margin_extra = 0.028;
-  next = decide(map, setup, reportOf({{1.2, ViolationKind::kReaction, 0.5, 1.1, 1.3}}), kOpen);
-  CHECK(next.reaction_margin_extra == Approx(0.03));
+  CHECK(next.reaction_margin_extra == Approx(0.1));
+  setup.reaction_margin_extra = 0.098;
+  next = decide(map, setup, reportOf({{1.2, ViolationKind::kReaction, 0.01, 1.1, 1.3}}), kOpen);
+  CHECK(next.reaction_margin_extra == Approx(0.1));
 }
 
 TEST_CASE("mesh policy: an episode over several intervals bisects each of them",
@@ -96,7 +99,7 @@ TEST_CASE("mesh policy: bounds and clearance tighten the clearance margin, frict
                                    kOpen);
   CHECK(next.bisect == std::set<int>{0, 3});
   CHECK(next.clearance_margin == Approx(0.002));       // + the excess, below the 2 mm step
-  CHECK(next.friction_margin_extra == Approx(0.010));  // + one 5 mN step
+  CHECK(next.friction_margin_extra == Approx(0.015));  // + the excess
   CHECK(next.reaction_margin_extra == setup.reaction_margin_extra);
 }
 

@@ -199,6 +199,11 @@ TEST_CASE("geometric routes: plan refines them beside the searches, the same for
   bad.screen_intervals = 1;
   CHECK_THROWS_WITH(validate(bad), "--screen-nodes: must be 0 (no screening) or at least 2");
   bad.screen_intervals = 30;
+  bad.coarse_intervals = 1;
+  CHECK_THROWS_WITH(validate(bad), "--coarse-nodes: must be 0 (no coarse start) or at least 2");
+  bad.coarse_intervals = -3;
+  CHECK_THROWS_WITH(validate(bad), "--coarse-nodes: must be 0 (no coarse start) or at least 2");
+  bad.coarse_intervals = 30;
   bad.screen_margin = -0.1;
   CHECK_THROWS_WITH(validate(bad), "--screen-margin: must be a number >= 0");
 }

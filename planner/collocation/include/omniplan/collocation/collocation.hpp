@@ -38,11 +38,13 @@ InitialGuessKind parseInitialGuess(const std::string& name, const std::string& f
 
 // Where a running refinement is (RefinementOptions::progress).
 struct RefinementProgress {
-  double elapsed = 0;        // s, wall, since the refinement began
-  int round = 0;             // mesh round (0: the first solve)
-  int intervals = 0;         // K of this round's mesh
-  int iterations = 0;        // Ipopt iterations of this round so far
-  double objective = 0;      // Ipopt's objective: T (s) plus the small control-rate term
+  double elapsed = 0;  // s, wall, since the refinement began
+  int round = 0;       // mesh round (0: the first solve)
+  bool coarse_start =
+      false;             // the coarse solve before round 0 (RefinementOptions::coarse_intervals)
+  int intervals = 0;     // K of this round's mesh
+  int iterations = 0;    // Ipopt iterations of this round so far
+  double objective = 0;  // Ipopt's objective: T (s) plus the small control-rate term
   double infeasibility = 0;  // Ipopt's primal infeasibility (largest scaled constraint violation)
 };
 
@@ -64,9 +66,19 @@ struct RefinementOptions {
   // whose diagonal entry is ≤ 0, and the δ_w = 0 trial skipped after two rejections in a row.
   bool ldlt_static_regularisation = true;
   bool ldlt_skip_doomed_trial = true;
-  // Ipopt options of the re-solves after a mesh refinement (warm starts).
+  // The first solve starts from this coarser mesh's answer (states, voltages, T and Ipopt's
+  // multipliers interpolated; docs/planning.md §4): 0, or ≥ intervals, or a map with waypoints:
+  // from the first guess directly.
+  int coarse_intervals = 30;
+  // A re-solve (after the coarse start or a mesh round) starts from the last solve's
+  // multipliers as well as its answer (false: from its answer only, Ipopt's own multipliers).
+  bool warm_start_multipliers = true;
+  // Ipopt options of those re-solves: a small barrier, and the start pushed only a little off its
+  // bounds, so Ipopt stays next to the answer instead of rediscovering the active set.
   std::string warm_start_ipopt_options =
-      "mu_strategy monotone\nmu_init 1e-4\nbound_push 1e-6\nbound_frac 1e-6";
+      "mu_strategy monotone\nmu_init 1e-5\nbound_push 1e-6\nbound_frac 1e-6\n"
+      "warm_start_bound_push 1e-3\nwarm_start_mult_bound_push 1e-3\n"
+      "warm_start_slack_bound_push 1e-3";
   std::string ipopt_options;       // more Ipopt options, "name value" per line
   std::string ldlt_ipopt_options;  // more still, for the ldlt solves only (not a MUMPS retry)
   bool finite_difference_jacobian = false;  // for benchmarks: Ipopt's FD Jacobian instead
@@ -120,7 +132,20 @@ struct RefinementResult {
   double solve_time = 0;        // s, wall
   double cpu_time = 0;          // s, this thread's CPU time over the same span (load-independent)
   double active_fraction = 0;   // fraction of nodes with min_i N_i − ε < 0.05 N
-  std::vector<RefinementRound> rounds;
+  std::vector<RefinementRound> rounds;  // the solves at `intervals`, each with its verification
+  // The coarse solve the first round started from (RefinementOptions::coarse_intervals), when
+  // there was one; not verified. A failed one leaves the first round to start from the guess.
+  std::optional<RefinementRound> coarse_start;
+  // s, wall: from the start of the refinement to its first solution at `intervals` (the coarse
+  // start's solve and the first round's).
+  double firstSolveTime() const {
+    return (coarse_start ? coarse_start->ipopt_time : 0.0) +
+           (rounds.empty() ? 0.0 : rounds.front().ipopt_time);
+  }
+  double firstSolveCpuTime() const {
+    return (coarse_start ? coarse_start->ipopt_cpu_time : 0.0) +
+           (rounds.empty() ? 0.0 : rounds.front().ipopt_cpu_time);
+  }
   // With an uncertainty block in the map: the rows were robust (docs/robust.md), and this is the
   // open-loop check of the refined trajectory at the box's corners (when success).
   std::optional<RobustVertexReport> robust;

@@ -29,8 +29,11 @@ struct PlanOptions {
   // so plan stops at the first solution by default. −1: the search's own rule (max(20000,
   // 1.0 × iterations to the first solution), `omniplan bench`'s).
   long improvement_iterations = 0;
-  bool refine = true;              // run the collocation refinement
-  int intervals = 100;             // collocation intervals K
+  bool refine = true;   // run the collocation refinement
+  int intervals = 100;  // collocation intervals K
+  // K of the coarse solve the refinement's first solve starts from (docs/planning.md §4; 0: none,
+  // from the first guess directly).
+  int coarse_intervals = 30;
   double refine_time_limit = 120;  // s, wall clock of the whole refinement
   ReactionConstraintKind condition = ReactionConstraintKind::Exact;  // in the refinement
   LinearSolverKind linear_solver = LinearSolverKind::Ldlt;      // of the refinement's KKT systems
