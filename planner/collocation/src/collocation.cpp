@@ -136,8 +136,10 @@ CollocationSolution solveRound(const Map& map, const CollocationSetup& setup,
 
 // Ipopt's settings for one round: the time left, warm-start options, progress reports. False
 // (and result.message set) when the refinement's time limit has run out.
+enum class RoundStart { kCold, kFromCoarse, kWarm };
+
 bool roundIpopt(const RefinementOptions& options, Clock::time_point wall_start, int round,
-                int intervals, bool cold_start, IpoptSettings& ipopt, RefinementResult& result,
+                int intervals, RoundStart start, IpoptSettings& ipopt, RefinementResult& result,
                 bool coarse_start = false) {
   if (options.time_limit > 0) {
     const double left = options.time_limit - secondsSince(wall_start);
@@ -150,9 +152,13 @@ bool roundIpopt(const RefinementOptions& options, Clock::time_point wall_start, 
     }
     ipopt.max_cpu_time = std::min(ipopt.max_cpu_time, left);
   }
-  // A re-solve starts next to its answer: keep the barrier small so Ipopt does not push the
-  // iterate back into the interior and rediscover the active set.
-  if (!cold_start) ipopt.options = options.warm_start_ipopt_options + "\n" + ipopt.options;
+  // A mesh round's re-solve starts next to its answer: keep the barrier small so Ipopt does not
+  // push the iterate back into the interior and rediscover the active set. After the coarse start
+  // the fine mesh moves the switching times, and Ipopt's adaptive barrier took fewer iterations.
+  if (start != RoundStart::kCold)
+    ipopt.options = (start == RoundStart::kWarm ? options.warm_start_ipopt_options
+                                                : options.coarse_start_ipopt_options) +
+                    "\n" + ipopt.options;
   if (options.progress)
     ipopt.on_iteration = [&options, wall_start, round, intervals, coarse_start,
                           last_report = -std::numeric_limits<double>::infinity()](
@@ -207,7 +213,7 @@ bool coarseStart(const Map& map, const Trajectory& initial, const RefinementOpti
   if (!every_obstacle)
     setup.clearance_obstacles = nearbyObstacles(map, coarse_first.guess, options.clearance_window);
   IpoptSettings coarse_ipopt = ipopt;
-  if (!roundIpopt(options, wall_start, 0, K, true, coarse_ipopt, result, true)) {
+  if (!roundIpopt(options, wall_start, 0, K, RoundStart::kCold, coarse_ipopt, result, true)) {
     result.ipopt_status.clear();  // the first round says so again, with its own message
     result.message.clear();
     return false;
@@ -348,8 +354,10 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
   bool every_obstacle = !(options.clearance_window > 0);
   RefinementResult result;
   // From the first guess (else from the coarse start's or the previous round's answer).
-  bool cold_start = !coarseStart(map, initial, options, first, fractions, every_obstacle,
-                                 wall_start, ipopt, guess, result);
+  RoundStart start = coarseStart(map, initial, options, first, fractions, every_obstacle,
+                                 wall_start, ipopt, guess, result)
+                         ? RoundStart::kFromCoarse
+                         : RoundStart::kCold;
   for (int round = 0;; ++round) {
     setup.interval_fractions = fractions;
     setup.clearance_obstacles.clear();
@@ -358,8 +366,8 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
     guess.duration = std::min(std::max(guess.duration, setup.min_duration), setup.max_duration);
     IpoptSettings round_ipopt = ipopt;
     const int intervals = static_cast<int>(fractions.size());
-    if (!roundIpopt(options, wall_start, round, intervals, cold_start, round_ipopt, result)) break;
-    cold_start = false;
+    if (!roundIpopt(options, wall_start, round, intervals, start, round_ipopt, result)) break;
+    start = RoundStart::kWarm;
     std::string ldlt_failure;
     const CollocationSolution solution = solveRound(map, setup, guess, options, wall_start, round,
                                                     ipopt, round_ipopt, result, ldlt_failure);
@@ -404,7 +412,7 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
       guess = first.guess;
       fractions = first_fractions;
       setup.interval_segments = first_segments;
-      cold_start = true;
+      start = RoundStart::kCold;
       continue;
     }
     guess.points = solution.points;

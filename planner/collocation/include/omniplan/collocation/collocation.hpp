@@ -73,12 +73,16 @@ struct RefinementOptions {
   // A re-solve (after the coarse start or a mesh round) starts from the last solve's
   // multipliers as well as its answer (false: from its answer only, Ipopt's own multipliers).
   bool warm_start_multipliers = true;
-  // Ipopt options of those re-solves: a small barrier, and the start pushed only a little off its
-  // bounds, so Ipopt stays next to the answer instead of rediscovering the active set.
+  // Ipopt options of the mesh rounds' re-solves: a small barrier, and the start pushed only a
+  // little off its bounds, so Ipopt stays next to the answer instead of rediscovering the active
+  // set.
   std::string warm_start_ipopt_options =
       "mu_strategy monotone\nmu_init 1e-5\nbound_push 1e-6\nbound_frac 1e-6\n"
       "warm_start_bound_push 1e-3\nwarm_start_mult_bound_push 1e-3\n"
       "warm_start_slack_bound_push 1e-3";
+  // Ipopt options of the first round's solve after the coarse start (with the multipliers):
+  // none, so the refinement's own adaptive barrier and Ipopt's warm-start pushes (1e-3).
+  std::string coarse_start_ipopt_options;
   std::string ipopt_options;       // more Ipopt options, "name value" per line
   std::string ldlt_ipopt_options;  // more still, for the ldlt solves only (not a MUMPS retry)
   bool finite_difference_jacobian = false;  // for benchmarks: Ipopt's FD Jacobian instead
