@@ -134,13 +134,14 @@ CollocationSolution solveRound(const Map& map, const CollocationSetup& setup,
   return solveCollocation(map, setup, guess, round_ipopt);
 }
 
-// Ipopt's settings for one round: the time left, warm-start options, progress reports. False
-// (and result.message set) when the refinement's time limit has run out.
-enum class RoundStart { kCold, kFromCoarse, kWarm };
+// Where a solve starts: the coarse start's own solve and a round from the first guess cold, the
+// first round after the coarse start from its answer, a mesh round from the last answer.
+enum class RoundStart { kCoarseSolve, kCold, kFromCoarse, kWarm };
 
+// Ipopt's settings for one solve: the time left, warm-start options, progress reports. False
+// (and result.message set) when the refinement's time limit has run out.
 bool roundIpopt(const RefinementOptions& options, Clock::time_point wall_start, int round,
-                int intervals, RoundStart start, IpoptSettings& ipopt, RefinementResult& result,
-                bool coarse_start = false) {
+                int intervals, RoundStart start, IpoptSettings& ipopt, RefinementResult& result) {
   if (options.time_limit > 0) {
     const double left = options.time_limit - secondsSince(wall_start);
     if (left <= 0) {
@@ -155,12 +156,13 @@ bool roundIpopt(const RefinementOptions& options, Clock::time_point wall_start, 
   // A mesh round's re-solve starts next to its answer: keep the barrier small so Ipopt does not
   // push the iterate back into the interior and rediscover the active set. After the coarse start
   // the fine mesh moves the switching times, and Ipopt's adaptive barrier took fewer iterations.
-  if (start != RoundStart::kCold)
+  if (start == RoundStart::kWarm || start == RoundStart::kFromCoarse)
     ipopt.options = (start == RoundStart::kWarm ? options.warm_start_ipopt_options
                                                 : options.coarse_start_ipopt_options) +
                     "\n" + ipopt.options;
   if (options.progress)
-    ipopt.on_iteration = [&options, wall_start, round, intervals, coarse_start,
+    ipopt.on_iteration = [&options, wall_start, round, intervals,
+                          coarse_start = start == RoundStart::kCoarseSolve,
                           last_report = -std::numeric_limits<double>::infinity()](
                              int iteration, double objective, double infeasibility) mutable {
       const double elapsed = secondsSince(wall_start);
@@ -213,7 +215,7 @@ bool coarseStart(const Map& map, const Trajectory& initial, const RefinementOpti
   if (!every_obstacle)
     setup.clearance_obstacles = nearbyObstacles(map, coarse_first.guess, options.clearance_window);
   IpoptSettings coarse_ipopt = ipopt;
-  if (!roundIpopt(options, wall_start, 0, K, RoundStart::kCold, coarse_ipopt, result, true)) {
+  if (!roundIpopt(options, wall_start, 0, K, RoundStart::kCoarseSolve, coarse_ipopt, result)) {
     result.ipopt_status.clear();  // the first round says so again, with its own message
     result.message.clear();
     return false;
