@@ -1,6 +1,7 @@
 // solveCollocation: the transcription handed to Ipopt through CollocationNlp, with the options
 // that fix the solver's path (MUMPS with one ordering, options only from IpoptSettings).
 #include "ipopt_adapter.hpp"
+#include "ipopt_clock.hpp"
 #include "kkt_factorization.hpp"
 
 #include <IpIpoptApplication.hpp>
@@ -249,7 +250,10 @@ CollocationSolution solveCollocation(const Map& map, const CollocationSetup& set
   kkt::resetKktStatistics();  // per thread: Ipopt runs the factorisation in this one
   const auto start = std::chrono::steady_clock::now();
   const double cpu_start = threadCpuSeconds();
-  status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+  {
+    const IpoptClockScope cheap_timers;
+    status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+  }
   solution.solve_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   solution.solve_cpu_time = threadCpuSeconds() - cpu_start;
