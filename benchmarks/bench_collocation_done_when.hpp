@@ -8,7 +8,8 @@
 //     refined duration);
 //   - K = 50 and K = 200 (first solve, whole refinement);
 //   - Ipopt's finite-difference Jacobian against ours, one first solve each from the ldlt run's
-//     options (seeds 1..fd_seeds, CPU seconds, FD limited to fd_max_cpu): the median of the
+//     options (seeds 1..fd_seeds, CPU seconds, FD limited to fd_max_cpu by Ipopt's max_cpu_time,
+//     which counts the solve's wall-clock seconds, ipopt_clock.hpp): the median of the
 //     per-solve ratios, ">= m" when a lower bound entered (compareFd);
 // then `plan MAP` with default options (planTrajectory, writing both outputs) over seeds
 // 1..plan_seeds for each --plan-routes value: refined durations, their spread, wall time.

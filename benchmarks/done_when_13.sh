@@ -7,7 +7,8 @@
 #   - bench_collocation --done-when --quick, seeds 1-10: K = 100 first solve with ldlt and with
 #     MUMPS in the same run (medians, ratio), the whole ldlt refinement (median), and Ipopt's
 #     finite-difference Jacobian against ours (FD_SEEDS seeds, from the ldlt run's options, CPU
-#     seconds, median ratio; ">= x" when an FD solve hit its FD_MAX_CPU limit, a lower bound; FD
+#     seconds, median ratio; ">= x" when an FD solve hit its FD_MAX_CPU limit (Ipopt's
+#     max_cpu_time: wall-clock seconds of the solve, ipopt_clock.hpp), a lower bound; FD
 #     solves that failed early are counted apart, never as a per-solve ratio).
 # Targets: wall <= 3 s, spread <= 2 %, first solve <= 0.5 s and >= 5x MUMPS, whole <= 0.7 s,
 # FD >= 20x. Build first with -DOMNIPLAN_BUILD_BENCHMARKS=ON (targets omniplan, bench_collocation).

@@ -115,7 +115,7 @@ struct IpoptSettings {
   bool exact_hessian = true;                // false: L-BFGS ("limited-memory")
   bool finite_difference_jacobian = false;  // Ipopt's "finite-difference-values"
   int max_iterations = 3000;
-  double max_cpu_time = 60;  // s
+  double max_cpu_time = 60;  // s of wall clock per solve (ipopt_clock.hpp)
   double tolerance = 1e-8;
   double constraint_tolerance = 1e-8;  // absolute, unscaled
   bool verbose = false;                // Ipopt's output on stdout

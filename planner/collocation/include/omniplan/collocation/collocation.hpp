@@ -55,7 +55,7 @@ struct RefinementOptions {
   bool exact_hessian = true;          // false: L-BFGS
   int max_mesh_rounds = 4;            // verification-driven mesh refinement rounds
   int max_iterations = 3000;          // Ipopt iterations per solve
-  double max_cpu_time = 60;           // s per solve
+  double max_cpu_time = 60;           // s of wall clock per solve (ipopt_clock.hpp)
   double time_limit = 120;            // s for the whole refinement, every round (0: none)
   double control_rate_weight = 1e-6;  // control-rate regularisation (effect: docs/planning.md §9.2)
   bool verbose = false;               // Ipopt's own output
