@@ -14,7 +14,7 @@ namespace omniplan::cli {
 
 using Runner = std::function<int()>;
 
-// Exit codes shared by every subcommand (the table in README.md and docs/formats.md §1).
+// Exit codes shared by every subcommand (the table in docs/formats.md §9.2).
 enum ExitCode : int {
   kOk = 0,
   kInvalidInput = 1,        // an input file is invalid (or cannot be read)

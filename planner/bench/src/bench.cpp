@@ -27,7 +27,8 @@ namespace {
 
 // Refinement and verification after the planner's time limit: the watchdog's allowance. Twice
 // plan's --refine-time-limit (120 s): that limit is checked between mesh rounds and Ipopt's own
-// is CPU time, so on a loaded machine the wall clock runs past it.
+// counts wall-clock seconds per solve (ipopt_clock.hpp), so the time outside the solves, the
+// verification and the process's start can run past it.
 constexpr double kRefinementAllowance = 240;  // s
 constexpr double kWatchdogSlack = 30;         // s: process start, map loading, writing
 
