@@ -1,6 +1,7 @@
-// omniplan verify TRAJ.json: the closed-loop robust verification (verifyClosedLoop,
-// docs/feedback.md §3) of a trajectory with its feedback, for the nominal vehicle, every vertex of
-// the uncertainty box and seeded random samples; here only its options and what it prints.
+// omniplan verify TRAJ.json: the closed-loop robust verification (checkRobustness without the
+// corner check, docs/feedback.md §3) of a trajectory with its feedback, for the nominal vehicle,
+// every vertex of the uncertainty box and seeded random samples; here only its options and what it
+// prints.
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -12,8 +13,8 @@
 
 #include "commands.hpp"
 #include "omniplan/core/closed_loop.hpp"
-#include "omniplan/core/closed_loop_cases.hpp"
 #include "omniplan/core/map_io.hpp"
+#include "omniplan/core/robustness.hpp"
 #include "omniplan/core/trajectory_io.hpp"
 #include "omniplan/core/verify.hpp"
 #include "omniplan/dynamics/error.hpp"
@@ -88,40 +89,41 @@ int runVerify(VerifyArguments& a) {
     trajectory.feedback = computeFeedback(
         trajectory, *weights, trajectory.feedback ? trajectory.feedback->voltage_reserve : 0.0);
   Map map = loadMap(resolveMapFile(a.map.empty() ? trajectory.map : a.map));
-  // The option, else the trajectory's own block, else the map's.
-  const ParameterUncertainty uncertainty = given ? *given : trajectoryUncertainty(trajectory, map);
   if (given) map = withUncertainty(map, *given, "--uncertainty");
-  const std::vector<VehicleCase> cases =
-      robustCases(trajectory.vehicle, uncertainty, a.samples, a.seed);
-  if (!a.quiet && cases.size() > 1)
+  if (!a.quiet)  // progress only with a box: more runs than the nominal one
     a.options.progress = [](std::size_t done, std::size_t total) {
-      if (done % 25 == 0 || done == total)
+      if (total > 1 && (done % 25 == 0 || done == total))
         std::cerr << "verify: " << done << " of " << total << " closed-loop runs\n";
     };
-  const ClosedLoopReport report = verifyClosedLoop(map, trajectory, cases, a.options);
+  RobustnessOptions checks;
+  checks.uncertainty = given;  // else the trajectory's own block, else the map's
+  checks.open_loop = false;
+  checks.samples = a.samples;
+  checks.seed = a.seed;
+  checks.closed_loop = a.options;
+  const RobustnessReport robustness = checkRobustness(map, trajectory, checks);
+  const ClosedLoopReport& report = *robustness.closed_loop;
   if (!a.report.empty()) {
     ReportOptions options;
     options.closed_loop = &report;
     writeReport(a.report, map, trajectory,
                 verifyTrajectory(map, trajectory, a.options.verification), options);
   }
-  const std::size_t vertices = uncertainty.empty() ? 0 : boxRimVertices(uncertainty).size();
-  const std::size_t samples = uncertainty.empty() ? 0 : a.samples;
   if (a.json) {
     nlohmann::json j = report.toJson();
     j["trajectory"] = a.trajectory;
     j["map"] = map.name;
-    j["uncertainty"] = toJson(uncertainty);
-    j["vertices"] = vertices;
-    j["samples"] = samples;
+    j["uncertainty"] = toJson(robustness.uncertainty);
+    j["vertices"] = robustness.vertices;
+    j["samples"] = robustness.samples;
     j["seed"] = a.seed;
     std::cout << j.dump(2) << "\n";
   } else {
-    std::cout << "trajectory " << a.trajectory << " on map " << map.name << ": " << cases.size()
-              << " runs (nominal, " << vertices << " vertices, " << samples << " samples, seed "
-              << a.seed << ")\n"
+    std::cout << "trajectory " << a.trajectory << " on map " << map.name << ": "
+              << report.runs.size() << " runs (nominal, " << robustness.vertices << " vertices, "
+              << robustness.samples << " samples, seed " << a.seed << ")\n"
               << report.summaryText();
-    if (!report.runs.empty() && cases.size() > 1)
+    if (report.runs.size() > 1)
       std::cout << "  worst vehicle's deviation: " << report.runs[report.worst].deviation.dump()
                 << "\n";
     if (!a.report.empty()) std::cout << "report: " << a.report << "\n";

@@ -1,13 +1,10 @@
 #include "plan_feedback.hpp"
 
-#include <algorithm>
 #include <cstdio>
-#include <limits>
 #include <optional>
 
-#include "omniplan/collocation/robust_check.hpp"
 #include "omniplan/core/closed_loop.hpp"
-#include "omniplan/core/closed_loop_cases.hpp"
+#include "omniplan/core/robustness.hpp"
 
 namespace omniplan {
 namespace {
@@ -21,34 +18,6 @@ void withFeedback(const Map& map, const PlanOptions& options, Trajectory& tr) {
   if (robust) tr.uncertainty = map.uncertainty;
 }
 
-// The worst closed-loop figures over the runs: min N_i − ε and min μN_i − |F_i| [N], the
-// smallest clearance [m].
-struct Shortfall {
-  double reaction = std::numeric_limits<double>::infinity();
-  double friction = std::numeric_limits<double>::infinity();
-  double friction_ratio = 0;  // max |F_i| / N_i
-  double clearance = std::numeric_limits<double>::infinity();
-};
-Shortfall worstMargins(const ClosedLoopReport& report) {
-  Shortfall s;
-  for (const ClosedLoopRun& run : report.runs) {
-    s.reaction = std::min(s.reaction, run.min_reaction_margin);
-    s.friction = std::min(s.friction, run.min_friction_margin);
-    s.friction_ratio = std::max(s.friction_ratio, run.max_friction_ratio);
-    s.clearance = std::min(s.clearance, run.min_clearance);
-  }
-  return s;
-}
-
-// Growth of a margin from a shortfall: in closed loop about 0.8 of a raise of ε reaches the
-// worst run (open_field, docs/feedback.md §6), so 1.5 × the shortfall plus a step covers it.
-constexpr double kShortfallFactor = 1.5;
-constexpr double kReactionStep = 0.1;  // N
-constexpr double kFrictionStep = 0.02;
-constexpr double kMaxFrictionShare = 0.5;    // δ_μ stays below half of μ
-constexpr double kClearanceStep = 0.001;     // m
-constexpr double kMaxClearanceRaise = 0.05;  // m: the closed loop's tracking tolerance
-
 // "eps + δ_N N, mu - δ_μ, clearance + δ_c mm": one round's margins, as the texts print them.
 std::string marginsText(const ClosedLoopRetightening& r) {
   char text[100];
@@ -57,74 +26,55 @@ std::string marginsText(const ClosedLoopRetightening& r) {
   return text;
 }
 
-// The refinement `r` of the tightened map, corner-checked again with `map`'s own reserves (a
-// pass with the raised ones implies one here; the figures are `map`'s). The nominal rows and
-// the dense verification did not change.
-void toOwnLimits(const Map& map, RefinementResult& r) {
-  if (r.success) r.robust = checkRobustVertices(map, r.trajectory);
+// The robustness checks (docs/feedback.md §5) of a refinement of the route refined with the
+// `applied` margins, against `map`'s own limits, with its gains: its corner check replaces
+// refinement.robust (a pass with the raised reserves implies one here; the figures are `map`'s;
+// the nominal rows and the dense verification did not change); the closed loop ran when it held.
+// None without an uncertainty block or for a refinement that failed.
+std::optional<RobustnessReport> checkRefinement(const Map& map, const PlanOptions& options,
+                                                RefinementResult& refinement,
+                                                const RetighteningMargins& applied) {
+  if (map.uncertainty.empty() || !refinement.success || !refinement.verification.passed)
+    return std::nullopt;
+  Trajectory tr = refinement.trajectory;
+  withFeedback(map, options, tr);
+  RobustnessOptions checks;
+  checks.closed_loop_needs_open_loop = true;
+  checks.samples = options.closed_loop_samples;
+  checks.seed = options.seed;
+  checks.closed_loop.verification = options.verification;
+  checks.applied_margins = applied;
+  RobustnessReport report = checkRobustness(map, tr, checks);
+  refinement.robust = report.open_loop;
+  return report;
 }
 
 }  // namespace
 
-std::optional<ClosedLoopRetightening> nextRetightening(const ClosedLoopReport& report,
-                                                       const ClosedLoopRetightening& previous,
-                                                       std::optional<double> friction,
-                                                       double tolerance,
-                                                       double clearance_tolerance) {
-  const Shortfall worst = worstMargins(report);
-  const bool reactions_short = worst.reaction < -tolerance;
-  const bool friction_short = friction && worst.friction < -tolerance;
-  const bool clearance_short = worst.clearance < -clearance_tolerance;
-  if (!reactions_short && !friction_short && !clearance_short) return std::nullopt;
-  ClosedLoopRetightening next;
-  next.reaction_margin_raise = previous.reaction_margin_raise;
-  next.friction_lowering = previous.friction_lowering;
-  next.clearance_raise = previous.clearance_raise;
-  if (clearance_short)  // the tracking error's reach past the obstacles
-    next.clearance_raise =
-        std::min(kMaxClearanceRaise,
-                 next.clearance_raise + kShortfallFactor * -worst.clearance + kClearanceStep);
-  if (reactions_short)
-    next.reaction_margin_raise += kShortfallFactor * std::max(0.0, -worst.reaction) + kReactionStep;
-  if (friction_short)  // the μ the worst run needed over the map's
-    next.friction_lowering = std::min(
-        kMaxFrictionShare * *friction,
-        next.friction_lowering +
-            kShortfallFactor * std::max(0.0, worst.friction_ratio - *friction) + kFrictionStep);
-  return next;
-}
-
 void refineUntilClosedLoopHolds(const Map& map, const PlanOptions& options,
                                 RouteCandidate& candidate, const Refiner& refine) {
-  checkClosedLoop(map, options, candidate);
-  ClosedLoopRetightening margins;  // δ_N = δ_μ = 0
+  if (!candidate.refinement) return;
+  std::optional<RobustnessReport> check =
+      checkRefinement(map, options, *candidate.refinement, RetighteningMargins{});
+  if (check && check->closed_loop) candidate.closed_loop = check->closed_loop;
   for (int round = 0; round < options.closed_loop_rounds; ++round) {
     if (!candidate.closed_loop || candidate.closed_loop->passed) return;
-    const std::optional<ClosedLoopRetightening> next = nextRetightening(
-        *candidate.closed_loop, margins, map.limits.friction,
-        options.verification.reaction_tolerance, options.verification.clearance_tolerance);
-    if (!next) return;  // tracking or the goal failed, not a margin: raising one cannot help
-    margins = *next;
-    // The robust rows' closed-loop reserves (docs/robust.md §1) raised; the nominal rows stay.
-    Map tightened = map;
-    tightened.uncertainty.reaction_reserve += margins.reaction_margin_raise;
-    tightened.uncertainty.clearance_reserve += margins.clearance_raise;
-    if (tightened.limits.friction)
-      tightened.uncertainty.friction_reserve =
-          std::min(map.uncertainty.friction_reserve + margins.friction_lowering,
-                   kMaxFrictionShare * *map.limits.friction);
-    RefinementResult again = refine(tightened);
-    toOwnLimits(map, again);
-    ClosedLoopRetightening record = margins;
-    record.refined = again.success && (!again.robust || again.robust->passed());
+    // None: tracking or the goal failed, not a margin: raising one cannot help.
+    if (!check || !check->next_margins) return;
+    const RetighteningMargins margins = *check->next_margins;
+    RefinementResult again = refine(withRaisedReserves(map, margins));
+    std::optional<RobustnessReport> again_check = checkRefinement(map, options, again, margins);
+    ClosedLoopRetightening record(margins);
+    record.refined = again_check && again_check->closed_loop;
     if (!record.refined) {
       candidate.retightening.push_back(record);
       return;  // the last refinement and its failed check stand
     }
     candidate.refinement = std::move(again);
-    checkClosedLoop(map, options, candidate);
+    check = std::move(again_check);
+    candidate.closed_loop = check->closed_loop;
     record.failed_runs = candidate.closed_loop->failed;
-    record.min_reaction_margin = worstMargins(*candidate.closed_loop).reaction;
+    record.min_reaction_margin = worstReactionMargin(*candidate.closed_loop);
     candidate.retightening.push_back(record);
   }
 }
@@ -153,20 +103,6 @@ std::string retighteningText(const std::vector<ClosedLoopRetightening>& rounds) 
             (r.refined ? std::to_string(r.failed_runs) + " runs failed" : "no verified refinement");
   }
   return text.empty() ? text : "closed-loop re-tightening (docs/feedback.md §6): " + text + "\n";
-}
-
-void checkClosedLoop(const Map& map, const PlanOptions& options, RouteCandidate& candidate) {
-  if (map.uncertainty.empty() || !candidate.refined() ||
-      !candidate.refinement->verification.passed ||
-      (candidate.refinement->robust && !candidate.refinement->robust->passed()))
-    return;
-  Trajectory tr = candidate.refinement->trajectory;
-  withFeedback(map, options, tr);
-  ClosedLoopOptions closed;
-  closed.verification = options.verification;
-  candidate.closed_loop = verifyClosedLoop(
-      map, tr, robustCases(tr.vehicle, map.uncertainty, options.closed_loop_samples, options.seed),
-      closed);
 }
 
 void addFeedback(const Map& map, const PlanOptions& options, PlanResult& result) {

@@ -10,21 +10,19 @@
 
 namespace omniplan {
 
-// With an uncertainty block, for a refinement that passed its verification and the open-loop
-// corner check: its trajectory with gains, run in closed loop for the nominal vehicle, the box's
-// vertices and options.closed_loop_samples samples seeded with options.seed, into
-// candidate.closed_loop. Nothing otherwise.
-void checkClosedLoop(const Map& map, const PlanOptions& options, RouteCandidate& candidate);
-
 // The candidate's route refined on `map` (a tightened copy of the plan's map) with what is left
 // of the refinements' budget.
 using Refiner = std::function<RefinementResult(const Map&)>;
 
-// checkClosedLoop and, while it fails on reactions or friction and options.closed_loop_rounds
-// are left, a re-refinement on the map with ε raised by δ_N and μ lowered by δ_μ, both grown from
-// the worst closed-loop shortfall (docs/feedback.md §6). A re-refinement that converges is
-// verified and corner-checked against `map`'s own limits and replaces the candidate's
-// refinement; one that does not ends the rounds. Deterministic: the shortfalls decide.
+// With an uncertainty block, for a refinement that passed its verification: checkRobustness
+// (omniplan/core/robustness.hpp) of its trajectory with gains against `map` — the open-loop
+// corner check into its `robust`, and when that held the closed loop for the nominal vehicle, the
+// box's vertices and options.closed_loop_samples samples seeded with options.seed, into
+// candidate.closed_loop. While the closed loop fails on reactions, friction or the clearance and
+// options.closed_loop_rounds are left, a re-refinement on withRaisedReserves(map, the suggested
+// margins) (docs/feedback.md §6). A re-refinement that converges is checked the same way against
+// `map`'s own limits and replaces the candidate's refinement; one that does not ends the rounds.
+// Deterministic: the shortfalls decide. Nothing without an uncertainty block.
 void refineUntilClosedLoopHolds(const Map& map, const PlanOptions& options,
                                 RouteCandidate& candidate, const Refiner& refine);
 

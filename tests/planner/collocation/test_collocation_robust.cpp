@@ -9,8 +9,8 @@
 
 #include "collocation_problem.hpp"
 #include "omniplan/collocation/collocation.hpp"
-#include "omniplan/collocation/robust_check.hpp"
 #include "omniplan/constraints/robust_conditions.hpp"
+#include "omniplan/core/robustness.hpp"
 #include "test_collocation_support.hpp"
 #include "test_support/uncertainty_box.hpp"
 

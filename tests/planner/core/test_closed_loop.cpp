@@ -1,12 +1,13 @@
 // Closed-loop verification (closed_loop.hpp) on a motion of the paper's vehicle: the exact vehicle
 // tracks to 1 mm and passes; a perturbed vehicle is measured at the file's centre of mass; the
-// band envelopes every run; a failing run is the worst and fails the report.
+// band envelopes every run; a failing run is the worst and fails the report; checkRobustness
+// (robustness.hpp) runs the corner check, the closed loop and the margins in one call.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <memory>
 
 #include "omniplan/core/closed_loop.hpp"
-#include "omniplan/core/closed_loop_cases.hpp"
+#include "omniplan/core/robustness.hpp"
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
@@ -270,4 +271,79 @@ TEST_CASE("closed loop: progress after each run", "[closed_loop][cases]") {
   verifyClosedLoop(f.map, f.trajectory, std::vector<VehicleCase>(5, nominalCase(f.trajectory)),
                    options);
   CHECK(calls == std::vector<std::size_t>{1, 2, 3, 4, 5});
+}
+
+TEST_CASE("robustness: one call runs the corner check, the closed loop and suggests margins",
+          "[closed_loop][robustness]") {
+  Fixture f = motion();
+  const ParameterUncertainty u = robustMapsBlock();
+  f.map.uncertainty = u;
+  RobustnessOptions options;
+  options.samples = 10;
+  options.seed = 3;
+  const RobustnessReport held = checkRobustness(f.map, f.trajectory, options);
+  REQUIRE(held.open_loop);
+  CHECK(held.open_loop->toJson() == checkRobustVertices(f.map, f.trajectory).toJson());
+  CHECK(held.open_loop->passed());
+  REQUIRE(held.closed_loop);
+  const std::vector<VehicleCase> cases = robustCases(f.trajectory.vehicle, u, 10, 3);
+  CHECK(held.vertices == boxRimVertices(u).size());
+  CHECK(held.samples == 10);
+  REQUIRE(held.closed_loop->runs.size() == cases.size());
+  for (std::size_t k = 0; k < cases.size(); ++k)
+    REQUIRE(held.closed_loop->runs[k].deviation == cases[k].deviation);
+  CHECK(held.closed_loop->passed);
+  CHECK(!held.next_margins);
+
+  // ε just below the nominal closed loop's min N_i (as above): the light vehicles fail open loop
+  // at the corners and in closed loop.
+  f.map.limits.reaction_margin += held.closed_loop->runs[0].min_reaction_margin - 0.05;
+  options.applied_margins.reaction_margin_raise = 0.25;
+  const RobustnessReport short_of = checkRobustness(f.map, f.trajectory, options);
+  REQUIRE(short_of.open_loop);
+  CHECK(!short_of.open_loop->passed());
+  REQUIRE(short_of.closed_loop);
+  CHECK(!short_of.closed_loop->passed);
+  REQUIRE(short_of.next_margins);
+  const VerificationOptions& tolerances = options.closed_loop.verification;
+  const std::optional<RetighteningMargins> expected =
+      nextRetightening(*short_of.closed_loop, options.applied_margins, std::nullopt,
+                       tolerances.reaction_tolerance, tolerances.clearance_tolerance);
+  REQUIRE(expected);
+  CHECK(short_of.next_margins->reaction_margin_raise == expected->reaction_margin_raise);
+  CHECK(short_of.next_margins->reaction_margin_raise > 0.25 + 0.1);  // grown from the applied
+  // `plan`'s order: no closed loop after a failed corner check.
+  options.closed_loop_needs_open_loop = true;
+  const RobustnessReport refused = checkRobustness(f.map, f.trajectory, options);
+  CHECK(refused.open_loop);
+  CHECK(!refused.closed_loop);
+  CHECK(!refused.next_margins);
+  // `verify`'s: the closed loop alone; an empty box given overrides the map's: the nominal run.
+  options.closed_loop_needs_open_loop = false;
+  options.open_loop = false;
+  CHECK(!checkRobustness(f.map, f.trajectory, options).open_loop);
+  options.uncertainty = ParameterUncertainty{};
+  const RobustnessReport nominal = checkRobustness(f.map, f.trajectory, options);
+  REQUIRE(nominal.closed_loop);
+  CHECK(nominal.closed_loop->runs.size() == 1);
+  CHECK(nominal.vertices == 0);
+  CHECK(nominal.samples == 0);
+}
+
+TEST_CASE("robustness: the raised reserves of a re-tightening", "[robustness]") {
+  Map map = motion().map;
+  map.uncertainty = robustMapsBlock();
+  map.uncertainty.reaction_reserve = 0.5;
+  RetighteningMargins margins;
+  margins.reaction_margin_raise = 1.25;
+  margins.friction_lowering = 0.75;
+  margins.clearance_raise = 0.004;
+  Map raised = withRaisedReserves(map, margins);
+  CHECK(raised.uncertainty.reaction_reserve == 1.75);
+  CHECK(raised.uncertainty.clearance_reserve == 0.004);
+  CHECK(raised.uncertainty.friction_reserve == 0);  // no μ: no no-slip rows to tighten
+  CHECK(raised.limits.reaction_margin == map.limits.reaction_margin);  // the nominal rows stay
+  map.limits.friction = 1.0;
+  raised = withRaisedReserves(map, margins);
+  CHECK(raised.uncertainty.friction_reserve == 0.5);  // at most μ/2
 }

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "omniplan/collocation/robust_check.hpp"
 #include "omniplan/core/map.hpp"
+#include "omniplan/core/robustness.hpp"
 #include "omniplan/core/trajectory.hpp"
 #include "omniplan/core/verify.hpp"
 

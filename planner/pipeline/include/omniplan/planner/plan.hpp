@@ -10,8 +10,8 @@
 
 #include "omniplan/collocation/collocation.hpp"
 #include "omniplan/core/closed_loop.hpp"
-#include "omniplan/core/closed_loop_cases.hpp"
 #include "omniplan/core/map.hpp"
+#include "omniplan/core/robustness.hpp"
 #include "omniplan/core/trajectory.hpp"
 #include "omniplan/core/verify.hpp"
 #include "omniplan/kinodynamic/kinodynamic.hpp"
@@ -92,29 +92,16 @@ enum class PlanStatus {
 };
 
 // One re-refinement of the closed-loop re-tightening (docs/feedback.md §6): the refinement's rows
-// used ε + reaction_margin_raise, μ − friction_lowering and the footprint + clearance_raise;
-// verified on the map's own limits.
-struct ClosedLoopRetightening {
-  double reaction_margin_raise = 0;  // δ_N [N]
-  double friction_lowering = 0;      // δ_μ
-  double clearance_raise = 0;        // δ_c [m]
-  bool refined = false;              // it converged, verified and held at the corners open loop
-  std::size_t failed_runs = 0;       // closed-loop runs that failed after it (when refined)
-  double min_reaction_margin = 0;    // worst closed-loop min N_i − ε after it [N] (when refined)
+// used these margins (nextRetightening, omniplan/core/robustness.hpp); verified on the map's own
+// limits.
+struct ClosedLoopRetightening : RetighteningMargins {
+  ClosedLoopRetightening() = default;
+  explicit ClosedLoopRetightening(const RetighteningMargins& margins)
+      : RetighteningMargins(margins) {}
+  bool refined = false;            // it converged, verified and held at the corners open loop
+  std::size_t failed_runs = 0;     // closed-loop runs that failed after it (when refined)
+  double min_reaction_margin = 0;  // worst closed-loop min N_i − ε after it [N] (when refined)
 };
-
-// The margins of the next re-refinement after a failed closed-loop check (docs/feedback.md §6):
-// δ_N grows by 1.5 × the worst shortfall of min N_i − ε plus 0.1 N when some run is below
-// −tolerance, δ_μ by 1.5 × (max |F_i|/N_i − μ) of the worst run plus 0.02 (at most μ/2) when
-// `friction` is set and some run's μN_i − |F_i| is below −tolerance, δ_c by 1.5 × the worst
-// clearance shortfall plus 1 mm (at most 5 cm) when some run's clearance is below
-// −clearance_tolerance. None when none is short: then tracking or the goal failed, which a
-// margin does not mend. Only the margins are filled in.
-std::optional<ClosedLoopRetightening> nextRetightening(const ClosedLoopReport& report,
-                                                       const ClosedLoopRetightening& previous,
-                                                       std::optional<double> friction,
-                                                       double tolerance,
-                                                       double clearance_tolerance);
 
 // The re-refinements as JSON (an array of objects with the fields above) and as one line of
 // text for plan's summary ("" when there were none).

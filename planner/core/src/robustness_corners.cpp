@@ -1,4 +1,4 @@
-#include "omniplan/collocation/robust_check.hpp"
+#include "omniplan/core/robustness.hpp"
 
 #include <algorithm>
 #include <limits>
