@@ -238,66 +238,67 @@ void drawCandidateTable(svg::Document& doc, double x, double y,
   }
 }
 
-}  // namespace
+// The page: the map on the left, the time plots stacked on the right.
+constexpr double kPageWidth = 1320;
+constexpr double kMapLeft = 30, kMapWidth = 720, kPlotLeft = 860, kPlotWidth = 420;
+constexpr double kTop = 86;
+constexpr double kPlotHeight = 150, kPlotGap = 90;
 
-std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
-                                const VerificationReport& verification,
-                                const ReportOptions& options) {
-  const Vehicle& vehicle = *map.vehicle;
-  const Replay replay = replayTrajectory(vehicle, trajectory, options.replay_resolution);
-  const double eps = map.limits.reaction_margin;
-  const double u_max = map.limits.voltage;
-  const bool friction = map.limits.friction.has_value();
-  const double mu = map.limits.friction.value_or(0);
-  const double radius = vehicle.params().footprint_radius;
+// The figures along the replay that the map and the time plots show.
+struct ReplayFigures {
+  Series reactions, voltages, slip;
+  std::vector<double> margin, speed, yaw_rate, xs, ys;
+};
 
-  // Figures along the replay.
+ReplayFigures replayFigures(const Vehicle& vehicle, const Replay& replay, double eps, double mu) {
   const std::size_t n = replay.t.size();
-  Series N, U, slip;
-  std::vector<double> margin(n), speed(n), yaw_rate(n), xs(n), ys(n);
+  ReplayFigures f;
+  for (std::vector<double>* v : {&f.margin, &f.speed, &f.yaw_rate, &f.xs, &f.ys}) v->resize(n);
   for (std::size_t j = 0; j < n; ++j) {
     const Vec3 v = replay.states[j].tail<3>();
     const Vec3& u = replay.controls[j];
     const Vec3 reaction = reactions(vehicle, v, u);
     const Vec3 force = traction(vehicle, v, u);
-    N.t.push_back(replay.t[j]);
+    f.reactions.t.push_back(replay.t[j]);
     for (int i = 0; i < 3; ++i) {
-      N.values[i].push_back(reaction(i));
-      U.values[i].push_back(u(i));
+      f.reactions.values[i].push_back(reaction(i));
+      f.voltages.values[i].push_back(u(i));
       // Friction needed |F_i|/N_i; shown up to 3μ (it grows without bound as N_i → 0).
-      slip.values[i].push_back(
+      f.slip.values[i].push_back(
           reaction(i) > 1e-9 ? std::min(std::abs(force(i)) / reaction(i), 3 * mu) : 3 * mu);
     }
-    margin[j] = reaction.minCoeff() - eps;
-    speed[j] = std::hypot(v(0), v(1));
-    yaw_rate[j] = std::abs(v(2)) / vehicle.lambda();
-    xs[j] = replay.states[j](0);
-    ys[j] = replay.states[j](1);
+    f.margin[j] = reaction.minCoeff() - eps;
+    f.speed[j] = std::hypot(v(0), v(1));
+    f.yaw_rate[j] = std::abs(v(2)) / vehicle.lambda();
+    f.xs[j] = replay.states[j](0);
+    f.ys[j] = replay.states[j](1);
   }
-  U.t = slip.t = N.t;
-  const double t0 = trajectory.t.front(), t1 = trajectory.t.back();
+  f.voltages.t = f.slip.t = f.reactions.t;
+  return f;
+}
 
-  // ---- Layout ----
-  const double width = 1320;
-  const double map_left = 30, map_width = 720, plot_left = 860, plot_width = 420;
-  const double top = 86;
+double mapHeight(const Map& map) {
   const double map_aspect =
       (map.bounds_max(1) - map.bounds_min(1)) / (map.bounds_max(0) - map.bounds_min(0));
-  const double map_height = std::clamp(map_width * map_aspect, 240.0, 620.0);
-  const ClosedLoopReport* closed_loop = options.closed_loop;
-  const int plots = (friction ? 4 : 3) + (closed_loop ? 1 : 0);
-  const double plot_height = 150, plot_gap = 90;
-  const double right_height = top + 20 + plots * (plot_height + plot_gap);
+  return std::clamp(kMapWidth * map_aspect, 240.0, 620.0);
+}
+
+// The taller of the two columns: the time plots, or the map with its key, rows and table.
+double pageHeight(const Map& map, const ReportOptions& options, double map_height) {
+  const int plots = (map.limits.friction.has_value() ? 4 : 3) + (options.closed_loop ? 1 : 0);
+  const double right_height = kTop + 20 + plots * (kPlotHeight + kPlotGap);
   const double table_height =
       options.candidates.empty() ? 0 : 40 + 17 * static_cast<double>(options.candidates.size());
-  const double left_height = top + map_height + 250 + table_height;
-  svg::Document doc(width, std::max(right_height, left_height));
+  const double left_height = kTop + map_height + 250 + table_height;
+  return std::max(right_height, left_height);
+}
 
-  // ---- Title ----
+void drawTitle(svg::Document& doc, const Map& map, const Trajectory& trajectory,
+               const VerificationReport& verification) {
   TextStyle title;
   title.size = 20;
   title.bold = true;
-  doc.text(map_left, 32,
+  doc.text(kMapLeft, 32,
            map.name + " \u2014 " + trajectory.stage + " trajectory (" + trajectory.planner +
                ", seed " + std::to_string(trajectory.seed) + ")",
            title);
@@ -310,41 +311,43 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
       (trajectory.control_interpolation == ControlInterpolation::ZeroOrderHold ? "zero-order hold"
                                                                                : "linear") +
       " controls   \u00b7   planning " + figure(trajectory.planning_time, 2, "s") +
-      "   \u00b7   vehicle " + vehicle.params().name;
-  doc.text(map_left, 54, line2, subtitle);
+      "   \u00b7   vehicle " + map.vehicle->params().name;
+  doc.text(kMapLeft, 54, line2, subtitle);
   TextStyle verdict;
   verdict.size = 13;
   verdict.bold = true;
   verdict.fill = verification.passed ? "#2e7d32" : kLimitColour;
-  doc.text(map_left, 74,
+  doc.text(kMapLeft, 74,
            std::string("verification ") + (verification.passed ? "PASSED" : "FAILED") + ": " +
                std::to_string(verification.checks) + " checks every \u2264 " +
                figure(verification.resolution * 1e3, 2, "ms") + " of the replayed controls",
            verdict);
+}
 
-  // ---- Map with the path ----
-  Plot mp = mapPlot(doc, {map_left + 40, top, map_width - 40, map_height}, map);
-  mp.axes("x [m]", "y [m]", "", false);
-  drawMap(mp, map);
-  svg::Range margin_range = svg::rangeOf(margin).including(0);
-  if (!(margin_range.hi > margin_range.lo)) margin_range = margin_range.padded(0);
-  auto colourOf = [&](double m) {
-    return svg::scaleColour((m - margin_range.lo) / margin_range.span());
-  };
-  // Footprints at equal time intervals, drawn first so the path lies on top.
-  const int disks = std::max(2, options.footprints);
-  doc.beginClip(mp.frame());
+// The replay sample at time t: the first at or after it, or the last.
+std::size_t replayIndexAt(const Replay& replay, double t) {
+  return std::min<std::size_t>(
+      replay.t.size() - 1,
+      static_cast<std::size_t>(std::lower_bound(replay.t.begin(), replay.t.end(), t) -
+                               replay.t.begin()));
+}
+
+// Footprints at equal time intervals, coloured by the reaction margin, each with its heading.
+void drawFootprints(Plot& mp, const Map& map, const Trajectory& trajectory, const Replay& replay,
+                    const ReplayFigures& f, const svg::Range& margin_range, int disks) {
+  svg::Document& doc = mp.doc();
+  const double radius = map.vehicle->params().footprint_radius;
+  const double t0 = trajectory.t.front(), t1 = trajectory.t.back();
   for (int k = 0; k < disks; ++k) {
     const double t = t0 + (t1 - t0) * k / (disks - 1);
-    const std::size_t j = std::min<std::size_t>(
-        n - 1, static_cast<std::size_t>(std::lower_bound(replay.t.begin(), replay.t.end(), t) -
-                                        replay.t.begin()));
+    const std::size_t j = replayIndexAt(replay, t);
     const PlanarState& s = replay.states[j];
     const std::string tip =
         fmt::format("t = {:.2f} s, min N_i \u2212 \u03b5 = {:.2f} N, speed {:.2f} m/s", replay.t[j],
-                    margin[j], speed[j]);
-    mp.circle(s(0), s(1), radius,
-              Style::filled(colourOf(margin[j]), "#37474f", 0.8).withOpacity(0.8), tip);
+                    f.margin[j], f.speed[j]);
+    const std::string colour =
+        svg::scaleColour((f.margin[j] - margin_range.lo) / margin_range.span());
+    mp.circle(s(0), s(1), radius, Style::filled(colour, "#37474f", 0.8).withOpacity(0.8), tip);
     doc.line(mp.px(s(0)), mp.py(s(1)), mp.px(s(0) + radius * std::cos(s(2))),
              mp.py(s(1) + radius * std::sin(s(2))), Style::line("#263238", 1.2));
     // Where the segment has a heading rule, the heading it asks for, longer and in its colour.
@@ -356,51 +359,68 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
                mp.py(s(1) + 1.8 * radius * std::sin(wanted)),
                Style::line(kRuleColour, 1.6).dashed("4 2"));
   }
-  mp.line(xs, ys, Style::line("#212121", 1.6));
-  // Where the reactions come closest to the limit, and where checks fail.
-  const std::size_t worst =
-      static_cast<std::size_t>(std::min_element(margin.begin(), margin.end()) - margin.begin());
-  mp.marker(xs[worst], ys[worst], 5, Style::filled("white", kLimitColour, 2),
-            fmt::format("min N_i \u2212 \u03b5 = {:.3f} N at t = {:.3f} s", margin[worst],
+}
+
+// The path, where the reactions come closest to the limit, and where checks fail.
+void drawPathMarks(Plot& mp, const Replay& replay, const ReplayFigures& f,
+                   const VerificationReport& verification) {
+  mp.line(f.xs, f.ys, Style::line("#212121", 1.6));
+  const std::size_t worst = static_cast<std::size_t>(
+      std::min_element(f.margin.begin(), f.margin.end()) - f.margin.begin());
+  mp.marker(f.xs[worst], f.ys[worst], 5, Style::filled("white", kLimitColour, 2),
+            fmt::format("min N_i \u2212 \u03b5 = {:.3f} N at t = {:.3f} s", f.margin[worst],
                         replay.t[worst]));
   for (const Violation& v : verification.violations) {
-    const std::size_t j = std::min<std::size_t>(
-        n - 1, static_cast<std::size_t>(std::lower_bound(replay.t.begin(), replay.t.end(), v.t) -
-                                        replay.t.begin()));
-    const double cx = mp.px(xs[j]), cy = mp.py(ys[j]);
-    doc.line(cx - 6, cy - 6, cx + 6, cy + 6, Style::line(kLimitColour, 2.5));
-    doc.line(cx - 6, cy + 6, cx + 6, cy - 6, Style::line(kLimitColour, 2.5));
+    const std::size_t j = replayIndexAt(replay, v.t);
+    const double cx = mp.px(f.xs[j]), cy = mp.py(f.ys[j]);
+    mp.doc().line(cx - 6, cy - 6, cx + 6, cy + 6, Style::line(kLimitColour, 2.5));
+    mp.doc().line(cx - 6, cy + 6, cx + 6, cy - 6, Style::line(kLimitColour, 2.5));
   }
-  drawMapLabels(mp, map, trajectory.waypoint_times);
-  doc.endClip();
+}
+
+TextStyle smallStyle() {
   TextStyle small;
   small.size = 11;
   small.fill = "#555";
+  return small;
+}
 
-  // Colour bar and the verification figures under the map.
-  const double below = mp.frame().bottom() + 62;
-  colourBar(doc, {mp.frame().x, below, 300, 12}, margin_range,
-            "footprint colour: min\u1d62 N\u1d62 \u2212 \u03b5 [N]");
-  TextStyle key = small;
+TextStyle keyStyle() {
+  TextStyle key = smallStyle();
   key.fill = "#222";
-  doc.circle(mp.frame().x + 336, below + 6, 5, Style::filled("white", kLimitColour, 2));
-  doc.text(mp.frame().x + 346, below + 10, "closest to tipping", key);
+  return key;
+}
+
+// Under the map: the colour bar, the markers' key and what the footprints show.
+void drawMapKey(svg::Document& doc, const svg::Rect& frame, double below,
+                const svg::Range& margin_range, double radius, double footprint_interval) {
+  colourBar(doc, {frame.x, below, 300, 12}, margin_range,
+            "footprint colour: min\u1d62 N\u1d62 \u2212 \u03b5 [N]");
+  const TextStyle key = keyStyle();
+  doc.circle(frame.x + 336, below + 6, 5, Style::filled("white", kLimitColour, 2));
+  doc.text(frame.x + 346, below + 10, "closest to tipping", key);
   TextStyle cross = key;
   cross.fill = kLimitColour;
   cross.bold = true;
-  doc.text(mp.frame().x + 466, below + 10, "\u2715", cross);
-  doc.text(mp.frame().x + 480, below + 10, "violation", key);
-  doc.text(mp.frame().x, below + 44,
+  doc.text(frame.x + 466, below + 10, "\u2715", cross);
+  doc.text(frame.x + 480, below + 10, "violation", key);
+  doc.text(frame.x, below + 44,
            "footprint (radius " + figure(radius, 2, "m") + ") every " +
-               figure((t1 - t0) / (disks - 1), 2, "s") +
+               figure(footprint_interval, 2, "s") +
                ", with its heading; path and curves from the replay of the controls",
-           small);
+           smallStyle());
+}
 
-  struct Row {
-    std::string name, value;
-    bool ok;
-  };
-  std::vector<Row> rows = {
+struct VerificationRow {
+  std::string name, value;
+  bool ok;
+};
+
+std::vector<VerificationRow> verificationRows(const Map& map,
+                                              const VerificationReport& verification) {
+  const double eps = map.limits.reaction_margin;
+  const double u_max = map.limits.voltage;
+  std::vector<VerificationRow> rows = {
       {"min N\u1d62 \u2212 \u03b5",
        figure(verification.min_reaction_margin, 3, "N") +
            " at t = " + figure(verification.min_reaction_margin_time, 2, "s") +
@@ -413,11 +433,11 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
        figure(verification.min_clearance, 3, "m") +
            " at t = " + figure(verification.min_clearance_time, 2, "s"),
        verification.min_clearance >= -verification.options.clearance_tolerance}};
-  if (friction)
+  if (map.limits.friction.has_value())
     rows.push_back({"min \u03bcN\u1d62 \u2212 |F\u1d62|",
                     figure(verification.min_friction_margin, 3, "N") +
                         " at t = " + figure(verification.min_friction_margin_time, 2, "s") +
-                        "   (\u03bc = " + figure(mu, 2, "") + ")",
+                        "   (\u03bc = " + figure(map.limits.friction.value_or(0), 2, "") + ")",
                     verification.min_friction_margin >= -verification.options.friction_tolerance});
   rows.push_back({"goal",
                   figure(verification.goal_position_error, 3, "m") + ", " +
@@ -429,16 +449,22 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
       {"replay vs stored",
        figure(verification.max_state_deviation, 4, "") + " (largest state difference at a knot)",
        verification.max_state_deviation <= verification.options.state_deviation_tolerance});
-  double y = below + 68;
-  for (const Row& r : rows) {
+  return rows;
+}
+
+// The rows, a tick or a cross each, then the worst violations; returns the y after the rows.
+double drawVerification(svg::Document& doc, double x, double y,
+                        const VerificationReport& verification,
+                        const std::vector<VerificationRow>& rows, const TextStyle& key) {
+  for (const VerificationRow& r : rows) {
     TextStyle mark = key;
     mark.bold = true;
     mark.fill = r.ok ? "#2e7d32" : kLimitColour;
-    doc.text(mp.frame().x, y, r.ok ? "\u2713" : "\u2717", mark);
+    doc.text(x, y, r.ok ? "\u2713" : "\u2717", mark);
     TextStyle name = key;
     name.bold = true;
-    doc.text(mp.frame().x + 18, y, r.name, name);
-    doc.text(mp.frame().x + 160, y, r.value, key);
+    doc.text(x + 18, y, r.name, name);
+    doc.text(x + 160, y, r.value, key);
     y += 17;
   }
   if (!verification.violations.empty()) {
@@ -450,77 +476,138 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
     }
     TextStyle bad = key;
     bad.fill = kLimitColour;
-    doc.text(mp.frame().x, y + 4, worst_list, bad);
+    doc.text(x, y + 4, worst_list, bad);
   }
-  drawCandidateTable(doc, mp.frame().x, y + 30, options.candidates, key);
+  return y;
+}
 
-  // ---- Time plots ----
-  const svg::Range time{t0, t1};
-  double plot_top = top + 30;
-  auto nextFrame = [&]() {
-    const svg::Rect r{plot_left, plot_top, plot_width, plot_height};
-    plot_top += plot_height + plot_gap;
-    return r;
-  };
-
-  svg::Range n_range =
-      svg::rangeOf({N.values[0], N.values[1], N.values[2]}).including(0).including(eps);
+void drawReactionPlot(svg::Document& doc, const svg::Rect& frame, const svg::Range& time,
+                      const Series& reactions, double eps, const ClosedLoopReport* closed_loop,
+                      const VerificationReport& verification) {
+  svg::Range n_range = svg::rangeOf({reactions.values[0], reactions.values[1], reactions.values[2]})
+                           .including(0)
+                           .including(eps);
   if (closed_loop)
     for (std::size_t j = 0; j < closed_loop->band.t.size(); ++j)
       n_range = n_range.including(closed_loop->band.low[j].minCoeff())
                     .including(closed_loop->band.high[j].maxCoeff());
-  Plot np(doc, nextFrame(), time, n_range.padded(0.06));
+  Plot np(doc, frame, time, n_range.padded(0.06));
   np.axes("t [s]", "N\u1d62 [N]",
           closed_loop ? "Normal reactions N\u1d62, band over " +
                             std::to_string(closed_loop->runs.size()) + " closed-loop runs"
                       : "Normal reactions N\u2081, N\u2082, N\u2083");
   drawViolationBands(np, verification);
   if (closed_loop) drawReactionBand(np, closed_loop->band);
-  wheelLines(np, N);
+  wheelLines(np, reactions);
   np.horizontal(0, Style::line("#888", 1));
   np.horizontal(eps, Style::line(kLimitColour, 1.4).dashed(), "\u03b5 = " + figure(eps, 2, "N"));
   np.legend(wheelLegend("N"), "above");
+}
 
-  Plot up(doc, nextFrame(), time, svg::Range{-u_max, u_max}.padded(0.12));
+void drawVoltagePlot(svg::Document& doc, const svg::Rect& frame, const svg::Range& time,
+                     const Series& voltages, double u_max, const VerificationReport& verification) {
+  Plot up(doc, frame, time, svg::Range{-u_max, u_max}.padded(0.12));
   up.axes("t [s]", "U\u1d62 [V]", "Motor voltages U\u2081, U\u2082, U\u2083");
   drawViolationBands(up, verification);
-  wheelLines(up, U);
+  wheelLines(up, voltages);
   up.horizontal(u_max, Style::line(kLimitColour, 1.4).dashed(),
                 "+U_max = " + figure(u_max, 0, "V"));
   up.horizontal(-u_max, Style::line(kLimitColour, 1.4).dashed(), "\u2212U_max");
   up.legend(wheelLegend("U"), "above");
+}
 
-  if (friction) {
-    Plot fp(doc, nextFrame(), time, svg::Range{0, 3 * mu}.padded(0.04));
-    fp.axes("t [s]", "|F\u1d62| / N\u1d62", "Friction needed |F\u1d62|/N\u1d62 against \u03bc");
-    drawViolationBands(fp, verification);
-    wheelLines(fp, slip);
-    fp.horizontal(mu, Style::line(kLimitColour, 1.4).dashed(), "\u03bc = " + figure(mu, 2, ""));
-    fp.legend(wheelLegend(""), "above");
-  }
+void drawFrictionPlot(svg::Document& doc, const svg::Rect& frame, const svg::Range& time,
+                      const Series& slip, double mu, const VerificationReport& verification) {
+  Plot fp(doc, frame, time, svg::Range{0, 3 * mu}.padded(0.04));
+  fp.axes("t [s]", "|F\u1d62| / N\u1d62", "Friction needed |F\u1d62|/N\u1d62 against \u03bc");
+  drawViolationBands(fp, verification);
+  wheelLines(fp, slip);
+  fp.horizontal(mu, Style::line(kLimitColour, 1.4).dashed(), "\u03bc = " + figure(mu, 2, ""));
+  fp.legend(wheelLegend(""), "above");
+}
 
-  if (closed_loop) drawTrackingPlot(doc, nextFrame(), time, *closed_loop);
-
-  const MotionLimits& caps = map.limits.motion;
-  svg::Range speed_range = svg::rangeOf({speed, yaw_rate}).including(0);
+void drawSpeedPlot(svg::Document& doc, const svg::Rect& frame, const svg::Range& time,
+                   const ReplayFigures& f, const MotionLimits& caps,
+                   const std::vector<double>& waypoint_times,
+                   const VerificationReport& verification) {
+  svg::Range speed_range = svg::rangeOf({f.speed, f.yaw_rate}).including(0);
   if (caps.max_speed) speed_range = speed_range.including(*caps.max_speed);
   if (caps.max_yaw_rate) speed_range = speed_range.including(*caps.max_yaw_rate);
-  Plot sp(doc, nextFrame(), time, {0, speed_range.hi > 0 ? speed_range.hi * 1.08 : 1});
+  Plot sp(doc, frame, time, {0, speed_range.hi > 0 ? speed_range.hi * 1.08 : 1});
   sp.axes("t [s]", "m/s, rad/s", "Speed |(v\u2081, v\u2082)| and yaw rate |\u03b8\u0307|");
   drawViolationBands(sp, verification);
-  sp.line(N.t, speed, Style::line("#37474f", 1.6));
-  sp.line(N.t, yaw_rate, Style::line("#8e24aa", 1.3).dashed("6 3"));
+  sp.line(f.reactions.t, f.speed, Style::line("#37474f", 1.6));
+  sp.line(f.reactions.t, f.yaw_rate, Style::line("#8e24aa", 1.3).dashed("6 3"));
   if (caps.max_speed)
     sp.horizontal(*caps.max_speed, Style::line(kLimitColour, 1.4).dashed(),
                   "max_speed = " + figure(*caps.max_speed, 2, "m/s"));
   if (caps.max_yaw_rate)
     sp.horizontal(*caps.max_yaw_rate, Style::line("#8e24aa", 1.2).dashed("2 2"),
                   "max_yaw_rate = " + figure(*caps.max_yaw_rate, 2, "rad/s"));
-  for (double t : trajectory.waypoint_times)
-    sp.vertical(t, Style::line(kWaypointColour, 1).dashed("2 3"));
+  for (double t : waypoint_times) sp.vertical(t, Style::line(kWaypointColour, 1).dashed("2 3"));
   sp.legend({{"speed [m/s]", Style::line("#37474f", 2)},
              {"yaw rate [rad/s]", Style::line("#8e24aa", 2).dashed("6 3")}},
             "above");
+}
+
+// The time plots, stacked down the right column.
+void drawTimePlots(svg::Document& doc, const Map& map, const Trajectory& trajectory,
+                   const VerificationReport& verification, const ReplayFigures& f,
+                   const ClosedLoopReport* closed_loop) {
+  const svg::Range time{trajectory.t.front(), trajectory.t.back()};
+  double plot_top = kTop + 30;
+  auto nextFrame = [&]() {
+    const svg::Rect r{kPlotLeft, plot_top, kPlotWidth, kPlotHeight};
+    plot_top += kPlotHeight + kPlotGap;
+    return r;
+  };
+  drawReactionPlot(doc, nextFrame(), time, f.reactions, map.limits.reaction_margin, closed_loop,
+                   verification);
+  drawVoltagePlot(doc, nextFrame(), time, f.voltages, map.limits.voltage, verification);
+  if (map.limits.friction.has_value())
+    drawFrictionPlot(doc, nextFrame(), time, f.slip, map.limits.friction.value_or(0), verification);
+  if (closed_loop) drawTrackingPlot(doc, nextFrame(), time, *closed_loop);
+  drawSpeedPlot(doc, nextFrame(), time, f, map.limits.motion, trajectory.waypoint_times,
+                verification);
+}
+
+}  // namespace
+
+std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
+                                const VerificationReport& verification,
+                                const ReportOptions& options) {
+  const Vehicle& vehicle = *map.vehicle;
+  const Replay replay = replayTrajectory(vehicle, trajectory, options.replay_resolution);
+  const ReplayFigures figures =
+      replayFigures(vehicle, replay, map.limits.reaction_margin, map.limits.friction.value_or(0));
+  const double map_height = mapHeight(map);
+  svg::Document doc(kPageWidth, pageHeight(map, options, map_height));
+  drawTitle(doc, map, trajectory, verification);
+
+  Plot mp = mapPlot(doc, {kMapLeft + 40, kTop, kMapWidth - 40, map_height}, map);
+  mp.axes("x [m]", "y [m]", "", false);
+  drawMap(mp, map);
+  svg::Range margin_range = svg::rangeOf(figures.margin).including(0);
+  if (!(margin_range.hi > margin_range.lo)) margin_range = margin_range.padded(0);
+  // Footprints first so the path lies on top.
+  const int disks = std::max(2, options.footprints);
+  doc.beginClip(mp.frame());
+  drawFootprints(mp, map, trajectory, replay, figures, margin_range, disks);
+  drawPathMarks(mp, replay, figures, verification);
+  drawMapLabels(mp, map, trajectory.waypoint_times);
+  doc.endClip();
+
+  // Colour bar, the verification figures and the candidates under the map.
+  const double below = mp.frame().bottom() + 62;
+  const double t0 = trajectory.t.front(), t1 = trajectory.t.back();
+  drawMapKey(doc, mp.frame(), below, margin_range, vehicle.params().footprint_radius,
+             (t1 - t0) / (disks - 1));
+  const TextStyle key = keyStyle();
+  const double y = drawVerification(doc, mp.frame().x, below + 68, verification,
+                                    verificationRows(map, verification), key);
+  drawCandidateTable(doc, mp.frame().x, y + 30, options.candidates, key);
+
+  drawTimePlots(doc, map, trajectory, verification, figures, options.closed_loop);
   return doc.str();
 }
 
