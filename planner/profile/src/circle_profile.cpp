@@ -395,6 +395,224 @@ double minimumLapTime(const Vehicle& vehicle, const CircleSpec& spec, const Prof
 
 // ---- Analysis ----
 
+namespace {
+
+// The constraint rows of one circle at a phase s, and the s̈ bound they give.
+struct CircleRows {
+  const ProfileConstraintSet& set;
+  const CircleSpec& spec;
+  bool tangent;
+  PhaseConstraints constant;  // at s = 0: the tangent heading's rows, which do not depend on s
+
+  PhaseConstraints at(double s) const { return circleConstraints(set, spec, s); }
+  // s̈ bound at (s, ω).
+  double upper(double s, double w) const {
+    return admissibleAcceleration(tangent ? constant : at(s), w).hi;
+  }
+};
+
+// The tangent heading: limits, speed-up times and the uniform run, all exact.
+void analyzeTangentCircle(const CircleRows& circle, CircleAnalysis& out) {
+  const PhaseConstraints& constant_rows = circle.constant;
+  out.phases = {0.0};
+  out.max_steady_rate = maxSteadyRate(constant_rows, &out.steady_binding);
+  out.max_rate = maxVelocity(constant_rows);
+  out.accel_at_rest = admissibleAcceleration(constant_rows, 0.0);
+  out.speedup_method = "exact: closed-form integral of dw / max accel(w)";
+  if (std::isfinite(out.max_steady_rate) && out.max_steady_rate > 0) {
+    out.time_to_95 = tangentRunIntegral(constant_rows, 0.95 * out.max_steady_rate, true).time;
+    const RateIntegral r99 = tangentRunIntegral(constant_rows, 0.99 * out.max_steady_rate, true);
+    out.time_to_99 = r99.time;
+    out.angle_to_99 = r99.angle;
+  } else {
+    out.time_to_95 = out.time_to_99 = kInfinity;
+  }
+  // Uniform: ω = a t is safe while every row at s̈ = a stays ≥ 0.
+  UniformComparison& u = out.uniform;
+  u.unsafe_rate = kInfinity;
+  for (int k = 0; k < constant_rows.count; ++k) {
+    const PhaseConstraint& row = constant_rows.rows[k];
+    const double r = firstExit(row.b, row.c, row.d + row.a * u.accel);
+    if (r < u.unsafe_rate) u.unsafe_rate = r, u.binding = k;
+  }
+  u.unsafe_time = u.unsafe_rate / u.accel;
+  u.unsafe_phase = 0.5 * u.accel * u.unsafe_time * u.unsafe_time;
+  if (std::isfinite(u.unsafe_rate))
+    u.optimum_time = tangentRunIntegral(constant_rows, u.unsafe_rate, true).time;
+}
+
+// A heading that turns with the phase: lap-wide limits from a phase grid, refined at the worst
+// phase.
+void phaseGridLimits(const CircleRows& circle, const CircleAnalysisOptions& options,
+                     CircleAnalysis& out) {
+  auto rowsAt = [&](double s) { return circle.at(s); };
+  const int m = std::max(8, options.steady_phase_samples);
+  for (int j = 0; j < m; ++j) {
+    const double phase = 2 * kPi * j / m;
+    const PhaseConstraints rows = rowsAt(phase);
+    out.steady_phases.push_back(phase);
+    out.steady_by_phase.push_back(maxSteadyRate(rows));
+    out.max_rate_by_phase.push_back(maxVelocity(rows));
+    out.rest_by_phase.push_back(admissibleAcceleration(rows, 0.0));
+  }
+  auto steadyAt = [&](double s) { return maxSteadyRate(rowsAt(s)); };
+  out.steady_phase = periodicMinimum(steadyAt, m);
+  const PhaseConstraints worst = rowsAt(out.steady_phase);
+  out.max_steady_rate = maxSteadyRate(worst, &out.steady_binding);
+  out.max_rate =
+      maxVelocity(rowsAt(periodicMinimum([&](double s) { return maxVelocity(rowsAt(s)); }, m)));
+  const double lo_phase =
+      periodicMinimum([&](double s) { return -admissibleAcceleration(rowsAt(s), 0.0).lo; }, m);
+  const double hi_phase =
+      periodicMinimum([&](double s) { return admissibleAcceleration(rowsAt(s), 0.0).hi; }, m);
+  const AccelInterval lo_at = admissibleAcceleration(rowsAt(lo_phase), 0.0);
+  const AccelInterval hi_at = admissibleAcceleration(rowsAt(hi_phase), 0.0);
+  out.accel_at_rest.lo = lo_at.lo;
+  out.accel_at_rest.lo_constraint = lo_at.lo_constraint;
+  out.accel_at_rest.hi = hi_at.hi;
+  out.accel_at_rest.hi_constraint = hi_at.hi_constraint;
+  out.speedup_method = "RK4 in time of (s, w)' = (w, max accel(s, w)), step " +
+                       std::to_string(options.speedup_step * 1e3) + " ms";
+  for (int j = 0; j < options.phase_samples; ++j)
+    out.phases.push_back(2 * kPi * j / std::max(1, options.phase_samples));
+}
+
+// The uniform run in time, ω = a t, s = a t²/2: the first time some row at s̈ = a fails (scan,
+// then bisection), and the row that fails.
+void uniformRunFailure(const CircleRows& circle, const CircleAnalysisOptions& options,
+                       const std::vector<double>& max_rate_by_phase, UniformComparison& u) {
+  auto margin = [&](double t) {
+    const PhaseConstraints rows = circle.at(0.5 * u.accel * t * t);
+    double worst = kInfinity;
+    for (int k = 0; k < rows.count; ++k)
+      worst = std::min(worst, rows.rows[k].value(u.accel, u.accel * t));
+    return worst;
+  };
+  u.unsafe_time = kInfinity;
+  u.unsafe_rate = kInfinity;
+  const double dt = 1e-3;
+  const double rate_cap = 4 * *std::max_element(max_rate_by_phase.begin(), max_rate_by_phase.end());
+  for (double t = 0; u.accel * t <= rate_cap && t < options.max_run_time; t += dt) {
+    if (margin(t) < 0) {
+      double lo = std::max(0.0, t - dt), hi = t;
+      if (margin(lo) < 0) hi = lo;
+      for (int it = 0; it < 60 && hi - lo > 1e-12; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (margin(mid) < 0 ? hi : lo) = mid;
+      }
+      u.unsafe_time = hi;
+      u.unsafe_rate = u.accel * hi;
+      u.unsafe_phase = 0.5 * u.accel * hi * hi;
+      const PhaseConstraints rows = circle.at(u.unsafe_phase);
+      double worst = kInfinity;
+      for (int k = 0; k < rows.count; ++k) {
+        const double value = rows.rows[k].value(u.accel, u.unsafe_rate);
+        if (value < worst) worst = value, u.binding = k;
+      }
+      break;
+    }
+  }
+}
+
+// When the maximum-acceleration run (RK4 in time) reaches the rate where the uniform run fails,
+// unless its interval closes first.
+void uniformRunOptimum(const CircleRows& circle, const CircleAnalysisOptions& options,
+                       UniformComparison& u) {
+  if (!std::isfinite(u.unsafe_rate)) return;
+  auto upperAt = [&](double s, double w) { return circle.upper(s, w); };
+  const double h = options.speedup_step;
+  double s = 0, w = 0, t = 0;
+  while (w < u.unsafe_rate && t < options.max_run_time) {
+    const double w_before = w;
+    if (admissibleAcceleration(circle.at(s), w).empty()) break;
+    rk4Step(upperAt, s, w, h);
+    t += h;
+    if (w >= u.unsafe_rate)
+      u.optimum_time = t - h + h * (u.unsafe_rate - w_before) / (w - w_before);
+  }
+}
+
+// The time-optimal speed-up from rest at s = 0, in time (RK4), sampled every 5 ms as a
+// profile; for the fixed heading it also gives the times to 95% and 99% of ω*.
+void speedUpFromRest(const CircleRows& circle, const CircleAnalysisOptions& options,
+                     CircleAnalysis& out) {
+  auto upperAt = [&](double s, double w) { return circle.upper(s, w); };
+  const double h = options.speedup_step;
+  const double target = 0.99 * out.max_steady_rate;
+  double to_95 = kInfinity, to_99 = kInfinity, angle_99 = 0;
+  double s = 0, w = 0, t = 0;
+  const long every = std::max(1L, std::lround(5e-3 / h));
+  long step = 0;
+  while (w < target) {
+    if (t >= options.max_run_time)
+      throw SimulationError(SimulationError::Kind::kTooManySteps,
+                            (std::ostringstream() << "the speed-up from rest has not reached "
+                                                     "99% of w* = "
+                                                  << out.max_steady_rate << " rad/s after "
+                                                  << options.max_run_time << " s")
+                                .str());
+    if (step++ % every == 0) {
+      out.speedup.t.push_back(t);
+      out.speedup.s.push_back(s);
+      out.speedup.rate.push_back(w);
+    }
+    const double w_before = w;
+    rk4Step(upperAt, s, w, h);
+    t += h;
+    auto crossed = [&](double level, double& when) {
+      if (w_before < level && w >= level && !std::isfinite(when))
+        when = t - h + h * (level - w_before) / (w - w_before);
+    };
+    crossed(0.95 * out.max_steady_rate, to_95);
+    crossed(target, to_99);
+    if (w >= target) angle_99 = s;
+  }
+  if (out.speedup.t.back() < t) {  // the last step, at or just past 0.99 ω*
+    out.speedup.t.push_back(t);
+    out.speedup.s.push_back(s);
+    out.speedup.rate.push_back(w);
+  }
+  if (!circle.tangent) {  // the tangent heading has them exactly
+    out.time_to_95 = to_95;
+    out.time_to_99 = to_99;
+    out.angle_to_99 = angle_99;
+  }
+}
+
+// Interval table over rates up to the lowest maximum velocity curve (or 1.5 ω*).
+void intervalTable(const CircleRows& circle, const CircleAnalysisOptions& options,
+                   CircleAnalysis& out) {
+  const double rate_top = std::isfinite(out.max_rate) ? out.max_rate : 1.5 * out.max_steady_rate;
+  const int nr = std::max(2, options.rate_samples);
+  for (int r = 0; r < nr; ++r) out.rates.push_back(rate_top * r / (nr - 1));
+  for (double phase : out.phases) {
+    const PhaseConstraints rows = circle.tangent ? circle.constant : circle.at(phase);
+    std::vector<AccelInterval> row;
+    for (double w : out.rates) row.push_back(admissibleAcceleration(rows, w));
+    out.intervals.push_back(row);
+  }
+}
+
+// The speed-up as a profile (s̈ at its upper bound), with voltages and reactions, so that it
+// can be verified by re-simulation like any other.
+void evaluateSpeedUp(const Vehicle& vehicle, const CircleRows& circle, SpeedProfile& run) {
+  std::vector<PathVelocityMap> maps;
+  std::vector<PhaseConstraints> rows;
+  for (std::size_t i = 0; i < run.t.size(); ++i) {
+    const PathPoint point = circlePoint(circle.spec, run.s[i]);
+    maps.push_back(pathVelocityMap(vehicle, point));
+    rows.push_back(circle.tangent ? circle.constant : circle.set.coefficients(maps.back()));
+    const AccelInterval interval = admissibleAcceleration(rows.back(), run.rate[i]);
+    run.accel.push_back(interval.hi);
+    run.poses.push_back(point.pose);
+    run.max_rate.push_back(maxVelocity(rows.back()));
+  }
+  run.controllable_rate = run.max_rate;
+  evaluateProfile(vehicle, circle.set, maps, rows, run);
+}
+
+}  // namespace
+
 CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
                              const ProfileLimits& limits, const CircleAnalysisOptions& options) {
   if (!(spec.radius > 0) || !std::isfinite(spec.radius))
@@ -413,196 +631,19 @@ CircleAnalysis analyzeCircle(const Vehicle& vehicle, const CircleSpec& spec,
                   std::to_string(limits.reaction_margin) + " N";
     return out;
   }
-  const bool tangent = spec.heading == CircleHeading::Tangent;
-  auto rowsAt = [&](double s) { return circleConstraints(set, spec, s); };
-  const PhaseConstraints constant_rows = rowsAt(0.0);
-  // s̈ bound at (s, ω): the tangent heading's rows do not depend on s.
-  auto upperAt = [&](double s, double w) {
-    return admissibleAcceleration(tangent ? constant_rows : rowsAt(s), w).hi;
-  };
+  const CircleRows circle{set, spec, spec.heading == CircleHeading::Tangent,
+                          circleConstraints(set, spec, 0.0)};
   out.uniform.accel = options.uniform_accel;
-
-  if (tangent) {
-    out.phases = {0.0};
-    out.max_steady_rate = maxSteadyRate(constant_rows, &out.steady_binding);
-    out.max_rate = maxVelocity(constant_rows);
-    out.accel_at_rest = admissibleAcceleration(constant_rows, 0.0);
-    out.speedup_method = "exact: closed-form integral of dw / max accel(w)";
-    if (std::isfinite(out.max_steady_rate) && out.max_steady_rate > 0) {
-      out.time_to_95 = tangentRunIntegral(constant_rows, 0.95 * out.max_steady_rate, true).time;
-      const RateIntegral r99 = tangentRunIntegral(constant_rows, 0.99 * out.max_steady_rate, true);
-      out.time_to_99 = r99.time;
-      out.angle_to_99 = r99.angle;
-    } else {
-      out.time_to_95 = out.time_to_99 = kInfinity;
-    }
-    // Uniform: ω = a t is safe while every row at s̈ = a stays ≥ 0.
-    UniformComparison& u = out.uniform;
-    u.unsafe_rate = kInfinity;
-    for (int k = 0; k < constant_rows.count; ++k) {
-      const PhaseConstraint& row = constant_rows.rows[k];
-      const double r = firstExit(row.b, row.c, row.d + row.a * u.accel);
-      if (r < u.unsafe_rate) u.unsafe_rate = r, u.binding = k;
-    }
-    u.unsafe_time = u.unsafe_rate / u.accel;
-    u.unsafe_phase = 0.5 * u.accel * u.unsafe_time * u.unsafe_time;
-    if (std::isfinite(u.unsafe_rate))
-      u.optimum_time = tangentRunIntegral(constant_rows, u.unsafe_rate, true).time;
+  if (circle.tangent) {
+    analyzeTangentCircle(circle, out);
   } else {
-    // Lap-wide limits from a phase grid, refined at the worst phase.
-    const int m = std::max(8, options.steady_phase_samples);
-    for (int j = 0; j < m; ++j) {
-      const double phase = 2 * kPi * j / m;
-      const PhaseConstraints rows = rowsAt(phase);
-      out.steady_phases.push_back(phase);
-      out.steady_by_phase.push_back(maxSteadyRate(rows));
-      out.max_rate_by_phase.push_back(maxVelocity(rows));
-      out.rest_by_phase.push_back(admissibleAcceleration(rows, 0.0));
-    }
-    auto steadyAt = [&](double s) { return maxSteadyRate(rowsAt(s)); };
-    out.steady_phase = periodicMinimum(steadyAt, m);
-    const PhaseConstraints worst = rowsAt(out.steady_phase);
-    out.max_steady_rate = maxSteadyRate(worst, &out.steady_binding);
-    out.max_rate =
-        maxVelocity(rowsAt(periodicMinimum([&](double s) { return maxVelocity(rowsAt(s)); }, m)));
-    const double lo_phase =
-        periodicMinimum([&](double s) { return -admissibleAcceleration(rowsAt(s), 0.0).lo; }, m);
-    const double hi_phase =
-        periodicMinimum([&](double s) { return admissibleAcceleration(rowsAt(s), 0.0).hi; }, m);
-    const AccelInterval lo_at = admissibleAcceleration(rowsAt(lo_phase), 0.0);
-    const AccelInterval hi_at = admissibleAcceleration(rowsAt(hi_phase), 0.0);
-    out.accel_at_rest.lo = lo_at.lo;
-    out.accel_at_rest.lo_constraint = lo_at.lo_constraint;
-    out.accel_at_rest.hi = hi_at.hi;
-    out.accel_at_rest.hi_constraint = hi_at.hi_constraint;
-    out.speedup_method = "RK4 in time of (s, w)' = (w, max accel(s, w)), step " +
-                         std::to_string(options.speedup_step * 1e3) + " ms";
-    for (int j = 0; j < options.phase_samples; ++j)
-      out.phases.push_back(2 * kPi * j / std::max(1, options.phase_samples));
-
-    // The uniform run in time.
-    const double h = options.speedup_step;
-    UniformComparison& u = out.uniform;
-    {
-      // ω = a t, s = a t²/2: first time some row at s̈ = a fails (scan, then bisection).
-      auto margin = [&](double t) {
-        const PhaseConstraints rows = rowsAt(0.5 * u.accel * t * t);
-        double worst = kInfinity;
-        for (int k = 0; k < rows.count; ++k)
-          worst = std::min(worst, rows.rows[k].value(u.accel, u.accel * t));
-        return worst;
-      };
-      u.unsafe_time = kInfinity;
-      u.unsafe_rate = kInfinity;
-      const double dt = 1e-3;
-      const double rate_cap =
-          4 * *std::max_element(out.max_rate_by_phase.begin(), out.max_rate_by_phase.end());
-      for (double t = 0; u.accel * t <= rate_cap && t < options.max_run_time; t += dt) {
-        if (margin(t) < 0) {
-          double lo = std::max(0.0, t - dt), hi = t;
-          if (margin(lo) < 0) hi = lo;
-          for (int it = 0; it < 60 && hi - lo > 1e-12; ++it) {
-            const double mid = 0.5 * (lo + hi);
-            (margin(mid) < 0 ? hi : lo) = mid;
-          }
-          u.unsafe_time = hi;
-          u.unsafe_rate = u.accel * hi;
-          u.unsafe_phase = 0.5 * u.accel * hi * hi;
-          const PhaseConstraints rows = rowsAt(u.unsafe_phase);
-          double worst = kInfinity;
-          for (int k = 0; k < rows.count; ++k) {
-            const double value = rows.rows[k].value(u.accel, u.unsafe_rate);
-            if (value < worst) worst = value, u.binding = k;
-          }
-          break;
-        }
-      }
-      if (std::isfinite(u.unsafe_rate)) {
-        // The maximum-acceleration run reaches that rate unless its interval closes first.
-        double s = 0, w = 0, t = 0;
-        while (w < u.unsafe_rate && t < options.max_run_time) {
-          const double w_before = w;
-          if (admissibleAcceleration(rowsAt(s), w).empty()) break;
-          rk4Step(upperAt, s, w, h);
-          t += h;
-          if (w >= u.unsafe_rate)
-            u.optimum_time = t - h + h * (u.unsafe_rate - w_before) / (w - w_before);
-        }
-      }
-    }
+    phaseGridLimits(circle, options, out);
+    uniformRunFailure(circle, options, out.max_rate_by_phase, out.uniform);
+    uniformRunOptimum(circle, options, out.uniform);
   }
-
-  // The time-optimal speed-up from rest at s = 0, in time (RK4), sampled every 5 ms as a
-  // profile; for the fixed heading it also gives the times to 95% and 99% of ω*.
-  {
-    const double h = options.speedup_step;
-    const double target = 0.99 * out.max_steady_rate;
-    double to_95 = kInfinity, to_99 = kInfinity, angle_99 = 0;
-    double s = 0, w = 0, t = 0;
-    const long every = std::max(1L, std::lround(5e-3 / h));
-    long step = 0;
-    while (w < target) {
-      if (t >= options.max_run_time)
-        throw SimulationError(SimulationError::Kind::kTooManySteps,
-                              (std::ostringstream() << "the speed-up from rest has not reached "
-                                                       "99% of w* = "
-                                                    << out.max_steady_rate << " rad/s after "
-                                                    << options.max_run_time << " s")
-                                  .str());
-      if (step++ % every == 0) {
-        out.speedup.t.push_back(t);
-        out.speedup.s.push_back(s);
-        out.speedup.rate.push_back(w);
-      }
-      const double w_before = w;
-      rk4Step(upperAt, s, w, h);
-      t += h;
-      auto crossed = [&](double level, double& when) {
-        if (w_before < level && w >= level && !std::isfinite(when))
-          when = t - h + h * (level - w_before) / (w - w_before);
-      };
-      crossed(0.95 * out.max_steady_rate, to_95);
-      crossed(target, to_99);
-      if (w >= target) angle_99 = s;
-    }
-    if (out.speedup.t.back() < t) {  // the last step, at or just past 0.99 ω*
-      out.speedup.t.push_back(t);
-      out.speedup.s.push_back(s);
-      out.speedup.rate.push_back(w);
-    }
-    if (!tangent) {  // the tangent heading has them exactly
-      out.time_to_95 = to_95;
-      out.time_to_99 = to_99;
-      out.angle_to_99 = angle_99;
-    }
-  }
-
-  // Interval table over rates up to the lowest maximum velocity curve (or 1.5 ω*).
-  const double rate_top = std::isfinite(out.max_rate) ? out.max_rate : 1.5 * out.max_steady_rate;
-  const int nr = std::max(2, options.rate_samples);
-  for (int r = 0; r < nr; ++r) out.rates.push_back(rate_top * r / (nr - 1));
-  for (double phase : out.phases) {
-    const PhaseConstraints rows = tangent ? constant_rows : rowsAt(phase);
-    std::vector<AccelInterval> row;
-    for (double w : out.rates) row.push_back(admissibleAcceleration(rows, w));
-    out.intervals.push_back(row);
-  }
-  // The speed-up as a profile (s̈ at its upper bound), with voltages and reactions, so that it
-  // can be verified by re-simulation like any other.
-  SpeedProfile& run = out.speedup;
-  std::vector<PathVelocityMap> maps;
-  std::vector<PhaseConstraints> rows;
-  for (std::size_t i = 0; i < run.t.size(); ++i) {
-    const PathPoint point = circlePoint(spec, run.s[i]);
-    maps.push_back(pathVelocityMap(vehicle, point));
-    rows.push_back(tangent ? constant_rows : set.coefficients(maps.back()));
-    const AccelInterval interval = admissibleAcceleration(rows.back(), run.rate[i]);
-    run.accel.push_back(interval.hi);
-    run.poses.push_back(point.pose);
-    run.max_rate.push_back(maxVelocity(rows.back()));
-  }
-  run.controllable_rate = run.max_rate;
-  evaluateProfile(vehicle, set, maps, rows, run);
+  speedUpFromRest(circle, options, out);
+  intervalTable(circle, options, out);
+  evaluateSpeedUp(vehicle, circle, out.speedup);
   out.status = ProfileStatus::kSolved;
   return out;
 }
