@@ -217,6 +217,187 @@ void ma27ad(int* n_ptr, int* nz_ptr, const int* irn, const int* icn, int* /*iw*/
   }
 }
 
+namespace {
+
+// The regions of IW and A that MA27BD and MA27CD share (see Layout).
+struct Workspace {
+  int *perm, *lp, *li, *ap, *ai, *slot, *pattern, *flag, *lnz_work, *pinv;
+  double *ax, *lx, *d, *y, *rowmax;
+  Workspace(const Layout& layout, int* iw, double* a)
+      : perm(iw + layout.perm()),
+        lp(iw + layout.lp()),
+        li(iw + layout.li()),
+        ap(iw + layout.ap()),
+        ai(iw + layout.ai()),
+        slot(iw + layout.slot()),
+        pattern(iw + layout.pattern()),
+        flag(iw + layout.flag()),
+        lnz_work(iw + layout.lnzWork()),
+        pinv(iw + layout.pinv()),
+        ax(a + layout.ax()),
+        lx(a + layout.lx()),
+        d(a + layout.d()),
+        y(a + layout.y()),
+        rowmax(a + layout.rowmax()) {}
+};
+
+// A fresh header unless IW holds ours for this N, NZ and analysis.
+void validateHeader(int* header, int* nsteps, int n, int nz, std::int64_t lnz) {
+  if (*nsteps != kNstepsStateValid || header[kHeaderMagic] != kMagic || header[kHeaderN] != n ||
+      header[kHeaderNz] != nz || header[kHeaderLnz] != lnz) {
+    std::fill(header, header + kHeaderSize, 0);
+    header[kHeaderMagic] = kMagic;
+    header[kHeaderN] = n;
+    header[kHeaderNz] = nz;
+    header[kHeaderLnz] = static_cast<int>(lnz);
+    *nsteps = kNstepsStateValid;
+  }
+}
+
+// P, Lp from the analysis; the upper pattern of P A Pᵀ by column (counting sort), and where each
+// triplet's value goes in it.
+void buildStructure(int n, int nz, const int* irn, const int* icn, const Keep& keep,
+                    const Workspace& w) {
+  for (int k = 0; k < n; ++k) {
+    w.perm[k] = keep.perm[k];
+    w.pinv[w.perm[k]] = k;
+  }
+  w.lp[0] = 0;
+  for (int k = 0; k < n; ++k) w.lp[k + 1] = w.lp[k] + keep.counts[k];
+  std::fill(w.ap, w.ap + n + 1, 0);
+  for (int t = 0; t < nz; ++t)
+    if (inRange(irn[t], n) && inRange(icn[t], n))
+      ++w.ap[std::max(w.pinv[irn[t] - 1], w.pinv[icn[t] - 1]) + 1];
+  for (int k = 0; k < n; ++k) w.ap[k + 1] += w.ap[k];
+  std::copy(w.ap, w.ap + n, w.flag);  // next free place per column
+  for (int t = 0; t < nz; ++t) {
+    w.slot[t] = -1;
+    if (!inRange(irn[t], n) || !inRange(icn[t], n)) continue;
+    const int pi = w.pinv[irn[t] - 1], pj = w.pinv[icn[t] - 1];
+    const int column = std::max(pi, pj);
+    w.slot[t] = w.flag[column]++;
+    w.ai[w.slot[t]] = std::min(pi, pj);
+  }
+}
+
+// Values: finite, and the hash of the off-diagonal ones (a retrial changes the diagonal only).
+// False, with INFO set, for a non-finite value.
+bool hashValues(int nz, const int* irn, const int* icn, const double* a, const int* slot, int* info,
+                std::uint64_t& hash) {
+  hash = 1469598103934665603ull;  // FNV-1a
+  for (int t = 0; t < nz; ++t) {
+    if (slot[t] < 0) continue;
+    if (!std::isfinite(a[t])) {
+      info[0] = kInfoBreakdown;
+      info[1] = t + 1;
+      last_breakdown = {1, irn[t], icn[t], a[t]};
+      ++statistics.breakdowns;
+      return false;
+    }
+    if (irn[t] != icn[t]) hash = (hash ^ bitsOf(a[t])) * 1099511628211ull;
+  }
+  return true;
+}
+
+// Keeps the hash in the header; whether the matrix is a retrial (same off-diagonal values) of
+// the last one, and counts Ipopt's rejections of a new matrix's inertia.
+bool recordRetrial(int* header, std::uint64_t hash) {
+  const std::uint32_t hash_low = static_cast<std::uint32_t>(hash),
+                      hash_high = static_cast<std::uint32_t>(hash >> 32);
+  const bool retrial = header[kHeaderHasHash] &&
+                       static_cast<std::uint32_t>(header[kHeaderHashLow]) == hash_low &&
+                       static_cast<std::uint32_t>(header[kHeaderHashHigh]) == hash_high;
+  header[kHeaderHasHash] = 1;
+  header[kHeaderHashLow] = static_cast<int>(hash_low);
+  header[kHeaderHashHigh] = static_cast<int>(hash_high);
+  if (header[kHeaderPendingFirst]) {
+    // The last new matrix was factorised: a retrial now means Ipopt rejected its inertia.
+    header[kHeaderRejections] = retrial ? header[kHeaderRejections] + 1 : 0;
+    header[kHeaderPendingFirst] = 0;
+  }
+  return retrial;
+}
+
+// The largest magnitude in each row of P A Pᵀ (both triangles), for the relative pivot test.
+void rowMaxima(int n, const Workspace& w) {
+  std::fill(w.rowmax, w.rowmax + n, 0.0);
+  for (int k = 0; k < n; ++k)
+    for (int p = w.ap[k]; p < w.ap[k + 1]; ++p) {
+      const double magnitude = std::abs(w.ax[p]);
+      w.rowmax[k] = std::max(w.rowmax[k], magnitude);
+      w.rowmax[w.ai[p]] = std::max(w.rowmax[w.ai[p]], magnitude);
+    }
+}
+
+// Row k of L and its pivot d_k (before the pivot tests): the pattern is the reach of column
+// k's entries in the elimination tree.
+double eliminateRow(int n, int k, const Keep& keep, const Workspace& w,
+                    bool static_regularisation) {
+  w.y[k] = 0;
+  int top = n;
+  w.flag[k] = k;
+  w.lnz_work[k] = 0;
+  for (int p = w.ap[k]; p < w.ap[k + 1]; ++p) {
+    int i = w.ai[p];
+    w.y[i] += w.ax[p];  // duplicates summed
+    int length = 0;
+    for (; w.flag[i] != k; i = keep.parent[i]) {
+      w.pattern[length++] = i;
+      w.flag[i] = k;
+    }
+    while (length > 0) w.pattern[--top] = w.pattern[--length];
+  }
+  double pivot = w.y[k];  // a_kk (P A Pᵀ)
+  if (static_regularisation && pivot <= 0) pivot -= kStaticRegularisation;
+  w.y[k] = 0;
+  for (; top < n; ++top) {
+    const int i = w.pattern[top];
+    const double yi = w.y[i];
+    w.y[i] = 0;
+    const int end = w.lp[i] + w.lnz_work[i];
+    for (int p = w.lp[i]; p < end; ++p) w.y[w.li[p]] -= w.lx[p] * yi;
+    const double l_ki = yi / w.d[i];
+    pivot -= l_ki * yi;
+    w.li[end] = k;
+    w.lx[end] = l_ki;
+    ++w.lnz_work[i];
+  }
+  return pivot;
+}
+
+// Numeric factorisation (Davis's ldl_numeric), rows of P A Pᵀ one by one. True with the number
+// of negative pivots in INFO(15), or false with INFO set for a breakdown or a singular matrix.
+bool factorise(int n, int nz, const double* a, const Keep& keep, const Workspace& w,
+               bool static_regularisation, int* info) {
+  for (int t = 0; t < nz; ++t)
+    if (w.slot[t] >= 0) w.ax[w.slot[t]] = a[t];
+  rowMaxima(n, w);
+  int negative = 0;
+  for (int k = 0; k < n; ++k) {
+    const double pivot = eliminateRow(n, k, keep, w, static_regularisation);
+    if (!std::isfinite(pivot)) {
+      info[0] = kInfoBreakdown;
+      info[1] = k + 1;
+      last_breakdown = {2, w.perm[k] + 1, w.perm[k] + 1, pivot};
+      ++statistics.breakdowns;
+      return false;
+    }
+    if (pivot == 0 || std::abs(pivot) < kRelativePivotTolerance * w.rowmax[k]) {
+      std::fill(w.y, w.y + n, 0.0);
+      info[0] = 3;  // singular: Ipopt perturbs (δ_c, and δ_w)
+      info[1] = k;  // pivots taken before the zero one (MA27: the rank)
+      ++statistics.singular;
+      return false;
+    }
+    w.d[k] = pivot;
+    if (pivot < 0) ++negative;
+  }
+  info[14] = negative;
+  return true;
+}
+
+}  // namespace
+
 void ma27bd(int* n_ptr, int* nz_ptr, const int* irn, const int* icn, double* a, int* la, int* iw,
             int* liw, int* ikeep, int* nsteps, int* maxfrt, int* /*iw1*/, int* icntl,
             double* /*cntl*/, int* info) {
@@ -239,84 +420,16 @@ void ma27bd(int* n_ptr, int* nz_ptr, const int* irn, const int* icn, double* a, 
     return;
   }
   int* header = iw;
-  if (*nsteps != kNstepsStateValid || header[kHeaderMagic] != kMagic || header[kHeaderN] != n ||
-      header[kHeaderNz] != nz || header[kHeaderLnz] != lnz) {
-    std::fill(header, header + kHeaderSize, 0);
-    header[kHeaderMagic] = kMagic;
-    header[kHeaderN] = n;
-    header[kHeaderNz] = nz;
-    header[kHeaderLnz] = static_cast<int>(lnz);
-    *nsteps = kNstepsStateValid;
-  }
+  validateHeader(header, nsteps, n, nz, lnz);
   header[kHeaderFactorValid] = 0;
-  int* perm = iw + layout.perm();
-  int* lp = iw + layout.lp();
-  int* li = iw + layout.li();
-  int* ap = iw + layout.ap();
-  int* ai = iw + layout.ai();
-  int* slot = iw + layout.slot();
-  int* pattern = iw + layout.pattern();
-  int* flag = iw + layout.flag();
-  int* lnz_work = iw + layout.lnzWork();
-  int* pinv = iw + layout.pinv();
-  double* ax = a + layout.ax();
-  double* lx = a + layout.lx();
-  double* d = a + layout.d();
-  double* y = a + layout.y();
-  double* rowmax = a + layout.rowmax();
-
+  const Workspace work(layout, iw, a);
   if (!header[kHeaderStructureReady]) {
-    // P, Lp from the analysis; the upper pattern of P A Pᵀ by column (counting sort), and
-    // where each triplet's value goes in it.
-    for (int k = 0; k < n; ++k) {
-      perm[k] = keep.perm[k];
-      pinv[perm[k]] = k;
-    }
-    lp[0] = 0;
-    for (int k = 0; k < n; ++k) lp[k + 1] = lp[k] + keep.counts[k];
-    std::fill(ap, ap + n + 1, 0);
-    for (int t = 0; t < nz; ++t)
-      if (inRange(irn[t], n) && inRange(icn[t], n))
-        ++ap[std::max(pinv[irn[t] - 1], pinv[icn[t] - 1]) + 1];
-    for (int k = 0; k < n; ++k) ap[k + 1] += ap[k];
-    std::copy(ap, ap + n, flag);  // next free place per column
-    for (int t = 0; t < nz; ++t) {
-      slot[t] = -1;
-      if (!inRange(irn[t], n) || !inRange(icn[t], n)) continue;
-      const int pi = pinv[irn[t] - 1], pj = pinv[icn[t] - 1];
-      const int column = std::max(pi, pj);
-      slot[t] = flag[column]++;
-      ai[slot[t]] = std::min(pi, pj);
-    }
+    buildStructure(n, nz, irn, icn, keep, work);
     header[kHeaderStructureReady] = 1;
   }
-
-  // Values: finite, and the hash of the off-diagonal ones (a retrial changes the diagonal only).
-  std::uint64_t hash = 1469598103934665603ull;  // FNV-1a
-  for (int t = 0; t < nz; ++t) {
-    if (slot[t] < 0) continue;
-    if (!std::isfinite(a[t])) {
-      info[0] = kInfoBreakdown;
-      info[1] = t + 1;
-      last_breakdown = {1, irn[t], icn[t], a[t]};
-      ++statistics.breakdowns;
-      return;
-    }
-    if (irn[t] != icn[t]) hash = (hash ^ bitsOf(a[t])) * 1099511628211ull;
-  }
-  const std::uint32_t hash_low = static_cast<std::uint32_t>(hash),
-                      hash_high = static_cast<std::uint32_t>(hash >> 32);
-  const bool retrial = header[kHeaderHasHash] &&
-                       static_cast<std::uint32_t>(header[kHeaderHashLow]) == hash_low &&
-                       static_cast<std::uint32_t>(header[kHeaderHashHigh]) == hash_high;
-  header[kHeaderHasHash] = 1;
-  header[kHeaderHashLow] = static_cast<int>(hash_low);
-  header[kHeaderHashHigh] = static_cast<int>(hash_high);
-  if (header[kHeaderPendingFirst]) {
-    // The last new matrix was factorised: a retrial now means Ipopt rejected its inertia.
-    header[kHeaderRejections] = retrial ? header[kHeaderRejections] + 1 : 0;
-    header[kHeaderPendingFirst] = 0;
-  }
+  std::uint64_t hash = 0;
+  if (!hashValues(nz, irn, icn, a, work.slot, info, hash)) return;
+  const bool retrial = recordRetrial(header, hash);
   const bool static_regularisation = icntl[kIcntlStaticRegularisation] != 0;
   if (!retrial && icntl[kIcntlSkipDoomedTrial] != 0 &&
       header[kHeaderRejections] >= kRejectionsBeforeSkip &&
@@ -326,68 +439,8 @@ void ma27bd(int* n_ptr, int* nz_ptr, const int* irn, const int* icn, double* a, 
     info[14] = n;  // never the inertia (n_x + n_s, m) Ipopt asks for: "wrong inertia"
     return;
   }
-
-  // Numeric factorisation (Davis's ldl_numeric), rows of P A Pᵀ one by one.
   ++statistics.factorizations;
-  for (int t = 0; t < nz; ++t)
-    if (slot[t] >= 0) ax[slot[t]] = a[t];
-  std::fill(rowmax, rowmax + n, 0.0);
-  for (int k = 0; k < n; ++k)
-    for (int p = ap[k]; p < ap[k + 1]; ++p) {
-      const double magnitude = std::abs(ax[p]);
-      rowmax[k] = std::max(rowmax[k], magnitude);
-      rowmax[ai[p]] = std::max(rowmax[ai[p]], magnitude);
-    }
-  int negative = 0;
-  for (int k = 0; k < n; ++k) {
-    // Pattern of row k of L: the reach of column k's entries in the elimination tree.
-    y[k] = 0;
-    int top = n;
-    flag[k] = k;
-    lnz_work[k] = 0;
-    for (int p = ap[k]; p < ap[k + 1]; ++p) {
-      int i = ai[p];
-      y[i] += ax[p];  // duplicates summed
-      int length = 0;
-      for (; flag[i] != k; i = keep.parent[i]) {
-        pattern[length++] = i;
-        flag[i] = k;
-      }
-      while (length > 0) pattern[--top] = pattern[--length];
-    }
-    double pivot = y[k];  // a_kk (P A Pᵀ)
-    if (static_regularisation && pivot <= 0) pivot -= kStaticRegularisation;
-    y[k] = 0;
-    for (; top < n; ++top) {
-      const int i = pattern[top];
-      const double yi = y[i];
-      y[i] = 0;
-      const int end = lp[i] + lnz_work[i];
-      for (int p = lp[i]; p < end; ++p) y[li[p]] -= lx[p] * yi;
-      const double l_ki = yi / d[i];
-      pivot -= l_ki * yi;
-      li[end] = k;
-      lx[end] = l_ki;
-      ++lnz_work[i];
-    }
-    if (!std::isfinite(pivot)) {
-      info[0] = kInfoBreakdown;
-      info[1] = k + 1;
-      last_breakdown = {2, perm[k] + 1, perm[k] + 1, pivot};
-      ++statistics.breakdowns;
-      return;
-    }
-    if (pivot == 0 || std::abs(pivot) < kRelativePivotTolerance * rowmax[k]) {
-      std::fill(y, y + n, 0.0);
-      info[0] = 3;  // singular: Ipopt perturbs (δ_c, and δ_w)
-      info[1] = k;  // pivots taken before the zero one (MA27: the rank)
-      ++statistics.singular;
-      return;
-    }
-    d[k] = pivot;
-    if (pivot < 0) ++negative;
-  }
-  info[14] = negative;
+  if (!factorise(n, nz, a, keep, work, static_regularisation, info)) return;
   header[kHeaderFactorValid] = 1;
   if (!retrial) {
     header[kHeaderPendingFirst] = 1;
