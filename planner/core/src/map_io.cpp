@@ -335,19 +335,9 @@ void checkUncertainty(const Map& map, const std::string& field_path) {
   }
 }
 
-}  // namespace
-
-Map mapFromJson(const json& j, const std::string& base_dir) {
-  const std::string root = "map";
-  jf::requireObject(j, root);
-  requireKnownKeys(j, root, kMapKeys);
-  Map map;
-  map.name = jf::string(jf::member(j, root, "name"), "map.name");
-  if (map.name.empty()) throw InputError("map.name", "must not be empty");
-  if (jf::has(j, "description")) map.description = jf::string(j["description"], "map.description");
-
-  // Vehicle: a path relative to the map's folder, or an inline vehicle object.
-  const json& vehicle = jf::member(j, root, "vehicle");
+// Vehicle: a path relative to the map's folder, or an inline vehicle object.
+void parseMapVehicle(const json& j, const std::string& base_dir, Map& map) {
+  const json& vehicle = jf::member(j, "map", "vehicle");
   if (vehicle.is_string()) {
     fs::path file = vehicle.get<std::string>();
     if (file.is_relative()) file = fs::path(base_dir) / file;
@@ -369,33 +359,40 @@ Map mapFromJson(const json& j, const std::string& base_dir) {
   } else {
     throw InputError("map.vehicle", "must be a vehicle file path or a vehicle object");
   }
+}
 
-  const json& bounds = jf::member(j, root, "bounds");
+void parseBounds(const json& j, Map& map) {
+  const json& bounds = jf::member(j, "map", "bounds");
   jf::requireObject(bounds, "map.bounds");
   requireKnownKeys(bounds, "map.bounds", kMapBoundsKeys);
   const Vector2d bx = interval(jf::member(bounds, "map.bounds", "x"), "map.bounds.x");
   const Vector2d by = interval(jf::member(bounds, "map.bounds", "y"), "map.bounds.y");
   map.bounds_min = Vector2d(bx(0), by(0));
   map.bounds_max = Vector2d(bx(1), by(1));
+}
 
-  // Obstacles in file order; `order` remembers (kind, index) for messages naming them.
+// Obstacles in file order; returns (kind, index) of each in that order, for messages naming
+// them.
+std::vector<std::pair<int, int>> parseObstacles(const json& j, Map& map) {
   std::vector<std::pair<int, int>> order;
-  if (jf::has(j, "obstacles")) {
-    const json& obstacles = j["obstacles"];
-    jf::requireArray(obstacles, "map.obstacles", 0);
-    for (std::size_t k = 0; k < obstacles.size(); ++k) {
-      const std::size_t before[3] = {map.circles.size(), map.boxes.size(), map.polygons.size()};
-      parseObstacle(obstacles[k], jf::index("map.obstacles", k), map);
-      for (int kind = 0; kind < 3; ++kind) {
-        const std::size_t now = kind == 0   ? map.circles.size()
-                                : kind == 1 ? map.boxes.size()
-                                            : map.polygons.size();
-        if (now > before[kind]) order.emplace_back(kind, static_cast<int>(before[kind]));
-      }
+  if (!jf::has(j, "obstacles")) return order;
+  const json& obstacles = j["obstacles"];
+  jf::requireArray(obstacles, "map.obstacles", 0);
+  for (std::size_t k = 0; k < obstacles.size(); ++k) {
+    const std::size_t before[3] = {map.circles.size(), map.boxes.size(), map.polygons.size()};
+    parseObstacle(obstacles[k], jf::index("map.obstacles", k), map);
+    for (int kind = 0; kind < 3; ++kind) {
+      const std::size_t now = kind == 0   ? map.circles.size()
+                              : kind == 1 ? map.boxes.size()
+                                          : map.polygons.size();
+      if (now > before[kind]) order.emplace_back(kind, static_cast<int>(before[kind]));
     }
   }
+  return order;
+}
 
-  const json& limits = jf::member(j, root, "limits");
+void parseLimits(const json& j, Map& map) {
+  const json& limits = jf::member(j, "map", "limits");
   jf::requireObject(limits, "map.limits");
   requireKnownKeys(limits, "map.limits", kMapLimitsKeys);
   map.limits.voltage = ranges::voltageLimit(jf::memberNumber(limits, "map.limits", "voltage"),
@@ -408,13 +405,10 @@ Map mapFromJson(const json& j, const std::string& base_dir) {
                                            "map.limits.friction");
 
   ranges::readMotionCaps(limits, "map.limits", map.limits.motion);
+}
 
-  if (jf::has(j, "uncertainty")) {
-    map.uncertainty = parseUncertainty(j["uncertainty"], "map.uncertainty");
-    checkUncertainty(map, "map.uncertainty");
-  }
-
-  const json& start = jf::member(j, root, "start");
+void parseStart(const json& j, Map& map) {
+  const json& start = jf::member(j, "map", "start");
   jf::requireObject(start, "map.start");
   if (jf::has(start, "heading"))
     throw InputError("map.start.heading",
@@ -428,8 +422,10 @@ Map mapFromJson(const json& j, const std::string& base_dir) {
   for (int k = 0; k < 3; ++k)
     ranges::inRange(map.start.v(k), -ranges::kMaxSpeed, ranges::kMaxSpeed,
                     jf::index("map.start.v", k), "m/s");
+}
 
-  const json& goal = jf::member(j, root, "goal");
+void parseGoal(const json& j, Map& map) {
+  const json& goal = jf::member(j, "map", "goal");
   jf::requireObject(goal, "map.goal");
   requireKnownKeys(goal, "map.goal", kMapGoalKeys);
   map.goal.x = jf::memberNumber(goal, "map.goal", "x");
@@ -444,22 +440,16 @@ Map mapFromJson(const json& j, const std::string& base_dir) {
   if (jf::has(goal, "heading"))
     map.goal.heading = parseHeadingRule(goal["heading"], "map.goal.heading");
   if (jf::has(goal, "keep_in")) map.goal.keep_in = parseKeepIn(goal["keep_in"], "map.goal.keep_in");
+}
 
-  if (jf::has(j, "waypoints")) {
-    const json& waypoints = j["waypoints"];
-    jf::requireArray(waypoints, "map.waypoints", 0);
-    for (std::size_t k = 0; k < waypoints.size(); ++k)
-      map.waypoints.push_back(parseWaypoint(waypoints[k], jf::index("map.waypoints", k)));
-  }
-  if (jf::has(j, "heading")) map.heading = parseHeadingRule(j["heading"], "map.heading");
-  if (jf::has(j, "keep_in")) map.keep_in = parseKeepIn(j["keep_in"], "map.keep_in");
-
+// Every pose inside the bounds, clear of the obstacles, and inside the keep-in polygons of the
+// segments it bounds.
+void checkPoses(const Map& map, const std::vector<std::pair<int, int>>& order) {
   checkPose("map.start", Vector2d(map.start.x, map.start.y), map, order);
   for (std::size_t k = 0; k < map.waypoints.size(); ++k)
     checkPose(jf::index("map.waypoints", k), Vector2d(map.waypoints[k].x, map.waypoints[k].y), map,
               order);
   checkPose("map.goal", Vector2d(map.goal.x, map.goal.y), map, order);
-  // Each pose inside the keep-in polygons of the segments it bounds.
   const std::size_t last = map.waypoints.size();
   checkKeepIn("map.start", Vector2d(map.start.x, map.start.y), map, 0);
   for (std::size_t k = 0; k < map.waypoints.size(); ++k) {
@@ -468,6 +458,37 @@ Map mapFromJson(const json& j, const std::string& base_dir) {
     checkKeepIn(jf::index("map.waypoints", k), p, map, k + 1);
   }
   checkKeepIn("map.goal", Vector2d(map.goal.x, map.goal.y), map, last);
+}
+
+}  // namespace
+
+Map mapFromJson(const json& j, const std::string& base_dir) {
+  const std::string root = "map";
+  jf::requireObject(j, root);
+  requireKnownKeys(j, root, kMapKeys);
+  Map map;
+  map.name = jf::string(jf::member(j, root, "name"), "map.name");
+  if (map.name.empty()) throw InputError("map.name", "must not be empty");
+  if (jf::has(j, "description")) map.description = jf::string(j["description"], "map.description");
+  parseMapVehicle(j, base_dir, map);
+  parseBounds(j, map);
+  const std::vector<std::pair<int, int>> order = parseObstacles(j, map);
+  parseLimits(j, map);
+  if (jf::has(j, "uncertainty")) {
+    map.uncertainty = parseUncertainty(j["uncertainty"], "map.uncertainty");
+    checkUncertainty(map, "map.uncertainty");
+  }
+  parseStart(j, map);
+  parseGoal(j, map);
+  if (jf::has(j, "waypoints")) {
+    const json& waypoints = j["waypoints"];
+    jf::requireArray(waypoints, "map.waypoints", 0);
+    for (std::size_t k = 0; k < waypoints.size(); ++k)
+      map.waypoints.push_back(parseWaypoint(waypoints[k], jf::index("map.waypoints", k)));
+  }
+  if (jf::has(j, "heading")) map.heading = parseHeadingRule(j["heading"], "map.heading");
+  if (jf::has(j, "keep_in")) map.keep_in = parseKeepIn(j["keep_in"], "map.keep_in");
+  checkPoses(map, order);
   checkStartDynamics(map);
   return map;
 }
