@@ -498,14 +498,13 @@ ob::Cost DurationObjective::motionCost(const ob::State* s1, const ob::State* s2)
 
 // ---- Assembly ----
 
-Problem makeProblem(const Map& map, const KinodynamicOptions& options) {
-  validateOptions(options);
-  if (!map.vehicle) throw InputError("vehicle", "missing");
-  Problem problem;
-  auto model = std::make_shared<KinodynamicModel>(map, options.substep, options.slack);
-  problem.model = model;
-  problem.counters = std::make_shared<SearchCounters>();
+namespace {
 
+// (x, y, θ) within the map's bounds, the velocity box, and the bookkeeping (no part of the
+// metric); `planar_speed` is the box's planar limit.
+std::shared_ptr<KinodynamicStateSpace> makeStateSpace(const Map& map,
+                                                      const KinodynamicOptions& options,
+                                                      double& planar_speed) {
   auto se2 = std::make_shared<ob::SE2StateSpace>();
   ob::RealVectorBounds position(2);
   for (int i = 0; i < 2; ++i) {
@@ -513,7 +512,7 @@ Problem makeProblem(const Map& map, const KinodynamicOptions& options) {
     position.setHigh(i, map.bounds_max(i));
   }
   se2->setBounds(position);
-  double planar_speed, yaw_speed;
+  double yaw_speed;
   velocityBounds(map, planar_speed, yaw_speed);
   auto velocity_space = std::make_shared<ob::RealVectorStateSpace>(3);
   ob::RealVectorBounds speeds(3);
@@ -538,10 +537,13 @@ Problem makeProblem(const Map& map, const KinodynamicOptions& options) {
   space->addSubspace(velocity_space, options.velocity_weight);
   space->addSubspace(book, 0.0);  // bookkeeping: no part of the metric
   space->lock();
-  const double extent = (map.bounds_max - map.bounds_min).maxCoeff();
-  space->registerDefaultProjection(std::make_shared<PlanarProjection>(
-      space.get(), std::vector<double>{extent / 20, extent / 20, planar_speed / 5}));
+  return space;
+}
 
+// The voltages within the limit, sampled admissibly.
+std::shared_ptr<oc::RealVectorControlSpace> makeControlSpace(
+    const ob::StateSpacePtr& space, const Map& map, const KinodynamicOptions& options,
+    const std::shared_ptr<KinodynamicModel>& model) {
   auto controls = std::make_shared<oc::RealVectorControlSpace>(space, 3);
   ob::RealVectorBounds voltage(3);
   voltage.setLow(-map.limits.voltage);
@@ -556,7 +558,12 @@ Problem makeProblem(const Map& map, const KinodynamicOptions& options) {
   controls->setControlSamplerAllocator([model, sampling](const oc::ControlSpace* cs) {
     return std::make_shared<AdmissibleControlSampler>(cs, model, sampling);
   });
+  return controls;
+}
 
+std::shared_ptr<oc::SpaceInformation> makeSpaceInformation(
+    const ob::StateSpacePtr& space, const oc::ControlSpacePtr& controls,
+    const KinodynamicOptions& options, const std::shared_ptr<KinodynamicModel>& model) {
   auto si = std::make_shared<oc::SpaceInformation>(space, controls);
   si->setStatePropagator(std::make_shared<Propagator>(si, model));
   si->setStateValidityChecker(std::make_shared<ValidityChecker>(si, model));
@@ -567,27 +574,32 @@ Problem makeProblem(const Map& map, const KinodynamicOptions& options) {
     return std::make_shared<SteeringControlSampler>(s, model, candidates);
   });
   si->setup();
-  problem.si = si;
+  return si;
+}
 
-  // The start: clear, and some admissible voltage exists at its velocity.
+// The start, with its margins: clear, and some admissible voltage exists at its velocity; the
+// goal clear too.
+ob::ProblemDefinitionPtr makeProblemDefinition(const Map& map, const KinodynamicOptions& options,
+                                               const KinodynamicModel& model,
+                                               const oc::SpaceInformationPtr& si) {
   PlanarState start;
   start << map.start.x, map.start.y, map.start.theta, map.start.v;
-  const double start_clearance = model->clearanceMargin(start) + options.slack.clearance;
-  if (model->clearanceMargin(start) < 0)
+  const double start_clearance = model.clearanceMargin(start) + options.slack.clearance;
+  if (model.clearanceMargin(start) < 0)
     throw InputError("start", "footprint is not clear of the obstacles and bounds (clearance " +
                                   fmt::format("{:.6g}", start_clearance) + " m)");
   Vec3 U0;
-  if (!findAdmissibleControl(model->admissibleControls(map.start.v), U0))
+  if (!findAdmissibleControl(model.admissibleControls(map.start.v), U0))
     throw InputError("start.v",
                      "no voltage within the limits keeps N_i >= epsilon at this velocity");
   PlanarState goal_state;
   goal_state << map.goal.x, map.goal.y, map.goal.theta, 0, 0, 0;
-  if (model->clearanceMargin(goal_state) < 0)
+  if (model.clearanceMargin(goal_state) < 0)
     throw InputError("goal", "footprint is not clear of the obstacles and bounds");
 
   // The start's task margin is its state's (its voltage U0 is no choice of the plan).
-  MotionMargins start_margins = model->margins(start, U0);
-  start_margins.task = model->stateTaskMargin(start);
+  MotionMargins start_margins = model.margins(start, U0);
+  start_margins.task = model.stateTaskMargin(start);
   if (start_margins.task < 0)
     throw InputError("start",
                      "breaks the first segment's speed or yaw-rate limit, heading rule "
@@ -596,9 +608,31 @@ Problem makeProblem(const Map& map, const KinodynamicOptions& options) {
   writePlanar(s, start);
   writeMargins(s, start_margins);
   setElapsedTime(s, 0);
-  problem.pdef = std::make_shared<ob::ProblemDefinition>(si);
-  problem.pdef->addStartState(s);
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  pdef->addStartState(s);
   si->freeState(s);
+  return pdef;
+}
+
+}  // namespace
+
+Problem makeProblem(const Map& map, const KinodynamicOptions& options) {
+  validateOptions(options);
+  if (!map.vehicle) throw InputError("vehicle", "missing");
+  Problem problem;
+  auto model = std::make_shared<KinodynamicModel>(map, options.substep, options.slack);
+  problem.model = model;
+  problem.counters = std::make_shared<SearchCounters>();
+
+  double planar_speed;
+  const std::shared_ptr<KinodynamicStateSpace> space = makeStateSpace(map, options, planar_speed);
+  const double extent = (map.bounds_max - map.bounds_min).maxCoeff();
+  space->registerDefaultProjection(std::make_shared<PlanarProjection>(
+      space.get(), std::vector<double>{extent / 20, extent / 20, planar_speed / 5}));
+  const auto controls = makeControlSpace(space, map, options, model);
+  const auto si = makeSpaceInformation(space, controls, options, model);
+  problem.si = si;
+  problem.pdef = makeProblemDefinition(map, options, *model, si);
 
   GoalTolerance tolerance;
   tolerance.position = map.goal.position_tolerance * options.goal_tolerance_scale;
