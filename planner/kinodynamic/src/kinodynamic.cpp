@@ -191,6 +191,44 @@ struct SegmentSearch {
   MotionMargins margins;
 };
 
+// The rollout of the planner's exact solution: the segment's trajectory, which must agree with
+// the planner's own propagation.
+void rolloutSolution(const ko::Problem& problem, const Map& segment_map,
+                     const KinodynamicOptions& options, SegmentSearch& out) {
+  auto* path = problem.pdef->getSolutionPath()->as<ompl::control::PathControl>();
+  std::vector<Vec3> controls;
+  std::vector<double> durations;
+  for (std::size_t k = 0; k < path->getControlCount(); ++k) {
+    const double* u =
+        path->getControl(k)->as<ompl::control::RealVectorControlSpace::ControlType>()->values;
+    controls.emplace_back(u[0], u[1], u[2]);
+    durations.push_back(path->getControlDuration(k));
+  }
+  out.trajectory = rolloutTrajectory(*problem.model, controls, durations, options.propagation_step,
+                                     &out.margins);
+  out.controls = controls.size();
+  const PlanarState& end = out.trajectory.states.back();
+  const GoalError goal_error = goalError(*segment_map.vehicle, segment_map.goal, end);
+  // The rollout repeats the planner's own propagation, so it must land where the planner did
+  // (up to rounding: the planner's states hold θ wrapped, the rollout's θ is continuous).
+  const PlanarState planner_end = ko::readPlanar(path->getStates().back());
+  const double mismatch = std::hypot(end(0) - planner_end(0), end(1) - planner_end(1));
+  constexpr double kRounding = 1e-9;
+  const bool margins_hold = out.margins.reaction >= -kRounding &&
+                            out.margins.friction >= -kRounding &&
+                            out.margins.clearance >= -kRounding && out.margins.task >= -kRounding;
+  if (!(mismatch < 1e-6) || !margins_hold ||
+      !goalSatisfied(goal_error, problem.goal->tolerance(), segment_map.goal.stop))
+    throw std::logic_error(
+        "kinodynamic: the rollout of the planner's controls disagrees with the planner (end "
+        "position off by " +
+        std::to_string(mismatch) + " m, margins " + std::to_string(out.margins.reaction) + " N, " +
+        std::to_string(out.margins.friction) + " N, " + std::to_string(out.margins.clearance) +
+        " m, task " + std::to_string(out.margins.task) + ", goal error " +
+        std::to_string(goal_error.position) + " m)");
+  out.solved = true;
+}
+
 SegmentSearch searchSegment(const Map& segment_map, const KinodynamicOptions& options,
                             unsigned long seed, double time_limit, unsigned long max_iterations,
                             std::chrono::steady_clock::time_point start,
@@ -258,38 +296,7 @@ SegmentSearch searchSegment(const Map& segment_map, const KinodynamicOptions& op
     return out;
   }
 
-  auto* path = pdef->getSolutionPath()->as<ompl::control::PathControl>();
-  std::vector<Vec3> controls;
-  std::vector<double> durations;
-  for (std::size_t k = 0; k < path->getControlCount(); ++k) {
-    const double* u =
-        path->getControl(k)->as<ompl::control::RealVectorControlSpace::ControlType>()->values;
-    controls.emplace_back(u[0], u[1], u[2]);
-    durations.push_back(path->getControlDuration(k));
-  }
-  out.trajectory = rolloutTrajectory(*problem.model, controls, durations, options.propagation_step,
-                                     &out.margins);
-  out.controls = controls.size();
-  const PlanarState& end = out.trajectory.states.back();
-  const GoalError goal_error = goalError(*segment_map.vehicle, segment_map.goal, end);
-  // The rollout repeats the planner's own propagation, so it must land where the planner did
-  // (up to rounding: the planner's states hold θ wrapped, the rollout's θ is continuous).
-  const PlanarState planner_end = ko::readPlanar(path->getStates().back());
-  const double mismatch = std::hypot(end(0) - planner_end(0), end(1) - planner_end(1));
-  constexpr double kRounding = 1e-9;
-  const bool margins_hold = out.margins.reaction >= -kRounding &&
-                            out.margins.friction >= -kRounding &&
-                            out.margins.clearance >= -kRounding && out.margins.task >= -kRounding;
-  if (!(mismatch < 1e-6) || !margins_hold ||
-      !goalSatisfied(goal_error, problem.goal->tolerance(), segment_map.goal.stop))
-    throw std::logic_error(
-        "kinodynamic: the rollout of the planner's controls disagrees with the planner (end "
-        "position off by " +
-        std::to_string(mismatch) + " m, margins " + std::to_string(out.margins.reaction) + " N, " +
-        std::to_string(out.margins.friction) + " N, " + std::to_string(out.margins.clearance) +
-        " m, task " + std::to_string(out.margins.task) + ", goal error " +
-        std::to_string(goal_error.position) + " m)");
-  out.solved = true;
+  rolloutSolution(problem, segment_map, options, out);
   return out;
 }
 
