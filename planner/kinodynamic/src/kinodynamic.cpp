@@ -320,109 +320,100 @@ void appendPiece(Trajectory& whole, const Trajectory& piece) {
   }
 }
 
-}  // namespace
+// The segments found so far; a segment that finds nothing sends the search back to plan the one
+// before it again with another seed (a few times per run): the state a waypoint was reached in
+// can be a dead end (inside a gate, moving at a wall).
+constexpr int kMaxBacktracks = 3;
+// A segment whose tree is still its start alone after this many iterations starts in a dead end
+// (every control leaves a rule at once: e.g. too fast to keep pointing at the target): it
+// backtracks at once instead of spending its share of the time. Such retries cost little and
+// have their own count.
+constexpr unsigned long kDeadEndIterations = 20000;
+constexpr int kMaxDeadEndBacktracks = 10;
 
-KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& options) {
-  KinodynamicResult result;
-  result.planner = canonicalPlannerName(options.planner);
-  OmplWarningsWhileSearching quiet;
-  const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&start] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
-  const std::size_t segments = segmentCount(map);
-  PlanarState start_state;
-  start_state << map.start.x, map.start.y, map.start.theta, map.start.v;
-  // The segments found so far; a segment that finds nothing sends the search back to plan the
-  // one before it again with another seed (a few times per run): the state a waypoint was
-  // reached in can be a dead end (inside a gate, moving at a wall).
-  constexpr int kMaxBacktracks = 3;
-  // A segment whose tree is still its start alone after this many iterations starts in a dead
-  // end (every control leaves a rule at once: e.g. too fast to keep pointing at the target):
-  // it backtracks at once instead of spending its share of the time. Such retries cost little
-  // and have their own count.
-  constexpr unsigned long kDeadEndIterations = 20000;
-  constexpr int kMaxDeadEndBacktracks = 10;
-  std::vector<SegmentSearch> found;
-  std::vector<unsigned long> attempts(segments, 0);
-  int backtracks = 0, dead_end_backtracks = 0;
-  unsigned long iterations = 0;
-  result.goal_distance = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < segments;) {
-    const PlanarState from = k == 0 ? start_state : found[k - 1].trajectory.states.back();
-    const Map segment_map = segmentMap(map, k, from);
-    // What is left of the budgets, shared equally by the segments still to plan: time a segment
-    // does not use goes to the later ones. A segment with no retry to fall back on (the first,
-    // or the retries used up) may use all of the time left: ending at its share would end the
-    // run with no solution, and a segment before a waypoint stops at its first solution anyway.
-    const std::size_t left = segments - k;
-    const bool can_backtrack = k > 0 && backtracks < kMaxBacktracks;
-    const double time_limit =
-        can_backtrack ? elapsed() + (options.time_limit - elapsed()) / left : options.time_limit;
-    const unsigned long used = std::min(iterations, options.max_iterations);
-    const unsigned long max_iterations =
-        options.max_iterations > 0 ? std::max(1ul, (options.max_iterations - used) / left) : 0;
-    // Segment 0 keeps the run's own seed: a map without waypoints plans exactly as before.
-    const unsigned long seed = options.seed + 7919ul * k + 104729ul * attempts[k];
-    // A segment before a waypoint stops at its first solution: the refinement retimes it
-    // anyway, and the time SST would spend improving it is what the later segments lack.
-    KinodynamicOptions segment_options = options;
-    if (k + 1 < segments) {
-      segment_options.improvement_ratio = 0;
-      segment_options.min_improvement_iterations = 0;
-    }
-    SegmentSearch search;
-    try {
-      search = searchSegment(segment_map, segment_options, seed, time_limit, max_iterations, start,
-                             result.planner, static_cast<double>(iterations),
-                             k > 0 ? kDeadEndIterations : 0);
-    } catch (const InputError& e) {
-      if (k == 0) throw;
-      throw InputError("waypoints[" + std::to_string(k - 1) + "]",
-                       std::string("the next segment cannot start from the state reached there (") +
-                           e.what() + ")");
-    }
-    if (search.first_solution_iteration > 0 && k + 1 == segments) {
-      result.first_solution_iteration = iterations + search.first_solution_iteration;
-      result.first_solution_time = search.first_solution_time;
-    }
-    iterations += search.iterations;
-    result.stopped_by_time_limit = result.stopped_by_time_limit || search.stopped_by_time;
-    result.goal_distance = search.goal_distance;
-    if (search.dead_end) ++result.dead_ends;
-    const bool retry =
-        search.dead_end ? dead_end_backtracks < kMaxDeadEndBacktracks : backtracks < kMaxBacktracks;
-    if (!search.solved && k > 0 && retry && elapsed() < options.time_limit) {
-      ++(search.dead_end ? dead_end_backtracks : backtracks);
-      --k;
-      ++attempts[k];
-      found.pop_back();
-      continue;
-    }
-    if (!search.solved) {
-      result.planning_time = elapsed();
-      result.iterations = iterations;
-      result.first_solution_iteration = 0;
-      result.first_solution_time = 0;
-      result.failed_segment = k;
-      if (search.approximate) {
-        result.approximate = true;
-        result.goal_error = goalError(*map.vehicle, segment_map.goal, search.approximate_end);
-      }
-      return result;
-    }
-    found.push_back(std::move(search));
-    ++k;
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The budgets of one segment's search.
+struct SegmentBudget {
+  double time_limit;
+  unsigned long max_iterations, seed;
+  KinodynamicOptions options;
+};
+
+// What is left of the budgets, shared equally by the `left` segments still to plan: time a
+// segment does not use goes to the later ones. A segment with no retry to fall back on (the
+// first, or the retries used up) may use all of the time left: ending at its share would end the
+// run with no solution, and a segment before a waypoint stops at its first solution anyway.
+SegmentBudget segmentBudget(const KinodynamicOptions& options, std::size_t k, std::size_t segments,
+                            bool can_backtrack, unsigned long iterations, unsigned long attempt,
+                            std::chrono::steady_clock::time_point start) {
+  const std::size_t left = segments - k;
+  SegmentBudget budget;
+  budget.time_limit = can_backtrack
+                          ? secondsSince(start) + (options.time_limit - secondsSince(start)) / left
+                          : options.time_limit;
+  const unsigned long used = std::min(iterations, options.max_iterations);
+  budget.max_iterations =
+      options.max_iterations > 0 ? std::max(1ul, (options.max_iterations - used) / left) : 0;
+  // Segment 0 keeps the run's own seed: a map without waypoints plans exactly as before.
+  budget.seed = options.seed + 7919ul * k + 104729ul * attempt;
+  // A segment before a waypoint stops at its first solution: the refinement retimes it anyway,
+  // and the time SST would spend improving it is what the later segments lack.
+  budget.options = options;
+  if (k + 1 < segments) {
+    budget.options.improvement_ratio = 0;
+    budget.options.min_improvement_iterations = 0;
   }
+  return budget;
+}
+
+// The search of segment k; a segment after a waypoint that cannot start from the state reached
+// there names the waypoint.
+SegmentSearch searchSegmentAt(std::size_t k, const Map& segment_map, const SegmentBudget& budget,
+                              std::chrono::steady_clock::time_point start,
+                              const std::string& planner_name, unsigned long iterations) {
+  try {
+    return searchSegment(segment_map, budget.options, budget.seed, budget.time_limit,
+                         budget.max_iterations, start, planner_name,
+                         static_cast<double>(iterations), k > 0 ? kDeadEndIterations : 0);
+  } catch (const InputError& e) {
+    if (k == 0) throw;
+    throw InputError("waypoints[" + std::to_string(k - 1) + "]",
+                     std::string("the next segment cannot start from the state reached there (") +
+                         e.what() + ")");
+  }
+}
+
+// The run ends at segment k, which found nothing.
+void recordFailure(const Map& map, const Map& segment_map, const SegmentSearch& search,
+                   std::size_t k, unsigned long iterations, double planning_time,
+                   KinodynamicResult& result) {
+  result.planning_time = planning_time;
+  result.iterations = iterations;
+  result.first_solution_iteration = 0;
+  result.first_solution_time = 0;
+  result.failed_segment = k;
+  if (search.approximate) {
+    result.approximate = true;
+    result.goal_error = goalError(*map.vehicle, segment_map.goal, search.approximate_end);
+  }
+}
+
+// The found segments joined into the run's trajectory.
+void recordSolution(const Map& map, const KinodynamicOptions& options,
+                    const std::vector<SegmentSearch>& found, unsigned long iterations,
+                    std::chrono::steady_clock::time_point start, KinodynamicResult& result) {
   Trajectory whole;
   std::vector<double> passage_times;
-  for (std::size_t k = 0; k < segments; ++k) {
+  for (std::size_t k = 0; k < found.size(); ++k) {
     appendPiece(whole, found[k].trajectory);
-    if (k + 1 < segments) passage_times.push_back(whole.t.back());
+    if (k + 1 < found.size()) passage_times.push_back(whole.t.back());
     result.segments += found[k].controls;
     result.margins.include(found[k].margins);
   }
-  result.planning_time = elapsed();
+  result.planning_time = secondsSince(start);
   result.iterations = iterations;
   result.trajectory = std::move(whole);
   result.trajectory.map = map.name;
@@ -435,6 +426,56 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
   result.trajectory.planner = result.planner;
   result.trajectory.seed = options.seed;
   result.trajectory.planning_time = result.planning_time;
+}
+
+}  // namespace
+
+KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& options) {
+  KinodynamicResult result;
+  result.planner = canonicalPlannerName(options.planner);
+  OmplWarningsWhileSearching quiet;
+  const auto start = std::chrono::steady_clock::now();
+  const std::size_t segments = segmentCount(map);
+  PlanarState start_state;
+  start_state << map.start.x, map.start.y, map.start.theta, map.start.v;
+  std::vector<SegmentSearch> found;
+  std::vector<unsigned long> attempts(segments, 0);
+  int backtracks = 0, dead_end_backtracks = 0;
+  unsigned long iterations = 0;
+  result.goal_distance = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < segments;) {
+    const PlanarState from = k == 0 ? start_state : found[k - 1].trajectory.states.back();
+    const Map segment_map = segmentMap(map, k, from);
+    const bool can_backtrack = k > 0 && backtracks < kMaxBacktracks;
+    const SegmentBudget budget =
+        segmentBudget(options, k, segments, can_backtrack, iterations, attempts[k], start);
+    SegmentSearch search =
+        searchSegmentAt(k, segment_map, budget, start, result.planner, iterations);
+    if (search.first_solution_iteration > 0 && k + 1 == segments) {
+      result.first_solution_iteration = iterations + search.first_solution_iteration;
+      result.first_solution_time = search.first_solution_time;
+    }
+    iterations += search.iterations;
+    result.stopped_by_time_limit = result.stopped_by_time_limit || search.stopped_by_time;
+    result.goal_distance = search.goal_distance;
+    if (search.dead_end) ++result.dead_ends;
+    const bool retry =
+        search.dead_end ? dead_end_backtracks < kMaxDeadEndBacktracks : backtracks < kMaxBacktracks;
+    if (!search.solved && k > 0 && retry && secondsSince(start) < options.time_limit) {
+      ++(search.dead_end ? dead_end_backtracks : backtracks);
+      --k;
+      ++attempts[k];
+      found.pop_back();
+      continue;
+    }
+    if (!search.solved) {
+      recordFailure(map, segment_map, search, k, iterations, secondsSince(start), result);
+      return result;
+    }
+    found.push_back(std::move(search));
+    ++k;
+  }
+  recordSolution(map, options, found, iterations, start, result);
   return result;
 }
 
