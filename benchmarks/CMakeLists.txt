@@ -3,9 +3,10 @@ file(GLOB benchmark_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(source ${benchmark_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
+  # omniplan::ipopt_clock: the program's getrusage, so a benchmark times what `omniplan` runs.
   target_link_libraries(${name} PRIVATE omniplan::core omniplan::kinodynamic omniplan::collocation
-                        omniplan::profile omniplan::bench omniplan::planner fmt::fmt
-                        omniplan_warnings)
+                        omniplan::ipopt_clock omniplan::profile omniplan::bench omniplan::planner
+                        fmt::fmt omniplan_warnings)
   target_compile_definitions(${name} PRIVATE OMNIPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} omniplan_data)
 endforeach()

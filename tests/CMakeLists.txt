@@ -47,8 +47,17 @@ omniplan_folder_tests(planner/report DATA ${planner_data} LIBS omniplan::report)
 omniplan_folder_tests(planner/kinodynamic DATA ${planner_data} LIBS omniplan::kinodynamic
                       ${OMPL_LIBRARIES})
 target_include_directories(test_planner_kinodynamic SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+# With the program's getrusage (omniplan::ipopt_clock): test_ipopt_clock.cpp needs max_cpu_time
+# to count wall-clock seconds.
 omniplan_folder_tests(planner/collocation DATA ${planner_data}
-                      LIBS omniplan::collocation omniplan::profile PkgConfig::IPOPT)
+                      LIBS omniplan::collocation omniplan::ipopt_clock omniplan::profile
+                      PkgConfig::IPOPT)
+# Without it: a program that links only omniplan::collocation keeps libc's getrusage.
+add_executable(test_libc_getrusage planner/libc_getrusage/test_libc_getrusage.cpp)
+target_link_libraries(test_libc_getrusage PRIVATE omniplan::collocation omniplan_warnings)
+get_target_property(collocation_internal omniplan_collocation OMNIPLAN_INTERNAL_INCLUDE_DIR)
+target_include_directories(test_libc_getrusage PRIVATE ${collocation_internal})
+add_test(NAME collocation_without_ipopt_clock_keeps_libc_getrusage COMMAND test_libc_getrusage)
 omniplan_folder_tests(planner/pipeline DATA ${planner_data} LIBS omniplan::planner)
 omniplan_folder_tests(planner/bench DATA ${planner_data} LIBS omniplan::bench omniplan::planner)
 omniplan_folder_tests(planner/cli DATA ${planner_data} LIBS omniplan::core)
