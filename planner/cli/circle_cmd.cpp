@@ -259,7 +259,8 @@ void addCircleCommand(CLI::App& app, Runner& run) {
                   "tangent (eta axis along the velocity, as in the paper's Example II) or fixed "
                   "(pure translation); default tangent");
   sub->add_option("--course-angle", o->course_angle, "theta for --heading fixed [rad] (default 0)");
-  sub->add_option("--voltage-limit", o->voltage_limit, "U_max [V] (default 48; inf: none)");
+  sub->add_option("--voltage-limit", o->voltage_limit, "U_max [V] (default 48; inf: none)")
+      ->check(finiteOrInf());
   sub->add_option("--margin", o->margin, "reaction margin eps [N] (default 0)");
   sub->add_option("--friction", o->friction, "friction coefficient mu: adds |F_i| <= mu N_i");
   sub->add_option("--laps", o->laps, "also the minimum-time rest-to-rest profile for L laps");

@@ -4,7 +4,9 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <functional>
 #include <string>
 
@@ -51,6 +53,23 @@ inline CLI::Validator wholeNumber(std::uint64_t min, std::uint64_t max) {
                                  printable(text));
       },
       "N");
+}
+
+// CLI11 check for a number where inf means "no limit": only the literal "inf" may be infinite, so
+// a number too large for a double (1e999) is refused (exit 2) as the JSON loaders refuse it,
+// rather than read as no limit. Text that is no number is left to CLI11's own conversion error.
+inline CLI::Validator finiteOrInf() {
+  return CLI::Validator(
+      [](std::string& text) {
+        char* end = nullptr;
+        const double value = std::strtod(text.c_str(), &end);
+        const bool number = !text.empty() && *end == '\0';
+        return !number || !std::isinf(value) || text == "inf"
+                   ? std::string()
+                   : fmt::format("must be a finite number or inf (no limit), got '{}'",
+                                 printable(text));
+      },
+      "");
 }
 
 // Fixed-point text of a number, as the subcommands print seconds, metres and newtons.

@@ -147,7 +147,8 @@ void addProfileCommand(CLI::App& app, Runner& run) {
       "profile",
       "Minimum-time rest-to-rest speed profile along a given path (or trajectory's path)");
   sub->add_option("PATH", o->file, "path JSON file, or a trajectory file")->required();
-  sub->add_option("--voltage-limit", o->voltage_limit, "U_max [V] (overrides the file; inf: none)");
+  sub->add_option("--voltage-limit", o->voltage_limit, "U_max [V] (overrides the file; inf: none)")
+      ->check(finiteOrInf());
   sub->add_option("--margin", o->margin, "reaction margin eps [N] (overrides the file)");
   sub->add_option("--friction", o->friction, "friction coefficient mu (overrides the file)");
   sub->add_option("--max-speed", o->max_speed, "cap on |v_S| [m/s] (overrides the file)");

@@ -227,6 +227,19 @@ TEST_CASE("finding 11: an out-of-range option value is a usage error (2) in ever
   requireRefused(runCli("reactions '" + kVehicle + "' --v 0,0 --u 0,0,0"), 2, "--v");
 }
 
+TEST_CASE("a --voltage-limit too large for a double is refused: only the literal inf is no limit",
+          "[cli][findings]") {
+  // 1e999 was read as inf and ran as "no limit"; the JSON loaders refuse such a number too.
+  for (const std::string limit : {"1e999", "-1e999", "INF", "infinity"}) {
+    INFO(limit);
+    const CliResult profile = runCli("profile '" + kSCurve + "' --voltage-limit " + limit);
+    requireRefused(profile, 2, "--voltage-limit");
+    CHECK(profile.err.find("must be a finite number or inf (no limit), got '" + limit + "'") !=
+          std::string::npos);
+    requireRefused(runCli("circle --voltage-limit " + limit), 2, "--voltage-limit");
+  }
+}
+
 TEST_CASE("finding 11: a start velocity outside the planner's box is refused at its field",
           "[cli][findings]") {
   json map = shipped(kCorridor);

@@ -352,6 +352,19 @@ int leadingCount(LineReader& r, const std::string& line, const std::string& suff
   return static_cast<int>(n);
 }
 
+// A line whose second word is "version" is the log's version line, and then exactly what
+// writeOmplLog writes: "OMPL version <major.minor.patch>" (a stray byte before it breaks the log).
+bool isVersionLine(LineReader& r, const std::string& line) {
+  const std::vector<std::string> words = tokens(line);
+  if (words.size() < 2 || words[1] != "version") return false;
+  const std::string prefix = "OMPL version ";
+  const std::string number = line.rfind(prefix, 0) == 0 ? line.substr(prefix.size()) : "";
+  const bool dotted = !number.empty() && number.front() != '.' && number.back() != '.' &&
+                      number.find_first_not_of("0123456789.") == std::string::npos;
+  if (!dotted) r.fail("expected 'OMPL version <major.minor.patch>'");
+  return true;
+}
+
 std::string multiline(LineReader& r) {
   std::string text, line;
   for (;;) {
@@ -370,7 +383,7 @@ std::vector<LoggedExperiment> readOmplLog(std::istream& in, const std::string& s
   while (r.next(line)) {
     if (tokens(line).empty()) continue;
     LoggedExperiment x;
-    if (tokens(line).size() > 1 && tokens(line)[1] == "version") line = r.require("Experiment");
+    if (isVersionLine(r, line)) line = r.require("Experiment");
     x.experiment.name = afterPrefix(r, line, "Experiment ");
     line = r.require("Running on");
     if (endsWith(line, " experiment properties")) {

@@ -201,3 +201,26 @@ TEST_CASE("bench: bad arguments are one line and exit 1", "[bench][cli]") {
     CHECK_FALSE(fs::exists(dir.path / "x.log"));
   }
 }
+
+TEST_CASE("bench --merge: the version line is exactly OMPL's, a stray byte before it is refused",
+          "[bench][cli]") {
+  TempDir dir;
+  const std::string log =
+      readText(std::string(OMNIPLAN_SOURCE_DIR) + "/benchmarks/results/results.corridor.log");
+  REQUIRE(log.rfind("OMPL version 1.5.2\n", 0) == 0);
+  const std::string out = " --out '" + (dir.path / "merged.log").string() + "'";
+  const fs::path good = dir.path / "good.log";
+  std::ofstream(good) << log;
+  const auto merged = runCli("bench --merge '" + good.string() + "'" + out);
+  INFO(merged.err);
+  REQUIRE(merged.exit_code == 0);
+  const fs::path bad = dir.path / "bad.log";
+  for (const std::string stray : {"\x01", "x", " "}) {
+    std::ofstream(bad) << stray << log;
+    const auto r = runCli("bench --merge '" + bad.string() + "'" + out);
+    INFO(int(stray[0]) << ": " << r.err);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err ==
+          "omniplan: " + bad.string() + ":1: expected 'OMPL version <major.minor.patch>'\n");
+  }
+}
