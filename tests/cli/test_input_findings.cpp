@@ -297,9 +297,10 @@ TEST_CASE("finding 10: a plan --no-refine trajectory is refused by profile at it
 
 TEST_CASE("finding 11: plan --quiet writes nothing on stderr, OMPL's messages included",
           "[cli][findings]") {
-  // A search that fails (an exit-3 line is the only output) and one that succeeds.
+  // A search that fails (an exit-3 line is the only output) and one that succeeds. The failure
+  // is the iteration cap's, not the clock's: no machine is fast enough to solve it in 100.
   const CliResult failed =
-      runCli("plan '" + kCorridor + "' --time-limit 0.05 --no-refine --quiet --report ''");
+      runCli("plan '" + kCorridor + "' --max-iterations 100 --no-refine --quiet --report ''");
   REQUIRE(failed.exit_code == 3);
   REQUIRE(failed.err.rfind("omniplan plan: no solution", 0) == 0);
   REQUIRE(failed.err.find('\n') == failed.err.size() - 1);

@@ -32,7 +32,28 @@ PlanOptions quickOptions() {
   o.time_limit = 120;  // SST ends on its own improvement budget long before this
   o.intervals = 30;
   o.geometric_routes = 0;  // the searches' candidates only (test_geometric_routes.cpp: the others)
+  // No clock may cut a refinement (a loaded machine would change the result): Ipopt's own
+  // iteration cap per solve (RefinementOptions::max_iterations) is the only bound.
+  o.refine_time_limit = 1e6;
   return o;
+}
+
+// Every candidate's search and refinement ended on its own, none stopped by a time limit or
+// an iteration cap: the result is the same on any machine.
+void requireNoLimitReached(const PlanResult& r) {
+  for (const RouteCandidate& candidate : r.candidates) {
+    INFO("candidate " << candidate.index);
+    REQUIRE_FALSE(candidate.search.stopped_by_time_limit);
+    if (!candidate.refinement) continue;
+    CHECK(candidate.refinement->message.find("time limit") == std::string::npos);
+    std::vector<RefinementRound> solves = candidate.refinement->rounds;
+    if (candidate.refinement->coarse_start) solves.push_back(*candidate.refinement->coarse_start);
+    for (const RefinementRound& solve : solves) {
+      INFO("K = " << solve.intervals << ": " << solve.ipopt_status);
+      CHECK(solve.ipopt_status != "Maximum_CpuTime_Exceeded");
+      CHECK(solve.ipopt_status != "Maximum_Iterations_Exceeded");
+    }
+  }
 }
 
 const PlanResult& refinedRun() {
@@ -96,6 +117,10 @@ TEST_CASE("planTrajectory is deterministic for a fixed seed", "[pipeline]") {
   const PlanResult again = planTrajectory(tinyMap(), quickOptions());
   REQUIRE(again.status == PlanStatus::kVerified);
   REQUIRE_FALSE(again.search.stopped_by_time_limit);
+  requireNoLimitReached(refinedRun());
+  requireNoLimitReached(again);
+  REQUIRE(again.refinement);
+  REQUIRE(again.refinement->success);
   CHECK(withoutTimes(again.trajectory) == withoutTimes(refinedRun().trajectory));
   CHECK(withoutTimes(again.search.trajectory) == withoutTimes(refinedRun().search.trajectory));
   PlanOptions other = quickOptions();
