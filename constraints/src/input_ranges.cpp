@@ -36,9 +36,14 @@ double reactionMargin(double eps, const Vehicle& vehicle, const std::string& fie
   return eps;
 }
 
+double positiveNumber(double x, const std::string& field, const std::string& unit) {
+  if (!(x > 0 && std::isfinite(x)))
+    throw InputError(field, "must be a positive number" + (unit.empty() ? "" : " of " + unit));
+  return x;
+}
+
 double motionCap(double cap, const std::string& field) {
-  if (!(cap > 0 && std::isfinite(cap))) throw InputError(field, "must be a positive number");
-  return cap;
+  return positiveNumber(cap, field);
 }
 
 json_fields::KeyList limitsKeys(json_fields::KeyList base) {

@@ -72,6 +72,15 @@ inline CLI::Validator finiteOrInf() {
       "");
 }
 
+// plan's and verify's --feedback-weights: the LQR weights as a JSON object into `text`; `effect`
+// ends the help with what they change there.
+inline void addFeedbackWeightsOption(CLI::App* sub, std::string& text, const std::string& effect) {
+  sub->add_option("--feedback-weights", text,
+                  "LQR weights of the tracking gains as a JSON object like the trajectory file's "
+                  "feedback.weights, e.g. '{\"position\": 0.002}'" +
+                      effect + " (docs/feedback.md §1)");
+}
+
 // Fixed-point text of a number, as the subcommands print seconds, metres and newtons.
 inline std::string fixed(double value, int digits = 2) {
   return fmt::format("{:.{}f}", value, digits);

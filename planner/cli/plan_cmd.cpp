@@ -212,9 +212,7 @@ void addPlanCommand(CLI::App& app, Runner& run) {
   sub->add_option("--uncertainty", a->uncertainty,
                   "parameter tolerances as a JSON object, replacing the map's \"uncertainty\" "
                   "block, e.g. '{\"mass\": 0.1, \"com_offset\": 0.01}' (docs/robust.md)");
-  sub->add_option("--feedback-weights", a->feedback_weights,
-                  "LQR weights of the tracking gains as a JSON object like the trajectory file's "
-                  "feedback.weights, e.g. '{\"position\": 0.002}' (docs/feedback.md §1)");
+  addFeedbackWeightsOption(sub, a->feedback_weights, "");
   sub->add_option("--closed-loop-rounds", o.closed_loop_rounds,
                   "with an uncertainty block: re-refinements with raised margins when the "
                   "closed-loop check fails (3; 0: none; docs/feedback.md §6)")

@@ -151,10 +151,7 @@ void addVerifyCommand(CLI::App& app, Runner& run) {
   sub->add_option("--initial-error", a->initial_error,
                   "start error of the measured state: x=..,y=..,theta=..,v1=..,v2=..,v3=.. "
                   "(each 0 unless given)");
-  sub->add_option("--feedback-weights", a->feedback_weights,
-                  "LQR weights as a JSON object like the file's feedback.weights, e.g. "
-                  "'{\"position\": 0.002}': the gains are recomputed with them (docs/feedback.md "
-                  "§1)");
+  addFeedbackWeightsOption(sub, a->feedback_weights, ": the gains are recomputed with them");
   sub->add_option("--tracking-tolerance", a->options.tracking_tolerance,
                   "largest position tracking error [m] (0.05)");
   sub->add_flag("--json", a->json, "print one JSON object");

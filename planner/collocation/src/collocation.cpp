@@ -242,13 +242,8 @@ Trajectory candidateTrajectory(const Map& map, const Trajectory& initial,
                                const CollocationSolution& solution) {
   const Vehicle& vehicle = *map.vehicle;
   const double U_max = map.limits.voltage;
-  Trajectory out;
-  out.map = initial.map.empty() ? map.name : initial.map;
-  out.vehicle = vehicle.params();
-  out.stage = "refined";
-  out.control_interpolation = ControlInterpolation::Linear;
-  out.reaction_margin = map.limits.reaction_margin;
-  out.voltage_limit = U_max;
+  Trajectory out = trajectoryHeader(map, "refined", ControlInterpolation::Linear);
+  if (!initial.map.empty()) out.map = initial.map;
   out.planner = initial.planner.empty() ? "hermite-simpson" : initial.planner + "+hermite-simpson";
   out.seed = initial.seed;
   const std::vector<double> s = pointTimes(fractions);

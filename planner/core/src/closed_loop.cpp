@@ -6,9 +6,11 @@
 #include <cmath>
 #include <limits>
 
+#include "omniplan/constraints/input_ranges.hpp"
 #include "omniplan/core/map_io.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
+#include "replay_extremes.hpp"
 
 namespace omniplan {
 
@@ -122,12 +124,7 @@ ClosedLoopRun runClosedLoop(const Map& map, const Trajectory& tr,
   }
   checks.close();
   tracking_track.close();
-  const ReplayExtremes& x = checks.extremes();
-  run.min_reaction_margin = x.min_reaction_margin;
-  run.min_reaction_margin_time = x.min_reaction_margin_time;
-  run.max_voltage = x.max_voltage;
-  run.min_clearance = x.min_clearance;
-  run.min_friction_margin = x.min_friction_margin;
+  copyReplayExtremes(checks.extremes(), run);
   run.saturated_fraction =
       result.t.empty() ? 0 : static_cast<double>(saturated) / static_cast<double>(result.t.size());
   run.lost_contact = min_reaction < 0;
@@ -150,8 +147,7 @@ ClosedLoopRun runClosedLoop(const Map& map, const Trajectory& tr,
 ClosedLoopReport verifyClosedLoop(const Map& map, const Trajectory& tr,
                                   const std::vector<VehicleCase>& cases,
                                   const ClosedLoopOptions& options) {
-  if (!(std::isfinite(options.tracking_tolerance) && options.tracking_tolerance > 0))
-    throw InputError("--tracking-tolerance", "must be a positive number of metres");
+  input_ranges::positiveNumber(options.tracking_tolerance, "--tracking-tolerance", "metres");
   if (!options.initial_error.allFinite()) throw InputError("--initial-error", "must be finite");
   ClosedLoopReport report;
   report.options = options;

@@ -1,5 +1,7 @@
 #include "omniplan/core/map.hpp"
 
+#include "omniplan/core/trajectory.hpp"
+
 namespace omniplan {
 
 std::size_t segmentCount(const Map& map) {
@@ -39,6 +41,18 @@ bool isSingleMove(const Map& map) {
       !map.goal.keep_in.empty())
     return false;
   return segmentHeading(map, 0).kind == HeadingRuleKind::kFree;
+}
+
+Trajectory trajectoryHeader(const Map& map, const std::string& stage,
+                            ControlInterpolation interpolation) {
+  Trajectory trajectory;
+  trajectory.map = map.name;
+  trajectory.vehicle = map.vehicle->params();
+  trajectory.stage = stage;
+  trajectory.control_interpolation = interpolation;
+  trajectory.reaction_margin = map.limits.reaction_margin;
+  trajectory.voltage_limit = map.limits.voltage;
+  return trajectory;
 }
 
 }  // namespace omniplan

@@ -14,6 +14,7 @@
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/simulate.hpp"
 #include "omniplan/dynamics/vehicle_io.hpp"
+#include "replay_extremes.hpp"
 #include "verify_tasks.hpp"
 
 namespace omniplan {
@@ -244,13 +245,10 @@ VerificationReport verifyTrajectory(const Map& map, const Trajectory& tr,
   }
   checks.close();
   const ReplayExtremes& extremes = checks.extremes();
-  report.min_reaction_margin = extremes.min_reaction_margin;
-  report.min_reaction_margin_time = extremes.min_reaction_margin_time;
-  report.max_voltage = extremes.max_voltage;
+  copyReplayExtremes(extremes, report);
   report.max_voltage_time = extremes.max_voltage_time;
-  report.min_clearance = extremes.min_clearance;
   report.min_clearance_time = extremes.min_clearance_time;
-  report.min_friction_margin = report.friction_checked ? extremes.min_friction_margin : 0;
+  if (!report.friction_checked) report.min_friction_margin = 0;
   report.min_friction_margin_time = extremes.min_friction_margin_time;
   report.checks = extremes.checks;
 

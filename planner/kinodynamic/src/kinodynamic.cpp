@@ -111,13 +111,7 @@ Trajectory rolloutTrajectory(const KinodynamicModel& model, const std::vector<Ve
                              const std::vector<double>& durations, double propagation_step,
                              MotionMargins* margins) {
   const Map& map = model.map();
-  Trajectory trajectory;
-  trajectory.map = map.name;
-  trajectory.vehicle = model.vehicle().params();
-  trajectory.stage = "kinodynamic";
-  trajectory.control_interpolation = ControlInterpolation::ZeroOrderHold;
-  trajectory.reaction_margin = map.limits.reaction_margin;
-  trajectory.voltage_limit = map.limits.voltage;
+  Trajectory trajectory = trajectoryHeader(map, "kinodynamic", ControlInterpolation::ZeroOrderHold);
 
   PlanarState s;
   s << map.start.x, map.start.y, map.start.theta, map.start.v;

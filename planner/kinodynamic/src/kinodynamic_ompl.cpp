@@ -14,6 +14,7 @@
 #include <ompl/control/planners/sst/SST.h>
 #include <ompl/control/spaces/RealVectorControlSpace.h>
 
+#include "omniplan/constraints/input_ranges.hpp"
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
@@ -188,17 +189,13 @@ void velocityBounds(const Map& map, double& planar, double& yaw) {
   if (caps.max_yaw_rate) yaw = std::min(yaw, vehicle.lambda() * *caps.max_yaw_rate);
 }
 
-void requirePositive(double x, const char* field) {
-  if (!(x > 0) || !std::isfinite(x)) throw InputError(field, "must be a positive number");
-}
-
 void validateOptions(const KinodynamicOptions& o) {
-  requirePositive(o.time_limit, "--time-limit");
-  requirePositive(o.propagation_step, "propagation_step");
-  requirePositive(o.substep, "substep");
-  requirePositive(o.velocity_weight, "velocity_weight");
-  requirePositive(o.goal_speed_tolerance, "goal_speed_tolerance");
-  requirePositive(o.goal_yaw_rate_tolerance, "goal_yaw_rate_tolerance");
+  input_ranges::positiveNumber(o.time_limit, "--time-limit");
+  input_ranges::positiveNumber(o.propagation_step, "propagation_step");
+  input_ranges::positiveNumber(o.substep, "substep");
+  input_ranges::positiveNumber(o.velocity_weight, "velocity_weight");
+  input_ranges::positiveNumber(o.goal_speed_tolerance, "goal_speed_tolerance");
+  input_ranges::positiveNumber(o.goal_yaw_rate_tolerance, "goal_yaw_rate_tolerance");
   if (!(o.goal_tolerance_scale > 0 && o.goal_tolerance_scale <= 1))
     throw InputError("goal_tolerance_scale", "must be in (0, 1]");
   if (o.min_control_steps < 1 || o.max_control_steps < o.min_control_steps)

@@ -179,13 +179,7 @@ std::vector<GeometricRoute> geometricRoutes(const Map& map, const GeometricRoute
 }
 
 Trajectory geometricRouteTrajectory(const Map& map, const GeometricRoute& route) {
-  Trajectory out;
-  out.map = map.name;
-  out.vehicle = map.vehicle->params();
-  out.stage = "route";
-  out.control_interpolation = ControlInterpolation::ZeroOrderHold;
-  out.reaction_margin = map.limits.reaction_margin;
-  out.voltage_limit = map.limits.voltage;
+  Trajectory out = trajectoryHeader(map, "route", ControlInterpolation::ZeroOrderHold);
   out.planner = "visibility-graph";
   const double turn = map.goal.theta - map.start.theta;
   double along = 0;

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "omniplan/constraints/input_ranges.hpp"
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/simulate.hpp"
@@ -150,7 +151,7 @@ PathPoint circlePoint(const CircleSpec& spec, double s) {
 }
 
 Path circlePath(const CircleSpec& spec, double laps, int samples_per_lap) {
-  if (!(laps > 0) || !std::isfinite(laps)) throw InputError("laps", "must be a positive number");
+  input_ranges::positiveNumber(laps, "laps");
   if (samples_per_lap < 2) throw InputError("samples_per_lap", "must be at least 2");
   const int n = std::max(2, static_cast<int>(std::ceil(laps * samples_per_lap)));
   const double total = 2 * kPi * laps;
@@ -357,9 +358,8 @@ LapProfile discreteLaps(const Vehicle& vehicle, const CircleSpec& spec, const Pr
 LapProfile minimumTimeLaps(const Vehicle& vehicle, const CircleSpec& spec,
                            const ProfileLimits& limits, double laps,
                            const LapProfileOptions& options) {
-  if (!(laps > 0) || !std::isfinite(laps)) throw InputError("laps", "must be a positive number");
-  if (!(spec.radius > 0) || !std::isfinite(spec.radius))
-    throw InputError("radius", "must be a positive number");
+  input_ranges::positiveNumber(laps, "laps");
+  input_ranges::positiveNumber(spec.radius, "radius");
   if (!(options.knot_interval > 0)) throw InputError("knot_interval", "must be positive");
   const ProfileConstraintSet set(vehicle, limits);
   if (spec.heading != CircleHeading::Tangent)
@@ -378,7 +378,7 @@ LapProfile minimumTimeLaps(const Vehicle& vehicle, const CircleSpec& spec,
 double minimumLapTime(const Vehicle& vehicle, const CircleSpec& spec, const ProfileLimits& limits,
                       double laps) {
   if (spec.heading == CircleHeading::Tangent) {  // the time needs no profile
-    if (!(laps > 0) || !std::isfinite(laps)) throw InputError("laps", "must be a positive number");
+    input_ranges::positiveNumber(laps, "laps");
     try {
       return tangentSwitch(circleConstraints(ProfileConstraintSet(vehicle, limits), spec, 0.0),
                            laps)

@@ -238,8 +238,7 @@ ProfileConstraintSet::ProfileConstraintSet(const Vehicle& vehicle, const Profile
   if (!std::isfinite(limits.reaction_margin) || limits.reaction_margin < 0)
     throw InputError("limits.reaction_margin", "must be a finite number >= 0");
   if (!(limits.voltage_limit > 0)) throw InputError("limits.voltage", "must be positive");
-  if (limits.friction && !(*limits.friction > 0 && std::isfinite(*limits.friction)))
-    throw InputError("limits.friction", "must be a positive number");
+  if (limits.friction) input_ranges::positiveNumber(*limits.friction, "limits.friction");
   if (std::isfinite(limits.voltage_limit)) count_ += 6;
   if (limits.friction) {
     slip_.emplace(vehicle, *limits.friction);

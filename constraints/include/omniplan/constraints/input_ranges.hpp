@@ -28,9 +28,11 @@ double voltageLimit(double u_max, const std::string& field, bool infinite_allowe
 // ε in [0, m g / 3): the three reactions sum to m g, so no state has every N_i ≥ a larger ε.
 double reactionMargin(double eps, const Vehicle& vehicle, const std::string& field);
 
-// A motion cap (max_speed, max_yaw_rate, ...): positive and finite, else
-// InputError(field, "must be a positive number"). Map, path, profile options and the profile's
-// constraint set all check through this one.
+// x when positive and finite, else InputError(field, "must be a positive number"), with
+// " of <unit>" when a unit is given ("must be a positive number of metres").
+double positiveNumber(double x, const std::string& field, const std::string& unit = "");
+// A motion cap (max_speed, max_yaw_rate, ...): positiveNumber. Map, path, profile options and the
+// profile's constraint set all check through this one.
 double motionCap(double cap, const std::string& field);
 
 // The keys of a limits object: `base`, then every motionLimitName, so a new kind of cap is a

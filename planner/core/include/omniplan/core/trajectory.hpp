@@ -53,4 +53,10 @@ struct Trajectory {
   double duration() const { return t.empty() ? 0.0 : t.back() - t.front(); }
 };
 
+struct Map;
+// A trajectory on `map` with no samples yet, as each planner stage starts one: the map's name,
+// its vehicle, `stage`, `interpolation` and the map's ε and U_max (map.cpp).
+Trajectory trajectoryHeader(const Map& map, const std::string& stage,
+                            ControlInterpolation interpolation);
+
 }  // namespace omniplan
