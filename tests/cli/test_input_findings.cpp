@@ -227,6 +227,19 @@ TEST_CASE("finding 11: an out-of-range option value is a usage error (2) in ever
   requireRefused(runCli("reactions '" + kVehicle + "' --v 0,0 --u 0,0,0"), 2, "--v");
 }
 
+TEST_CASE("a --voltage-limit too large for a double is refused: only the literal inf is no limit",
+          "[cli][findings]") {
+  // 1e999 was read as inf and ran as "no limit"; the JSON loaders refuse such a number too.
+  for (const std::string limit : {"1e999", "-1e999", "INF", "infinity"}) {
+    INFO(limit);
+    const CliResult profile = runCli("profile '" + kSCurve + "' --voltage-limit " + limit);
+    requireRefused(profile, 2, "--voltage-limit");
+    CHECK(profile.err.find("must be a finite number or inf (no limit), got '" + limit + "'") !=
+          std::string::npos);
+    requireRefused(runCli("circle --voltage-limit " + limit), 2, "--voltage-limit");
+  }
+}
+
 TEST_CASE("finding 11: a start velocity outside the planner's box is refused at its field",
           "[cli][findings]") {
   json map = shipped(kCorridor);
@@ -284,9 +297,10 @@ TEST_CASE("finding 10: a plan --no-refine trajectory is refused by profile at it
 
 TEST_CASE("finding 11: plan --quiet writes nothing on stderr, OMPL's messages included",
           "[cli][findings]") {
-  // A search that fails (an exit-3 line is the only output) and one that succeeds.
+  // A search that fails (an exit-3 line is the only output) and one that succeeds. The failure
+  // is the iteration cap's, not the clock's: no machine is fast enough to solve it in 100.
   const CliResult failed =
-      runCli("plan '" + kCorridor + "' --time-limit 0.05 --no-refine --quiet --report ''");
+      runCli("plan '" + kCorridor + "' --max-iterations 100 --no-refine --quiet --report ''");
   REQUIRE(failed.exit_code == 3);
   REQUIRE(failed.err.rfind("omniplan plan: no solution", 0) == 0);
   REQUIRE(failed.err.find('\n') == failed.err.size() - 1);
