@@ -70,9 +70,9 @@ struct MapFigures {
 
 void printRefinement(const std::string& label, const RefinementResult& r) {
   std::printf("  %s: %s, %s, %d rounds, %d iterations, %.3f s, duration %.3f s, active %.0f%%\n",
-              label.c_str(), r.success ? "verified" : "FAILED", r.ipopt_status.c_str(),
+              label.c_str(), r.success() ? "verified" : "FAILED", r.ipopt_status.c_str(),
               static_cast<int>(r.rounds.size()), r.iterations, r.solve_time,
-              r.success ? r.trajectory.duration() : std::nan(""), 100 * r.active_fraction);
+              r.success() ? r.trajectory.duration() : std::nan(""), 100 * r.active_fraction);
   for (const RefinementRound& round : r.rounds)
     std::printf(
         "      K %d: %s, %d it, %.3f s, T %.4f s%s%s\n", round.intervals,
@@ -81,7 +81,7 @@ void printRefinement(const std::string& label, const RefinementResult& r) {
         round.worst_violation.empty()
             ? ""
             : (", worst " + round.worst_violation + " " + format(round.worst_amount, 4)).c_str());
-  if (!r.success && !r.message.empty()) std::printf("      %s\n", r.message.c_str());
+  if (!r.success() && !r.message.empty()) std::printf("      %s\n", r.message.c_str());
   std::fflush(stdout);
 }
 
@@ -111,7 +111,7 @@ int compareGuesses(const std::vector<std::string>& maps, int seeds, double time_
         GuessFigures& f = figures[map.name][label];
         if (!r.rounds.empty()) f.iterations.push_back(r.rounds.front().iterations);
         // Verified again here, independently of the refinement's own report.
-        if (r.success && verifyTrajectory(map, r.trajectory).passed)
+        if (r.success() && verifyTrajectory(map, r.trajectory).passed)
           f.duration.push_back(r.trajectory.duration());
         else
           ++f.failures;
@@ -283,7 +283,7 @@ int main(int argc, char** argv) {
             f.variables.push_back(first.variables);
             f.constraints.push_back(first.constraints);
           }
-          if (!r.success) {
+          if (!r.success()) {
             ++f.failures;
             continue;
           }
@@ -312,7 +312,7 @@ int main(int argc, char** argv) {
             b.condition = ReactionConstraintKind::Ball;
             const RefinementResult rb = refineTrajectory(map, *planned, b);
             printRefinement("ball K 100", rb);
-            if (rb.success) f.ball_duration.push_back(rb.trajectory.duration());
+            if (rb.success()) f.ball_duration.push_back(rb.trajectory.duration());
           }
         }
       }

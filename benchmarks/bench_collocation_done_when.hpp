@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,14 +62,11 @@ struct FdComparison {
   }
 };
 
-inline bool converged(const std::string& status) {
-  return status == "Solve_Succeeded" || status == "Solved_To_Acceptable_Level";
-}
-
 // The first solve's record of a refinement: its coarse start and first round together (CPU,
 // iterations), the status of the one that ended it.
 struct FirstSolve {
-  std::string status;
+  std::optional<SolveStatus> status;  // none: no solve
+  std::string ipopt_status;
   double cpu = std::nan("");
   int iterations = 0;
 };
@@ -76,11 +74,13 @@ inline FirstSolve firstSolveOf(const RefinementResult& r) {
   FirstSolve f;
   if (r.coarse_start) {
     f.iterations = r.coarse_start->iterations;
-    f.status = r.coarse_start->ipopt_status;
+    f.status = r.coarse_start->status;
+    f.ipopt_status = r.coarse_start->ipopt_status;
   }
   if (!r.rounds.empty()) {
     f.iterations += r.rounds.front().iterations;
-    f.status = r.rounds.front().ipopt_status;
+    f.status = r.rounds.front().status;
+    f.ipopt_status = r.rounds.front().ipopt_status;
   }
   if (r.coarse_start || !r.rounds.empty()) f.cpu = r.firstSolveCpuTime();
   return f;
@@ -99,22 +99,22 @@ inline FdComparison compareFd(const Map& map, const Trajectory& planned,
   c.our_cpu = our_first.cpu;
   c.our_iterations = our_first.iterations;
   const FirstSolve first = firstSolveOf(slow);
-  if (first.status.empty()) {
+  if (!first.status) {
     c.fd_status = slow.ipopt_status.empty() ? "no solve" : slow.ipopt_status;
     return c;
   }
-  c.fd_status = first.status;
+  c.fd_status = first.ipopt_status;
   c.fd_cpu = first.cpu;
   c.fd_iterations = first.iterations;
   // A coarse start stopped by its limit stops the FD first solve there (its round then starts
   // from the guess): a lower bound as well.
-  const std::string limit = slow.coarse_start && !converged(slow.coarse_start->ipopt_status)
-                                ? slow.coarse_start->ipopt_status
-                                : first.status;
-  const bool ours_converged = converged(our_first.status);
-  c.per_solve = ours_converged && converged(first.status) && limit == first.status;
-  c.lower_bound = ours_converged &&
-                  (limit == "Maximum_CpuTime_Exceeded" || limit == "Maximum_Iterations_Exceeded");
+  const bool coarse_stopped =
+      slow.coarse_start && slow.coarse_start->status != SolveStatus::kConverged;
+  const SolveStatus limit = coarse_stopped ? slow.coarse_start->status : *first.status;
+  const bool ours_converged = our_first.status == SolveStatus::kConverged;
+  c.per_solve = ours_converged && !coarse_stopped && *first.status == SolveStatus::kConverged;
+  c.lower_bound =
+      ours_converged && (limit == SolveStatus::kTimeLimit || limit == SolveStatus::kIterationLimit);
   return c;
 }
 
@@ -220,7 +220,7 @@ inline int run(const std::vector<std::string>& maps, int seeds, int fd_seeds, in
           v.iterations.push_back(firstSolveOf(r).iterations);
         }
         v.whole.push_back(r.solve_time);
-        if (r.success && verifyTrajectory(map, r.trajectory).passed)
+        if (r.success() && verifyTrajectory(map, r.trajectory).passed)
           v.duration.push_back(r.trajectory.duration());
         else
           ++v.failures;
@@ -230,10 +230,10 @@ inline int run(const std::vector<std::string>& maps, int seeds, int fd_seeds, in
           ldlt_options = options;
         }
         std::printf("  %-16s %s, first solve %s s (%d it), whole %s s, T %s s%s\n", variant.c_str(),
-                    r.success ? "verified" : "FAILED",
+                    r.success() ? "verified" : "FAILED",
                     format(r.rounds.empty() ? std::nan("") : r.firstSolveTime(), 3).c_str(),
                     firstSolveOf(r).iterations, format(r.solve_time, 3).c_str(),
-                    format(r.success ? r.trajectory.duration() : std::nan(""), 3).c_str(),
+                    format(r.success() ? r.trajectory.duration() : std::nan(""), 3).c_str(),
                     r.mumps_fallback ? " (MUMPS fallback)" : "");
         if (variant == "ldlt") printRounds(r);
       }

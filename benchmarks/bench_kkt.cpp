@@ -81,7 +81,7 @@ RefinementResult refine(const Map& map, const Trajectory& initial, int intervals
   }
   f.refine_time.push_back(r.solve_time);
   if (r.mumps_fallback) ++f.fallbacks;
-  const bool verified = r.success && verifyTrajectory(map, r.trajectory).passed;
+  const bool verified = r.success() && verifyTrajectory(map, r.trajectory).passed;
   if (verified) {
     ++f.verified;
     f.duration.push_back(r.trajectory.duration());
@@ -97,9 +97,9 @@ RefinementResult refine(const Map& map, const Trajectory& initial, int intervals
     std::printf(", %ld factorisations, %ld skipped", first->factorizations,
                 first->skipped_factorizations);
   std::printf("), whole %.3f s, T %.4f s%s\n", r.solve_time,
-              r.success ? r.trajectory.duration() : std::nan(""),
+              r.success() ? r.trajectory.duration() : std::nan(""),
               r.mumps_fallback ? (", MUMPS fallback: " + r.fallback_reason).c_str() : "");
-  if (!r.success) std::printf("      %s\n", r.message.c_str());
+  if (!r.success()) std::printf("      %s\n", r.message.c_str());
   std::fflush(stdout);
   return r;
 }
@@ -157,7 +157,7 @@ int main(int argc, char** argv) {
         for (std::size_t j = 0; j < variants.size(); ++j) {
           const std::size_t v = (j + seed) % variants.size();
           const RefinementResult r = refine(map, *planned, intervals, variants[v], f[v]);
-          if (r.success) durations[v] = r.trajectory.duration();
+          if (r.success()) durations[v] = r.trajectory.duration();
         }
         for (std::size_t v = 0; v < variants.size(); ++v)
           if (std::isfinite(durations[v]) && std::isfinite(durations[0]))

@@ -71,7 +71,7 @@ void printResult(const PlanResult& r, const PlanOutputs& outputs, bool written) 
               << " iterations in " << fixed(s.planning_time)
               << " s); the route is a visibility-graph route, not OMPL's\n";
   }
-  if (r.refinement && r.refinement->success) {
+  if (r.refinement && r.refinement->success()) {
     const RefinementResult& f = *r.refinement;
     std::cout << "refined trajectory: " << fixed(r.trajectory.duration()) << " s, "
               << r.trajectory.t.size() << " knots (" << f.iterations << " Ipopt iterations, "

@@ -118,10 +118,10 @@ CollocationSolution solveRound(const Map& map, const CollocationSetup& setup,
   if (round_ipopt.linear_solver == LinearSolverKind::Ldlt)
     round_ipopt.options = round_options + "\n" + options.ldlt_ipopt_options;
   CollocationSolution solution = solveCollocation(map, setup, guess, round_ipopt);
-  if (solution.solved || round_ipopt.linear_solver != LinearSolverKind::Ldlt ||
-      solution.status == "Maximum_CpuTime_Exceeded" || solution.status == "User_Requested_Stop")
+  if (solution.solved() || round_ipopt.linear_solver != LinearSolverKind::Ldlt ||
+      solution.status == SolveStatus::kTimeLimit || solution.status == SolveStatus::kStopped)
     return solution;
-  ldlt_failure = solution.status;
+  ldlt_failure = solution.ipopt_status;
   if (!solution.linear_solver_error.empty()) ldlt_failure += ": " + solution.linear_solver_error;
   result.mumps_fallback = true;
   result.fallback_reason = "mesh round " + std::to_string(round) + ": " + ldlt_failure;
@@ -145,6 +145,7 @@ bool roundIpopt(const RefinementOptions& options, Clock::time_point wall_start, 
   if (options.time_limit > 0) {
     const double left = options.time_limit - secondsSince(wall_start);
     if (left <= 0) {
+      result.status = RefinementStatus::kTimeLimit;
       result.ipopt_status = "Maximum_CpuTime_Exceeded";
       result.message =
           fmt::format("the refinement time limit ({:.6g} s) ran out before mesh round {}",
@@ -188,7 +189,8 @@ RefinementRound roundSummary(const CollocationSolution& solution, int intervals,
   summary.linear_solver = linearSolverName(linear_solver);
   summary.factorizations = solution.factorizations;
   summary.skipped_factorizations = solution.skipped_factorizations;
-  summary.ipopt_status = solution.status;
+  summary.status = solution.status;
+  summary.ipopt_status = solution.ipopt_status;
   summary.iterations = solution.iterations;
   summary.ipopt_time = solution.solve_time;
   summary.ipopt_cpu_time = solution.solve_cpu_time;
@@ -216,7 +218,9 @@ bool coarseStart(const Map& map, const Trajectory& initial, const RefinementOpti
     setup.clearance_obstacles = nearbyObstacles(map, coarse_first.guess, options.clearance_window);
   IpoptSettings coarse_ipopt = ipopt;
   if (!roundIpopt(options, wall_start, 0, K, RoundStart::kCoarseSolve, coarse_ipopt, result)) {
-    result.ipopt_status.clear();  // the first round says so again, with its own message
+    // The first round says so again, with its own message.
+    result.status = RefinementStatus::kIpoptFailed;
+    result.ipopt_status.clear();
     result.message.clear();
     return false;
   }
@@ -226,7 +230,7 @@ bool coarseStart(const Map& map, const Trajectory& initial, const RefinementOpti
       solveCollocation(map, setup, coarse_first.guess, coarse_ipopt);
   result.coarse_start = roundSummary(solution, K, coarse_ipopt.linear_solver);
   result.iterations += solution.iterations;
-  if (!solution.solved) return false;
+  if (!solution.solved()) return false;
   CollocationGuess coarse;
   coarse.points = solution.points;
   coarse.duration = solution.duration;
@@ -280,10 +284,24 @@ const char* conditionName(ReactionConstraintKind kind) {
   return kind == ReactionConstraintKind::Exact ? "exact" : "ball";
 }
 
+// The refinement's status after a solve that ended so, until a round's trajectory verifies.
+RefinementStatus refinementStatusAfter(SolveStatus solve) {
+  switch (solve) {
+    case SolveStatus::kConverged:
+      return RefinementStatus::kNotVerified;
+    case SolveStatus::kTimeLimit:
+      return RefinementStatus::kTimeLimit;
+    case SolveStatus::kIterationLimit:
+      return RefinementStatus::kIterationLimit;
+    default:
+      return RefinementStatus::kIpoptFailed;
+  }
+}
+
 // The refined trajectory's verification record on success, the reason otherwise.
 void concludeRefinement(const Trajectory& initial, const RefinementOptions& options, int intervals,
                         RefinementResult& result) {
-  if (result.success) {
+  if (result.success()) {
     Trajectory& out = result.trajectory;
     out.planning_time = initial.planning_time + result.solve_time;
     out.verification = result.verification.toJson();
@@ -310,19 +328,50 @@ void concludeRefinement(const Trajectory& initial, const RefinementOptions& opti
     if (result.robust) out.verification["refinement"]["robust_vertices"] = result.robust->toJson();
   } else if (!result.message.empty()) {
     // the time limit: said above
-  } else if (result.ipopt_status == "Solve_Succeeded" ||
-             result.ipopt_status == "Solved_To_Acceptable_Level") {
+  } else if (result.status == RefinementStatus::kNotVerified) {
     result.message = "the refined trajectory failed verification after " +
                      std::to_string(result.mesh_rounds) + " mesh refinement rounds";
   } else {
     result.message = "Ipopt failed: " + result.ipopt_status;
   }
-  if (!result.success && result.mumps_fallback)
+  if (!result.success() && result.mumps_fallback)
     result.message +=
         " (after an ldlt failure, " + result.fallback_reason + ", retried with MUMPS)";
 }
 
 }  // namespace
+
+const char* solveStatusName(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kConverged:
+      return "converged";
+    case SolveStatus::kTimeLimit:
+      return "time limit";
+    case SolveStatus::kIterationLimit:
+      return "iteration limit";
+    case SolveStatus::kStopped:
+      return "stopped";
+    case SolveStatus::kFailed:
+      break;
+  }
+  return "failed";
+}
+
+const char* refinementStatusName(RefinementStatus status) {
+  switch (status) {
+    case RefinementStatus::kVerified:
+      return "verified";
+    case RefinementStatus::kNotVerified:
+      return "not verified";
+    case RefinementStatus::kTimeLimit:
+      return "time limit";
+    case RefinementStatus::kIterationLimit:
+      return "iteration limit";
+    case RefinementStatus::kIpoptFailed:
+      break;
+  }
+  return "Ipopt failed";
+}
 
 const char* linearSolverName(LinearSolverKind kind) {
   return kind == LinearSolverKind::Ldlt ? "ldlt" : "mumps";
@@ -373,13 +422,14 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
     std::string ldlt_failure;
     const CollocationSolution solution = solveRound(map, setup, guess, options, wall_start, round,
                                                     ipopt, round_ipopt, result, ldlt_failure);
-    result.ipopt_status = solution.status;
+    result.status = refinementStatusAfter(solution.status);
+    result.ipopt_status = solution.ipopt_status;
     result.linear_solver = linearSolverName(ipopt.linear_solver);
     result.iterations += solution.iterations;
     result.mesh_rounds = round;
     RefinementRound summary = roundSummary(solution, intervals, ipopt.linear_solver);
     summary.ldlt_failure = ldlt_failure;
-    if (!solution.solved) {
+    if (!solution.solved()) {
       result.rounds.push_back(summary);
       break;
     }
@@ -396,7 +446,7 @@ RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
     }
     result.rounds.push_back(summary);
     if (result.verification.passed) {
-      result.success = true;
+      result.status = RefinementStatus::kVerified;
       if (!map.uncertainty.empty()) result.robust = checkRobustVertices(map, candidate);
       result.trajectory = std::move(candidate);
       break;

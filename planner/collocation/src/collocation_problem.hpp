@@ -130,8 +130,9 @@ struct IpoptSettings {
 };
 
 struct CollocationSolution {
-  bool solved = false;  // Solve_Succeeded or Solved_To_Acceptable_Level
-  std::string status;   // Ipopt's ApplicationReturnStatus name
+  SolveStatus status = SolveStatus::kFailed;
+  bool solved() const { return status == SolveStatus::kConverged; }
+  std::string ipopt_status;  // Ipopt's ApplicationReturnStatus name
   int iterations = 0;
   double solve_time = 0;            // s, wall clock of Ipopt's OptimizeTNLP
   double solve_cpu_time = 0;        // s, this thread's CPU time in it

@@ -16,6 +16,22 @@
 
 namespace omniplan {
 
+SolveStatus solveStatusOf(Ipopt::ApplicationReturnStatus status) {
+  switch (status) {
+    case Ipopt::Solve_Succeeded:
+    case Ipopt::Solved_To_Acceptable_Level:
+      return SolveStatus::kConverged;
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return SolveStatus::kTimeLimit;
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return SolveStatus::kIterationLimit;
+    case Ipopt::User_Requested_Stop:
+      return SolveStatus::kStopped;
+    default:
+      return SolveStatus::kFailed;
+  }
+}
+
 const char* applicationStatusName(Ipopt::ApplicationReturnStatus status) {
   switch (status) {
     case Ipopt::Solve_Succeeded:
@@ -244,7 +260,7 @@ CollocationSolution solveCollocation(const Map& map, const CollocationSetup& set
   std::istringstream options_text(ipopt.options);
   Ipopt::ApplicationReturnStatus status = app->Initialize(options_text);
   if (status != Ipopt::Solve_Succeeded) {
-    solution.status = applicationStatusName(status);
+    solution.ipopt_status = applicationStatusName(status);
     return solution;
   }
   kkt::resetKktStatistics();  // per thread: Ipopt runs the factorisation in this one
@@ -257,8 +273,8 @@ CollocationSolution solveCollocation(const Map& map, const CollocationSetup& set
   solution.solve_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   solution.solve_cpu_time = threadCpuSeconds() - cpu_start;
-  solution.status = applicationStatusName(status);
-  solution.solved = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+  solution.ipopt_status = applicationStatusName(status);
+  solution.status = solveStatusOf(status);
   if (Ipopt::IsValid(app->Statistics())) solution.iterations = app->Statistics()->IterationCount();
   problem.unpack(nlp->solution().data(), solution);
   if (nlp->duals().fits(problem.variables(), problem.constraints()))

@@ -12,6 +12,8 @@ namespace omniplan {
 
 // Ipopt's ApplicationReturnStatus as its enumerator's name.
 const char* applicationStatusName(Ipopt::ApplicationReturnStatus status);
+// The status as the refinement tells endings apart.
+SolveStatus solveStatusOf(Ipopt::ApplicationReturnStatus status);
 
 // Forwards Ipopt's callbacks to a transcription; keeps the last iterate Ipopt reports (the
 // start until then) and where the solve's time went.

@@ -241,7 +241,7 @@ void choose(PlanResult& result, const PlanOptions& o, bool robust_required) {
     result.verification = *c.search_verification;
     // The first refinement that ran and failed says why none is kept.
     for (const RouteCandidate& other : candidates)
-      if (other.refinement && !other.refinement->success) {
+      if (other.refinement && !other.refinement->success()) {
         const RefinementResult& failed = *other.refinement;
         result.warning = "refinement failed (" + failed.ipopt_status +
                          (failed.message.empty() ? "" : ": " + failed.message) +
@@ -483,9 +483,7 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
     const RefinementResult coarse = refineTrajectory(
         map, candidate.geometric ? candidate.route : candidate.search.trajectory, options);
     candidate.screened = true;
-    if (!coarse.rounds.empty() &&
-        (coarse.rounds.front().ipopt_status == "Solve_Succeeded" ||
-         coarse.rounds.front().ipopt_status == "Solved_To_Acceptable_Level"))
+    if (!coarse.rounds.empty() && coarse.rounds.front().status == SolveStatus::kConverged)
       candidate.screen_duration = coarse.rounds.front().duration;
   };
   auto firstPass = [&](RouteCandidate& candidate) {

@@ -61,7 +61,7 @@ std::string marginsText(const ClosedLoopRetightening& r) {
 // pass with the raised ones implies one here; the figures are `map`'s). The nominal rows and
 // the dense verification did not change.
 void toOwnLimits(const Map& map, RefinementResult& r) {
-  if (r.success) r.robust = checkRobustVertices(map, r.trajectory);
+  if (r.success()) r.robust = checkRobustVertices(map, r.trajectory);
 }
 
 }  // namespace
@@ -116,7 +116,7 @@ void refineUntilClosedLoopHolds(const Map& map, const PlanOptions& options,
     RefinementResult again = refine(tightened);
     toOwnLimits(map, again);
     ClosedLoopRetightening record = margins;
-    record.refined = again.success && (!again.robust || again.robust->passed());
+    record.refined = again.success() && (!again.robust || again.robust->passed());
     if (!record.refined) {
       candidate.retightening.push_back(record);
       return;  // the last refinement and its failed check stand

@@ -52,7 +52,7 @@ json routesJson(const PlanResult& result, const PlanOptions& options) {
     const bool solved = c.search.status == KinodynamicStatus::kSolved;
     const RefinementResult* refined = c.refinement ? &*c.refinement : nullptr;
     std::string failure = c.skipped;
-    if (refined && !refined->success)
+    if (refined && !refined->success())
       failure = "refinement failed (" + refined->ipopt_status +
                 (refined->message.empty() ? "" : ": " + refined->message) + ")";
     else if (failure.empty() && !c.chosen)  // refined and verified, but not robust
@@ -104,7 +104,7 @@ json toJson(const PlanResult& result, const PlanOptions& options, const PlanOutp
   }
   json refinement = {{"ran", result.refinement.has_value()}};
   if (const auto& refined = result.refinement) {
-    refinement["success"] = refined->success;
+    refinement["success"] = refined->success();
     refinement["ipopt_status"] = refined->ipopt_status;
     refinement["message"] = refined->message;
     refinement["solve_time"] = refined->solve_time;
@@ -115,7 +115,7 @@ json toJson(const PlanResult& result, const PlanOptions& options, const PlanOutp
     refinement["mumps_fallback"] = refined->mumps_fallback;
     if (refined->mumps_fallback) refinement["fallback_reason"] = refined->fallback_reason;
     refinement["verification_passed"] = refined->verification.passed;
-    if (refined->success) {
+    if (refined->success()) {
       refinement["duration"] = refined->trajectory.duration();
       refinement["min_reaction_margin"] = refined->verification.min_reaction_margin;
       refinement["active_fraction"] = refined->active_fraction;

@@ -364,7 +364,7 @@ PlanResult planResult() {
   r.search_verification->passed = true;
   r.search_verification->min_reaction_margin = 0.125;
   RefinementResult& refined = r.refinement.emplace();
-  refined.success = true;
+  refined.status = RefinementStatus::kVerified;
   refined.ipopt_status = "Solve_Succeeded";
   refined.solve_time = 4.5;
   refined.iterations = 80;
@@ -448,7 +448,7 @@ TEST_CASE("recordFromProcess takes every field the log needs from plan --json", 
   }
   SECTION("the refinement failed: its status and reason, no refined numbers") {
     PlanResult kept = planResult();
-    kept.refinement->success = false;
+    kept.refinement->status = RefinementStatus::kIterationLimit;
     kept.refinement->ipopt_status = "Maximum_Iterations_Exceeded";
     kept.refinement->message = "Ipopt failed: Maximum_Iterations_Exceeded";
     kept.refinement->solve_time = 7.5;

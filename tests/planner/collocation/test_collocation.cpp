@@ -25,7 +25,7 @@ TEST_CASE("refinement: straight rest-to-rest move at the reaction limit",
   options.progress = [&](const RefinementProgress& p) { reports.push_back(p); };
   const RefinementResult result = refineTrajectory(map, initial, options);
   INFO(result.ipopt_status << " " << result.message);
-  REQUIRE(result.success);
+  REQUIRE(result.success());
   // Progress: one report per Ipopt iteration (and its iteration 0) of the coarse start and of
   // every round, in order.
   REQUIRE(!result.rounds.empty());
@@ -99,8 +99,8 @@ TEST_CASE("refinement: the ball condition is never faster than the exact one",
   const RefinementResult exact = refineTrajectory(map, initial, options);
   options.condition = ReactionConstraintKind::Ball;
   const RefinementResult ball = refineTrajectory(map, initial, options);
-  REQUIRE(exact.success);
-  REQUIRE(ball.success);
+  REQUIRE(exact.success());
+  REQUIRE(ball.success());
   CHECK(ball.trajectory.duration() > exact.trajectory.duration());
   CHECK(ball.trajectory.verification["refinement"]["condition"] == "ball");
   WARN("straight 4 m: exact " << exact.trajectory.duration() << " s, ball "
@@ -115,9 +115,12 @@ TEST_CASE("refinement: verification catches a deliberately coarse mesh", "[plann
   options.max_mesh_rounds = 0;  // no refinement: the first solve must stand or fall
   const RefinementResult result = refineTrajectory(map, initial, options);
   INFO(result.ipopt_status << " " << result.message);
-  REQUIRE((result.ipopt_status == "Solve_Succeeded" ||
-           result.ipopt_status == "Solved_To_Acceptable_Level"));
-  CHECK_FALSE(result.success);
+  REQUIRE(result.status == RefinementStatus::kNotVerified);
+  REQUIRE(result.rounds.size() == 1u);
+  CHECK(result.rounds.front().status == SolveStatus::kConverged);
+  CHECK((result.ipopt_status == "Solve_Succeeded" ||
+         result.ipopt_status == "Solved_To_Acceptable_Level"));
+  CHECK_FALSE(result.success());
   CHECK_FALSE(result.verification.passed);
   CHECK_FALSE(result.verification.violations.empty());
   CHECK(result.message.find("verification") != std::string::npos);
@@ -127,7 +130,7 @@ TEST_CASE("refinement: verification catches a deliberately coarse mesh", "[plann
     options.max_mesh_rounds = 6;
     const RefinementResult refined = refineTrajectory(map, initial, options);
     INFO(refined.ipopt_status << " " << refined.message);
-    CHECK(refined.success);
+    CHECK(refined.success());
     CHECK(refined.mesh_rounds >= 1);
     CHECK(refined.trajectory.t.size() > 5u);
   }
@@ -141,7 +144,10 @@ TEST_CASE("refinement: an infeasible instance reports Ipopt's status", "[planner
   options.max_duration = 0.5;  // 4 m from rest to rest in 0.5 s needs ≈ 64 m/s²
   const RefinementResult result = refineTrajectory(map, initial, options);
   INFO(result.ipopt_status << " " << result.message);
-  CHECK_FALSE(result.success);
+  CHECK_FALSE(result.success());
+  CHECK(result.status != RefinementStatus::kNotVerified);
+  REQUIRE_FALSE(result.rounds.empty());
+  CHECK(result.rounds.back().status != SolveStatus::kConverged);
   CHECK(result.ipopt_status != "Solve_Succeeded");
   CHECK(result.ipopt_status != "Solved_To_Acceptable_Level");
   CHECK_FALSE(result.ipopt_status.empty());

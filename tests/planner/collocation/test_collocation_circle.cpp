@@ -21,7 +21,7 @@ TEST_CASE("collocation on the tangent-heading circle finds the lap profile's min
   options.refinement.intervals = 60;
   const RefinementResult laps = refineCircleLaps(vehicle, options);
   INFO(laps.ipopt_status << " " << laps.message);
-  REQUIRE(laps.success);
+  REQUIRE(laps.success());
   REQUIRE(laps.verification.passed);
 
   // The collocation may stop inside the goal tolerance: compare at the orbit angle it reached

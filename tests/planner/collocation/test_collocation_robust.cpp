@@ -51,8 +51,8 @@ std::pair<RefinementResult, RefinementResult> refineBoth(const Map& nominal_map,
   RefinementResult nominal = refineTrajectory(nominal_map, initial, options);
   RefinementResult robust = refineTrajectory(robust_map, initial, options);
   INFO(robust.ipopt_status << " " << robust.message);
-  REQUIRE(nominal.success);
-  REQUIRE(robust.success);
+  REQUIRE(nominal.success());
+  REQUIRE(robust.success());
   return {std::move(nominal), std::move(robust)};
 }
 

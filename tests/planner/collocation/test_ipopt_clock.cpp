@@ -91,7 +91,8 @@ TEST_CASE("Ipopt clock: max_cpu_time stops a solve by wall-clock seconds",
   };
   const CollocationSolution stopped =
       solveCollocation(map, setup, test::straightGuess(map, 10, 3.0), slow);
-  CHECK(stopped.status == "Maximum_CpuTime_Exceeded");
+  CHECK(stopped.status == SolveStatus::kTimeLimit);
+  CHECK(stopped.ipopt_status == "Maximum_CpuTime_Exceeded");
   CHECK(iterations >= 2);
   CHECK(iterations <= 12);
   CHECK(stopped.solve_time >= 0.2);
@@ -102,6 +103,6 @@ TEST_CASE("Ipopt clock: max_cpu_time stops a solve by wall-clock seconds",
   iterations = 0;
   const CollocationSolution solved =
       solveCollocation(map, setup, test::straightGuess(map, 10, 3.0), free);
-  CHECK(solved.solved);
+  CHECK(solved.solved());
   CHECK(solved.iterations > stopped.iterations);
 }

@@ -420,8 +420,8 @@ TEST_CASE("refinement: ldlt and MUMPS find the same minimum time", "[planner][kk
   options.linear_solver = LinearSolverKind::Ldlt;
   const RefinementResult ldlt = refineTrajectory(map, initial, options);
   INFO(mumps.message << " / " << ldlt.message);
-  REQUIRE(mumps.success);
-  REQUIRE(ldlt.success);
+  REQUIRE(mumps.success());
+  REQUIRE(ldlt.success());
   CHECK(mumps.linear_solver == "mumps");
   CHECK(ldlt.linear_solver == "ldlt");
   CHECK_FALSE(ldlt.mumps_fallback);
@@ -439,7 +439,7 @@ TEST_CASE("refinement: ldlt and MUMPS find the same minimum time", "[planner][kk
     options.ldlt_ipopt_options = "max_iter 2";  // the ldlt solve cannot succeed
     const RefinementResult retried = refineTrajectory(map, initial, options);
     INFO(retried.message);
-    REQUIRE(retried.success);
+    REQUIRE(retried.success());
     CHECK(retried.mumps_fallback);
     CHECK(retried.linear_solver == "mumps");
     CHECK(retried.fallback_reason.find("Maximum_Iterations_Exceeded") != std::string::npos);

@@ -29,7 +29,7 @@ const std::vector<Eigen::Vector2d> kDetour = {Eigen::Vector2d(2.0, 1.0)};
 void requireVerified(const Map& map, const RefinementResult& result,
                      const RefinementOptions& options) {
   INFO(result.ipopt_status << " " << result.message);
-  REQUIRE(result.success);
+  REQUIRE(result.success());
   const VerificationReport again = verifyTrajectory(map, result.trajectory, options.verification);
   INFO(again.summaryText());
   REQUIRE(again.passed);
@@ -68,7 +68,7 @@ TEST_CASE("refinement around an obstacle: the clearance rows hold it off the str
   const Map open = test::collocationTestMap(false, false);
   const RefinementResult straight =
       refineTrajectory(open, test::straightInitialTrajectory(open, 8.0, 81), options);
-  REQUIRE(straight.success);
+  REQUIRE(straight.success());
   INFO("around the circle " << result.trajectory.duration() << " s, straight "
                             << straight.trajectory.duration() << " s");
   CHECK(result.trajectory.duration() > straight.trajectory.duration());
@@ -135,7 +135,7 @@ TEST_CASE("refinement with friction: no-slip margins within tolerance, friction 
   // The same move without the no-slip rows is faster.
   const Map slippery_free = test::collocationTestMap(false, false);
   const RefinementResult free = refineTrajectory(slippery_free, initial, options);
-  REQUIRE(free.success);
+  REQUIRE(free.success());
   INFO("with mu " << result.trajectory.duration() << " s, without " << free.trajectory.duration()
                   << " s");
   CHECK(result.trajectory.duration() > free.trajectory.duration());

@@ -172,7 +172,7 @@ TEST_CASE("refinement from the shortcut route passes dense verification",
   REQUIRE(options.initial_guess == InitialGuessKind::Shortcut);  // the default
   const RefinementResult result = refineTrajectory(map, route, options);
   INFO(result.ipopt_status << " " << result.message);
-  REQUIRE(result.success);
+  REQUIRE(result.success());
   const VerificationReport again = verifyTrajectory(map, result.trajectory);
   CHECK(again.passed);
   CHECK(again.min_clearance >= 0);

@@ -156,7 +156,7 @@ TEST_CASE("warm start: a solution carried to a bisected mesh keeps its knots and
   CollocationSetup setup = setupOn(map, fractions);
   const CollocationSolution solved =
       solveCollocation(map, setup, test::straightGuess(map, 6, 3.0), IpoptSettings{});
-  REQUIRE(solved.solved);
+  REQUIRE(solved.solved());
   CollocationGuess from;
   from.points = solved.points;
   from.duration = solved.duration;
@@ -186,7 +186,7 @@ TEST_CASE("warm start: Ipopt restarted from its answer and multipliers stops at 
   const CollocationSetup setup = setupOn(map, std::vector<double>(10, 0.1));
   const CollocationSolution first =
       solveCollocation(map, setup, test::straightGuess(map, 10, 3.0), IpoptSettings{});
-  REQUIRE(first.solved);
+  REQUIRE(first.solved());
   REQUIRE_FALSE(first.duals.empty());
   CollocationGuess again;
   again.points = first.points;
@@ -200,8 +200,8 @@ TEST_CASE("warm start: Ipopt restarted from its answer and multipliers stops at 
   const CollocationSolution primal_only = solveCollocation(map, setup, again, warm);
   again.duals = first.duals;
   const CollocationSolution primal_dual = solveCollocation(map, setup, again, warm);
-  REQUIRE(primal_dual.solved);
-  REQUIRE(primal_only.solved);
+  REQUIRE(primal_dual.solved());
+  REQUIRE(primal_only.solved());
   INFO("first solve " << first.iterations << " iterations; from its answer "
                       << primal_only.iterations << ", with its multipliers "
                       << primal_dual.iterations);
@@ -219,8 +219,8 @@ TEST_CASE("warm start: the coarse start finds the same move and is reported",
   const RefinementResult coarse = refineTrajectory(map, initial, options);
   options.coarse_intervals = 0;
   const RefinementResult direct = refineTrajectory(map, initial, options);
-  REQUIRE(coarse.success);
-  REQUIRE(direct.success);
+  REQUIRE(coarse.success());
+  REQUIRE(direct.success());
   REQUIRE(coarse.coarse_start);
   CHECK(coarse.coarse_start->intervals == 30);
   CHECK(coarse.coarse_start->ipopt_status == "Solve_Succeeded");

@@ -78,7 +78,7 @@ TEST_CASE("planTrajectory: search, verify, refine, and the refined trajectory ke
   CHECK(r.search_verification->passed);
   CHECK(r.search.trajectory.verification.at("passed") == true);
   REQUIRE(r.refinement);
-  CHECK(r.refinement->success);
+  CHECK(r.refinement->success());
   CHECK(r.trajectory.stage == "refined");
   CHECK(r.verification.passed);
   CHECK(r.trajectory.duration() < r.search.trajectory.duration());
@@ -236,7 +236,7 @@ TEST_CASE("readPlanSummary reads what toJson writes (plan --json)", "[pipeline][
   }
   SECTION("the refinement failed: its status and reason, the search's trajectory kept") {
     PlanResult r = refinedRun();
-    r.refinement->success = false;
+    r.refinement->status = RefinementStatus::kIterationLimit;
     r.refinement->ipopt_status = "Maximum_Iterations_Exceeded";
     r.refinement->message = "Ipopt failed: Maximum_Iterations_Exceeded";
     r.trajectory = r.search.trajectory;

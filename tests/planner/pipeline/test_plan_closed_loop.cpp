@@ -17,7 +17,7 @@ RouteCandidate refinedCandidate(int index, double duration) {
   c.search_verification.emplace();
   c.search_verification->passed = true;
   c.refinement.emplace();
-  c.refinement->success = true;
+  c.refinement->status = RefinementStatus::kVerified;
   c.refinement->verification.passed = true;
   c.refinement->trajectory.t = {0, duration};
   return c;

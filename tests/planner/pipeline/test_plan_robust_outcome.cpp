@@ -104,7 +104,7 @@ TEST_CASE("plan --json: a refinement that failed the open-loop corner check says
   r.candidates.resize(1);
   RouteCandidate& c = r.candidates[0];
   c.refinement.emplace();
-  c.refinement->success = true;
+  c.refinement->status = RefinementStatus::kVerified;
   c.refinement->verification.passed = true;
   c.refinement->trajectory.t = {0, 4.0};
   c.refinement->robust.emplace();

@@ -57,7 +57,7 @@ RouteCandidate refinedCandidate(int index, double duration, bool verified) {
   c.search_verification.emplace();
   c.search_verification->passed = true;
   c.refinement.emplace();
-  c.refinement->success = verified;
+  c.refinement->status = verified ? RefinementStatus::kVerified : RefinementStatus::kNotVerified;
   c.refinement->verification.passed = verified;
   c.refinement->trajectory.t = {0, duration};
   return c;
@@ -124,10 +124,10 @@ TEST_CASE("bestCandidate: the fastest verified refinement, never a failed one",
       refinedCandidate(2, 4.0, true), refinedCandidate(3, 4.0, true)};  // ties with 2
   CHECK(bestCandidate(candidates) == 2);
   candidates[2].refinement->verification.passed = false;  // success without a pass: not kept
-  candidates[2].refinement->success = false;
+  candidates[2].refinement->status = RefinementStatus::kNotVerified;
   CHECK(bestCandidate(candidates) == 3);
   // No verified refinement: the fastest search trajectory that passed its verification.
-  for (RouteCandidate& c : candidates) c.refinement->success = false;
+  for (RouteCandidate& c : candidates) c.refinement->status = RefinementStatus::kNotVerified;
   candidates[0].search.trajectory.t = {0, 1.0};
   candidates[0].search_verification->passed = false;
   CHECK(bestCandidate(candidates) == 1);  // 2 × 3.0 s

@@ -36,6 +36,27 @@ LinearSolverKind parseLinearSolver(const std::string& name, const std::string& f
 // "shortcut" / "route" / "resampled" (InputError(field, ...) for anything else).
 InitialGuessKind parseInitialGuess(const std::string& name, const std::string& field);
 
+// How one Ipopt solve ended, as far as the refinement tells endings apart (Ipopt's own status
+// stays as text in ipopt_status, for the outputs).
+enum class SolveStatus {
+  kConverged,       // Solve_Succeeded or Solved_To_Acceptable_Level
+  kTimeLimit,       // Maximum_CpuTime_Exceeded
+  kIterationLimit,  // Maximum_Iterations_Exceeded
+  kStopped,         // User_Requested_Stop
+  kFailed,          // any other status
+};
+const char* solveStatusName(SolveStatus status);  // "converged", "time limit", ...
+
+// How a refinement ended.
+enum class RefinementStatus {
+  kVerified,        // a refined trajectory passed verification
+  kNotVerified,     // Ipopt converged, but no round's trajectory passed verification
+  kTimeLimit,       // the last solve's max_cpu_time, or time_limit before a round, ran out
+  kIterationLimit,  // the last solve reached max_iterations
+  kIpoptFailed,     // the last solve ended otherwise (Ipopt refusing its options too)
+};
+const char* refinementStatusName(RefinementStatus status);  // "verified", "not verified", ...
+
 // Where a running refinement is (RefinementOptions::progress).
 struct RefinementProgress {
   double elapsed = 0;  // s, wall, since the refinement began
@@ -104,7 +125,8 @@ struct RefinementOptions {
 // One solve and its verification.
 struct RefinementRound {
   int intervals = 0;  // K of this round's mesh
-  std::string ipopt_status;
+  SolveStatus status = SolveStatus::kFailed;
+  std::string ipopt_status;   // Ipopt's ApplicationReturnStatus, as text
   std::string linear_solver;  // of this solve: "ldlt" or "mumps"
   // Non-empty: this round's ldlt solve failed (Ipopt's status, and the factorisation's own
   // message if it broke down) and the figures here are of its MUMPS retry.
@@ -123,7 +145,8 @@ struct RefinementRound {
 };
 
 struct RefinementResult {
-  bool success = false;      // a refined trajectory that passed verification
+  RefinementStatus status = RefinementStatus::kIpoptFailed;
+  bool success() const { return status == RefinementStatus::kVerified; }
   std::string ipopt_status;  // Ipopt's ApplicationReturnStatus of the last solve, as text
   std::string message;       // why it failed (empty on success)
   Trajectory trajectory;     // stage "refined", linear controls (valid when success)

@@ -148,7 +148,7 @@ struct RouteCandidate {
   bool chosen = false;                               // its trajectory is the result's
   // The refinement ran and its trajectory passed dense verification (RefinementResult::success
   // means both); keepsRefinement in plan.cpp adds the robust checks.
-  bool refined() const { return refinement && refinement->success; }
+  bool refined() const { return refinement && refinement->success(); }
 };
 
 // Why a refined candidate is no answer under an uncertainty block: its open-loop corner check or
