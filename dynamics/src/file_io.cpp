@@ -11,7 +11,7 @@ namespace omniplan {
 
 namespace fs = std::filesystem;
 
-void checkOutputPath(const std::string& path, const std::string& field) {
+void checkOutputPath(const std::string& path, const InputField& field) {
   if (path.empty()) return;
   auto refuse = [&](const std::string& why) {
     throw InputError(field, "cannot write '" + path + "': " + why);
@@ -31,7 +31,7 @@ void checkOutputPath(const std::string& path, const std::string& field) {
 }
 
 void writeFileAtomically(const std::string& path, const std::string& content,
-                         const std::string& field) {
+                         const InputField& field) {
   const fs::path target(path);
   std::error_code ec;
   if (!target.parent_path().empty()) {

@@ -23,11 +23,18 @@ enum ExitCode : int {
   kVerificationFailed = 4,  // an answer failed its verification; nothing was written
 };
 
-// An error naming a command-line option ("--seed: ...") is a usage error; any other field path
-// names a place in an input file.
+// An error naming an option (a library call's, or the command line's own) is a usage error; any
+// other names a place in an input file.
 inline int exitCodeOf(const InputError& e) {
-  return e.field().rfind("--", 0) == 0 ? kUsage : kInvalidInput;
+  return e.kind() == InputError::Kind::kOption ? kUsage : kInvalidInput;
 }
+
+// The command-line option a library option's name stands for ("intervals" → "--nodes",
+// "uncertainty.mass" → "--uncertainty.mass"); a name the CLI gave ("--radius") or one without
+// an option as it is.
+std::string cliOptionName(const std::string& field);
+// The error's one line as the CLI prints it: an option under its command-line name.
+std::string messageOf(const InputError& e);
 
 // CLI11 check for a whole number in [min, max] written in decimal digits: "-1" and
 // "18446744073709551616" are refused (exit 2) rather than wrapped into an unsigned option.

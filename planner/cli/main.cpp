@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   try {
     return run ? run() : kUsage;
   } catch (const omniplan::InputError& e) {
-    std::cerr << "omniplan: " << e.what() << "\n";
+    std::cerr << "omniplan: " << messageOf(e) << "\n";
     return exitCodeOf(e);
   } catch (const std::exception& e) {
     std::cerr << "omniplan: error: " << omniplan::printable(e.what()) << "\n";

@@ -100,3 +100,23 @@ TEST_CASE("a file name with a newline and raw non-UTF-8 bytes are echoed escaped
     CHECK(isOneValidLine(e.what()));
   }
 }
+
+TEST_CASE("InputError names a place in a file or an option of a library call") {
+  const InputError file("vehicle.wheels[1].roller_angle", "sin(gamma) must not be 0");
+  CHECK(file.kind() == InputError::Kind::kFile);
+  CHECK(file.field() == "vehicle.wheels[1].roller_angle");
+  CHECK(file.reason() == "sin(gamma) must not be 0");
+  CHECK(std::string(file.what()) == "vehicle.wheels[1].roller_angle: sin(gamma) must not be 0");
+
+  const InputError option = InputError::option("intervals", "must be at least 2");
+  CHECK(option.kind() == InputError::Kind::kOption);
+  CHECK(option.field() == "intervals");
+  CHECK(std::string(option.what()) == "intervals: must be at least 2");
+
+  // A path into an option's value keeps the kind; a name the CLI spells itself is an option.
+  const InputError nested(InputField::option("uncertainty").join("mass"), "must be finite");
+  CHECK(nested.kind() == InputError::Kind::kOption);
+  CHECK(nested.field() == "uncertainty.mass");
+  CHECK(InputError("--radius", "must be positive").kind() == InputError::Kind::kOption);
+  CHECK(InputError(InputField("vehicle").join("mass"), "x").kind() == InputError::Kind::kFile);
+}

@@ -60,8 +60,7 @@ std::string benchPlannerName(const std::string& name) {
   try {
     return canonicalPlannerName(name);
   } catch (const InputError& e) {
-    const std::string what = e.what();
-    throw InputError("--planners", what.substr(e.field().size() + 2));  // the reason, renamed
+    throw InputError::option("planners", e.reason());  // the reason, renamed
   }
 }
 
@@ -77,25 +76,26 @@ constexpr int kMaxRuns = 100000;  // seeds per planner and map
 
 void validate(const BenchmarkOptions& options) {
   if (options.maps.empty()) throw InputError("maps", "give at least one map file");
-  if (options.planners.empty()) throw InputError("--planners", "give at least one planner");
+  if (options.planners.empty()) throw InputError::option("planners", "give at least one planner");
   std::set<std::string> seen;
   for (const auto& p : options.planners) {
     const std::string name = benchPlannerName(p);
-    if (!seen.insert(name).second) throw InputError("--planners", "'" + p + "' given twice");
+    if (!seen.insert(name).second) throw InputError::option("planners", "'" + p + "' given twice");
   }
   // Bounded so that the run list fits in memory and the benchmark ends (docs/planning.md §8).
   if (options.runs < 1 || options.runs > kMaxRuns)
-    throw InputError("--runs", "must be in [1, " + std::to_string(kMaxRuns) + "]");
+    throw InputError::option("runs", "must be in [1, " + std::to_string(kMaxRuns) + "]");
   if (!(options.time_limit > 0 && options.time_limit <= 86400))
-    throw InputError("--time-limit", "must be in (0, 86400] s");
-  if (options.jobs < 1 || options.jobs > 256) throw InputError("--jobs", "must be in [1, 256]");
+    throw InputError::option("time_limit", "must be in (0, 86400] s");
+  if (options.jobs < 1 || options.jobs > 256)
+    throw InputError::option("jobs", "must be in [1, 256]");
   if (options.shard.count < 1 || options.shard.index < 1 ||
       options.shard.index > options.shard.count)
-    throw InputError("--shard", "need 1 <= I <= N");
+    throw InputError::option("shard", "need 1 <= I <= N");
   if (!(options.watchdog >= 0 && options.watchdog <= 86400))
-    throw InputError("--watchdog", "must be in [0, 86400] s");
-  if (options.out.empty()) throw InputError("--out", "must not be empty");
-  checkOutputPath(options.out, "--out");
+    throw InputError::option("watchdog", "must be in [0, 86400] s");
+  if (options.out.empty()) throw InputError::option("out", "must not be empty");
+  checkOutputPath(options.out, InputField::option("out"));
 }
 
 std::string logFileFor(const std::string& out, const std::string& name, std::size_t map_count) {
@@ -128,8 +128,8 @@ namespace {
 // so that a bad --out loses no results).
 void checkResultPaths(const std::vector<std::string>& names, const std::string& out) {
   for (const std::string& name : names) {
-    checkOutputPath(logFileFor(out, name, names.size()), "--out");
-    checkOutputPath(svgFileFor(out, name), "--out");
+    checkOutputPath(logFileFor(out, name, names.size()), InputField::option("out"));
+    checkOutputPath(svgFileFor(out, name), InputField::option("out"));
   }
 }
 }  // namespace
@@ -141,10 +141,10 @@ std::vector<std::string> writeResults(const std::vector<LoggedExperiment>& exper
     std::ostringstream log;
     writeOmplLog(log, e, header);
     const std::string log_file = logFileFor(out, e.name, experiments.size());
-    writeFileAtomically(log_file, log.str(), "--out");
+    writeFileAtomically(log_file, log.str(), InputField::option("out"));
     files.push_back(log_file);
     const std::string svg_file = svgFileFor(out, e.name);
-    writeFileAtomically(svg_file, boxplotSvg(e, header.time_limit), "--out");
+    writeFileAtomically(svg_file, boxplotSvg(e, header.time_limit), InputField::option("out"));
     files.push_back(svg_file);
   }
   return files;
@@ -152,7 +152,7 @@ std::vector<std::string> writeResults(const std::vector<LoggedExperiment>& exper
 
 BenchmarkResult mergeLogs(const std::vector<std::string>& logs, const std::string& out) {
   if (logs.empty()) throw InputError("logs", "give at least one log to merge");
-  if (out.empty()) throw InputError("--out", "must not be empty");
+  if (out.empty()) throw InputError::option("out", "must not be empty");
   std::vector<LoggedExperiment> parts;
   for (const auto& file : logs) {
     std::ifstream in(file);

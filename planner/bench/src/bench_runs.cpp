@@ -30,9 +30,9 @@ Shard parseShard(const std::string& text) {
   Shard shard;
   if (slash == std::string::npos || !whole(text.substr(0, slash), shard.index) ||
       !whole(text.substr(slash + 1), shard.count))
-    throw InputError("--shard", "expected I/N (e.g. 2/8), got '" + text + "'");
+    throw InputError::option("shard", "expected I/N (e.g. 2/8), got '" + text + "'");
   if (shard.count < 1 || shard.index < 1 || shard.index > shard.count)
-    throw InputError("--shard", "need 1 <= I <= N, got '" + text + "'");
+    throw InputError::option("shard", "need 1 <= I <= N, got '" + text + "'");
   return shard;
 }
 

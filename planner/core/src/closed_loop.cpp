@@ -151,8 +151,9 @@ ClosedLoopReport verifyClosedLoop(const Map& map, const Trajectory& tr,
                                   const std::vector<VehicleCase>& cases,
                                   const ClosedLoopOptions& options) {
   if (!(std::isfinite(options.tracking_tolerance) && options.tracking_tolerance > 0))
-    throw InputError("--tracking-tolerance", "must be a positive number of metres");
-  if (!options.initial_error.allFinite()) throw InputError("--initial-error", "must be finite");
+    throw InputError::option("tracking_tolerance", "must be a positive number of metres");
+  if (!options.initial_error.allFinite())
+    throw InputError::option("initial_error", "must be finite");
   ClosedLoopReport report;
   report.options = options;
   report.reaction_margin = map.limits.reaction_margin;

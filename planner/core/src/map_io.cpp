@@ -303,19 +303,19 @@ void checkStartDynamics(const Map& map) {
 
 // Every vehicle of the box must be a valid vehicle whose centre of mass stays above the plane,
 // and the reserve must leave some voltage.
-void checkUncertainty(const Map& map, const std::string& field_path) {
+void checkUncertainty(const Map& map, const InputField& field_path) {
   const ParameterUncertainty& u = map.uncertainty;
   const VehicleParams& nominal = map.vehicle->params();
   if (!(u.com_height < nominal.com_height))
-    throw InputError(jf::join(field_path, "com_height"),
-                     "must be below the vehicle's com_height (" +
-                         fmt::format("{:.6g}", nominal.com_height) + " m)");
+    throw InputError(field_path.join("com_height"), "must be below the vehicle's com_height (" +
+                                                        fmt::format("{:.6g}", nominal.com_height) +
+                                                        " m)");
   if (u.voltage_reserve && !(*u.voltage_reserve < map.limits.voltage))
     throw InputError(
-        jf::join(field_path, "voltage_reserve"),
+        field_path.join("voltage_reserve"),
         "must be below map.limits.voltage (" + fmt::format("{:.6g}", map.limits.voltage) + " V)");
   if (map.limits.friction && !(u.friction_reserve < *map.limits.friction))
-    throw InputError(jf::join(field_path, "friction_reserve"),
+    throw InputError(field_path.join("friction_reserve"),
                      "must be below map.limits.friction (mu = " +
                          fmt::format("{:.6g}", *map.limits.friction) + ")");
   const std::vector<ParameterDeviation> vertices = boxVertices(u);
@@ -536,7 +536,7 @@ json mapToJson(const Map& map) {
 }
 
 Map withUncertainty(const Map& map, const ParameterUncertainty& uncertainty,
-                    const std::string& field_path) {
+                    const InputField& field_path) {
   Map out = map;
   out.uncertainty = uncertainty;
   checkUncertainty(out, field_path);

@@ -104,7 +104,8 @@ std::string canonicalPlannerName(const std::string& name) {
   const std::string wanted = upper(name);
   for (const std::string& known : kinodynamicPlannerNames())
     if (known == wanted) return known;
-  throw InputError("--planner", "unknown planner '" + name + "' (SST, RRT, KPIECE1, EST, PDST)");
+  throw InputError::option("planner",
+                           "unknown planner '" + name + "' (SST, RRT, KPIECE1, EST, PDST)");
 }
 
 Trajectory rolloutTrajectory(const KinodynamicModel& model, const std::vector<Vec3>& controls,

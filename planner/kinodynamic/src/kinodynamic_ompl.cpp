@@ -188,28 +188,29 @@ void velocityBounds(const Map& map, double& planar, double& yaw) {
   if (caps.max_yaw_rate) yaw = std::min(yaw, vehicle.lambda() * *caps.max_yaw_rate);
 }
 
-void requirePositive(double x, const char* field) {
-  if (!(x > 0) || !std::isfinite(x)) throw InputError(field, "must be a positive number");
+void requirePositive(double x, const char* option) {
+  if (!(x > 0) || !std::isfinite(x)) throw InputError::option(option, "must be a positive number");
 }
 
 void validateOptions(const KinodynamicOptions& o) {
-  requirePositive(o.time_limit, "--time-limit");
+  requirePositive(o.time_limit, "time_limit");
   requirePositive(o.propagation_step, "propagation_step");
   requirePositive(o.substep, "substep");
   requirePositive(o.velocity_weight, "velocity_weight");
   requirePositive(o.goal_speed_tolerance, "goal_speed_tolerance");
   requirePositive(o.goal_yaw_rate_tolerance, "goal_yaw_rate_tolerance");
   if (!(o.goal_tolerance_scale > 0 && o.goal_tolerance_scale <= 1))
-    throw InputError("goal_tolerance_scale", "must be in (0, 1]");
+    throw InputError::option("goal_tolerance_scale", "must be in (0, 1]");
   if (o.min_control_steps < 1 || o.max_control_steps < o.min_control_steps)
-    throw InputError("max_control_steps", "control steps must satisfy 1 <= min <= max");
-  if (!(o.goal_bias >= 0 && o.goal_bias <= 1)) throw InputError("goal_bias", "must be in [0, 1]");
+    throw InputError::option("max_control_steps", "control steps must satisfy 1 <= min <= max");
+  if (!(o.goal_bias >= 0 && o.goal_bias <= 1))
+    throw InputError::option("goal_bias", "must be in [0, 1]");
   if (!(o.selection_radius > 0 && o.pruning_radius > 0))
-    throw InputError("selection_radius", "SST radii must be positive");
+    throw InputError::option("selection_radius", "SST radii must be positive");
   if (!(o.blind_fine_fraction >= 0 && o.blind_fine_fraction <= 1))
-    throw InputError("blind_fine_fraction", "must be in [0, 1]");
+    throw InputError::option("blind_fine_fraction", "must be in [0, 1]");
   if (!(o.goal_steering_fraction >= 0 && o.goal_steering_fraction <= 1))
-    throw InputError("goal_steering_fraction", "must be in [0, 1]");
+    throw InputError::option("goal_steering_fraction", "must be in [0, 1]");
 }
 
 template <typename Planner>

@@ -326,8 +326,8 @@ int bestCandidate(const std::vector<RouteCandidate>& candidates) {
 ReactionConstraintKind reactionConstraintFromName(const std::string& name) {
   if (name == "exact") return ReactionConstraintKind::Exact;
   if (name == "ball") return ReactionConstraintKind::Ball;
-  throw InputError("--condition",
-                   "must be 'exact' (Theorem 1) or 'ball' (Theorem 2), not '" + name + "'");
+  throw InputError::option("condition",
+                           "must be 'exact' (Theorem 1) or 'ball' (Theorem 2), not '" + name + "'");
 }
 
 std::string reactionConstraintName(ReactionConstraintKind kind) {
@@ -336,32 +336,37 @@ std::string reactionConstraintName(ReactionConstraintKind kind) {
 
 void validate(const PlanOptions& o) {
   if (!(std::isfinite(o.time_limit) && o.time_limit > 0))
-    throw InputError("--time-limit", "must be a positive number of seconds");
-  if (o.intervals < 2) throw InputError("--nodes", "must be at least 2");
+    throw InputError::option("time_limit", "must be a positive number of seconds");
+  if (o.intervals < 2) throw InputError::option("intervals", "must be at least 2");
   if (!(std::isfinite(o.refine_time_limit) && o.refine_time_limit > 0))
-    throw InputError("--refine-time-limit", "must be a positive number of seconds");
-  if (o.routes < 1) throw InputError("--routes", "must be at least 1");
-  if (o.geometric_routes < 0) throw InputError("--geometric-routes", "must be 0 (none) or more");
-  if (o.searches_with_geometric < 1) throw InputError("--geometric-searches", "must be at least 1");
-  if (o.jobs < 0) throw InputError("--jobs", "must be 0 (one per core) or more");
+    throw InputError::option("refine_time_limit", "must be a positive number of seconds");
+  if (o.routes < 1) throw InputError::option("routes", "must be at least 1");
+  if (o.geometric_routes < 0)
+    throw InputError::option("geometric_routes", "must be 0 (none) or more");
+  if (o.searches_with_geometric < 1)
+    throw InputError::option("searches_with_geometric", "must be at least 1");
+  if (o.jobs < 0) throw InputError::option("jobs", "must be 0 (one per core) or more");
   if (o.coarse_intervals < 0 || o.coarse_intervals == 1)
-    throw InputError("--coarse-nodes", "must be 0 (no coarse start) or at least 2");
+    throw InputError::option("coarse_intervals", "must be 0 (no coarse start) or at least 2");
   if (o.screen_intervals < 0 || o.screen_intervals == 1)
-    throw InputError("--screen-nodes", "must be 0 (no screening) or at least 2");
+    throw InputError::option("screen_intervals", "must be 0 (no screening) or at least 2");
   if (!(std::isfinite(o.screen_margin) && o.screen_margin >= 0))
-    throw InputError("--screen-margin", "must be a number >= 0");
-  if (o.closed_loop_rounds < 0) throw InputError("--closed-loop-rounds", "must be 0 or more");
+    throw InputError::option("screen_margin", "must be a number >= 0");
+  if (o.closed_loop_rounds < 0) throw InputError::option("closed_loop_rounds", "must be 0 or more");
   if (o.improvement_iterations < -1)
-    throw InputError("--improvement-iterations", "must be -1 (the search's own rule) or more");
+    throw InputError::option("improvement_iterations",
+                             "must be -1 (the search's own rule) or more");
   if (!(o.verification.state_deviation_tolerance >= 0))  // NaN too
-    throw InputError("--deviation-tolerance", "must be a number >= 0");
+    throw InputError::option("verification.state_deviation_tolerance", "must be a number >= 0");
   canonicalPlannerName(o.planner);
 }
 
 PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
   validate(o);
   // `--uncertainty` replaces the map's block (docs/robust.md §1); the search stays nominal.
-  const Map map = o.uncertainty ? withUncertainty(map_in, *o.uncertainty, "--uncertainty") : map_in;
+  const Map map = o.uncertainty
+                      ? withUncertainty(map_in, *o.uncertainty, InputField::option("uncertainty"))
+                      : map_in;
   PlanResult result;
   result.map_name = map.name;
   result.map_file = map.source;
@@ -634,8 +639,8 @@ ReportOptions planReportOptions(const PlanResult& result) {
 }
 
 void checkPlanOutputs(const PlanOutputs& outputs) {
-  checkOutputPath(outputs.trajectory_file, "--out");
-  checkOutputPath(outputs.report_file, "--report");
+  checkOutputPath(outputs.trajectory_file, InputField::option("trajectory_file"));
+  checkOutputPath(outputs.report_file, InputField::option("report_file"));
 }
 
 bool writePlanOutputs(const Map& map, const PlanResult& result, const PlanOutputs& outputs) {

@@ -527,7 +527,7 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
 void writeReport(const std::string& path, const Map& map, const Trajectory& trajectory,
                  const VerificationReport& verification, const ReportOptions& options) {
   writeFileAtomically(path, trajectoryReportSvg(map, trajectory, verification, options),
-                      "--report");
+                      InputField::option("report_file"));
 }
 
 }  // namespace omniplan

@@ -168,7 +168,8 @@ TEST_CASE("parseShard accepts I/N and names --shard otherwise", "[bench]") {
       parseShard(bad);
       FAIL("accepted");
     } catch (const InputError& e) {
-      CHECK(std::string(e.what()).rfind("--shard: ", 0) == 0);
+      CHECK(std::string(e.what()).rfind("shard: ", 0) == 0);
+      CHECK(e.kind() == InputError::Kind::kOption);
     }
   }
 }
@@ -498,10 +499,10 @@ TEST_CASE("validate takes planner names as plan does, and names --planners", "[b
     FAIL("no error");
   } catch (const InputError& e) {
     CHECK(std::string(e.what()) ==
-          "--planners: unknown planner 'RRTstar' (SST, RRT, KPIECE1, EST, PDST)");
+          "planners: unknown planner 'RRTstar' (SST, RRT, KPIECE1, EST, PDST)");
   }
   options.planners = {"SST", "sst"};
-  CHECK_THROWS_WITH(validate(options), "--planners: 'sst' given twice");
+  CHECK_THROWS_WITH(validate(options), "planners: 'sst' given twice");
 }
 
 TEST_CASE("planCommand: summary on stdout, no report, no progress, the plan arguments last",

@@ -123,7 +123,7 @@ TEST_CASE("planner names", "[kinodynamic]") {
     FAIL("no error");
   } catch (const InputError& e) {
     CHECK(std::string(e.what()) ==
-          "--planner: unknown planner 'RRTstar' (SST, RRT, KPIECE1, EST, PDST)");
+          "planner: unknown planner 'RRTstar' (SST, RRT, KPIECE1, EST, PDST)");
   }
   KinodynamicOptions bad;
   bad.time_limit = -1;

@@ -191,21 +191,21 @@ TEST_CASE("geometric routes: plan refines them beside the searches, the same for
 
   PlanOptions bad;
   bad.searches_with_geometric = 0;
-  CHECK_THROWS_WITH(validate(bad), "--geometric-searches: must be at least 1");
+  CHECK_THROWS_WITH(validate(bad), "searches_with_geometric: must be at least 1");
   bad.searches_with_geometric = 1;
   bad.geometric_routes = -1;
-  CHECK_THROWS_WITH(validate(bad), "--geometric-routes: must be 0 (none) or more");
+  CHECK_THROWS_WITH(validate(bad), "geometric_routes: must be 0 (none) or more");
   bad.geometric_routes = 3;
   bad.screen_intervals = 1;
-  CHECK_THROWS_WITH(validate(bad), "--screen-nodes: must be 0 (no screening) or at least 2");
+  CHECK_THROWS_WITH(validate(bad), "screen_intervals: must be 0 (no screening) or at least 2");
   bad.screen_intervals = 30;
   bad.coarse_intervals = 1;
-  CHECK_THROWS_WITH(validate(bad), "--coarse-nodes: must be 0 (no coarse start) or at least 2");
+  CHECK_THROWS_WITH(validate(bad), "coarse_intervals: must be 0 (no coarse start) or at least 2");
   bad.coarse_intervals = -3;
-  CHECK_THROWS_WITH(validate(bad), "--coarse-nodes: must be 0 (no coarse start) or at least 2");
+  CHECK_THROWS_WITH(validate(bad), "coarse_intervals: must be 0 (no coarse start) or at least 2");
   bad.coarse_intervals = 30;
   bad.screen_margin = -0.1;
-  CHECK_THROWS_WITH(validate(bad), "--screen-margin: must be a number >= 0");
+  CHECK_THROWS_WITH(validate(bad), "screen_margin: must be a number >= 0");
 }
 
 TEST_CASE("geometric routes: a fallback search cut by its cap, the geometric refinement kept",

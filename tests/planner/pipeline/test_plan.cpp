@@ -132,7 +132,7 @@ TEST_CASE("planTrajectory: a failed verification and no solution are statuses", 
 
   PlanOptions bad = budget;
   bad.intervals = 1;
-  CHECK_THROWS_WITH(planTrajectory(walled, bad), "--nodes: must be at least 2");
+  CHECK_THROWS_WITH(planTrajectory(walled, bad), "intervals: must be at least 2");
   bad = budget;
   bad.planner = "RRTstar";
   CHECK_THROWS_AS(planTrajectory(walled, bad), InputError);
@@ -172,11 +172,11 @@ TEST_CASE("writePlanOutputs writes a verified result only, checkPlanOutputs refu
 
   // A regular file used as a folder, and a folder used as a file.
   const std::string not_a_folder = outputs.trajectory_file + "/x.json";
-  CHECK_THROWS_WITH(checkPlanOutputs({not_a_folder, ""}), "--out: cannot write '" + not_a_folder +
-                                                              "': '" + outputs.trajectory_file +
-                                                              "' is not a folder");
+  CHECK_THROWS_WITH(checkPlanOutputs({not_a_folder, ""}),
+                    "trajectory_file: cannot write '" + not_a_folder + "': '" +
+                        outputs.trajectory_file + "' is not a folder");
   CHECK_THROWS_WITH(checkPlanOutputs({"", (dir / "sub").string()}),
-                    "--report: cannot write '" + (dir / "sub").string() + "': it is a folder");
+                    "report_file: cannot write '" + (dir / "sub").string() + "': it is a folder");
   CHECK_NOTHROW(checkPlanOutputs({"", ""}));
   fs::remove_all(dir);
 }

@@ -210,10 +210,10 @@ TEST_CASE("best of several routes: jobs 1 and 2 choose the same, the fastest ver
 TEST_CASE("best of several routes: bad --routes and --jobs are refused", "[pipeline][routes]") {
   PlanOptions o;
   o.routes = 0;
-  CHECK_THROWS_WITH(validate(o), "--routes: must be at least 1");
+  CHECK_THROWS_WITH(validate(o), "routes: must be at least 1");
   o.routes = 2;
   o.jobs = -1;
-  CHECK_THROWS_WITH(validate(o), "--jobs: must be 0 (one per core) or more");
+  CHECK_THROWS_WITH(validate(o), "jobs: must be 0 (one per core) or more");
 }
 
 TEST_CASE("route searches: plan's improvement budget is the search's, the same for every seed",
@@ -255,5 +255,5 @@ TEST_CASE("route searches: plan's improvement budget is the search's, the same f
   PlanOptions bad;
   bad.improvement_iterations = -2;
   CHECK_THROWS_WITH(validate(bad),
-                    "--improvement-iterations: must be -1 (the search's own rule) or more");
+                    "improvement_iterations: must be -1 (the search's own rule) or more");
 }

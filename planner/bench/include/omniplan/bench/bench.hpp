@@ -33,7 +33,7 @@ struct Shard {
   int index = 1;  // I, 1-based
   int count = 1;  // N
 };
-// "I/N" with 1 ≤ I ≤ N; InputError("--shard", ...) otherwise.
+// "I/N" with 1 ≤ I ≤ N; InputError::option("shard", ...) otherwise.
 Shard parseShard(const std::string& text);
 // The I-th of N disjoint slices: positions p (0-based) with p mod N = I − 1. Round robin keeps
 // every shard's mix of maps and planners (and so its cost) close to the others'.

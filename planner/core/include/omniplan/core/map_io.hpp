@@ -9,6 +9,7 @@
 // The start-state check's LP (bestWorstMarginInVoltageBox) is VoltagePolytope's.
 #include "omniplan/constraints/voltage_polytope.hpp"
 #include "omniplan/core/map.hpp"
+#include "omniplan/dynamics/error.hpp"
 
 namespace omniplan {
 
@@ -23,7 +24,7 @@ nlohmann::json mapToJson(const Map& map);
 // The map with another uncertainty block (`plan --uncertainty`), checked against its vehicle and
 // limits as the loader checks the map's own; InputError under `field_path`.
 Map withUncertainty(const Map& map, const ParameterUncertainty& uncertainty,
-                    const std::string& field_path);
+                    const InputField& field_path);
 
 // The footprint clearance of the map: its obstacles and bounds, the vehicle's footprint radius.
 ClearanceCondition clearanceCondition(const Map& map);

@@ -87,7 +87,7 @@ struct KinodynamicResult {
 
 // The planners, in order: SST (default), RRT, KPIECE1, EST, PDST.
 const std::vector<std::string>& kinodynamicPlannerNames();
-// Canonical name for a case-insensitive name; InputError("--planner", ...) when unknown.
+// Canonical name for a case-insensitive name; InputError::option("planner", ...) when unknown.
 std::string canonicalPlannerName(const std::string& name);
 
 // Plans from the map's start to its goal, segment by segment through the map's waypoints

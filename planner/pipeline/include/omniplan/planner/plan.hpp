@@ -178,7 +178,7 @@ struct PlanResult {
 // one. planTrajectory checks them itself.
 void validate(const PlanOptions& options);
 
-// "exact" / "ball" and back (InputError("--condition", ...) for anything else).
+// "exact" / "ball" and back (InputError::option("condition", ...) for anything else).
 ReactionConstraintKind reactionConstraintFromName(const std::string& name);
 std::string reactionConstraintName(ReactionConstraintKind kind);
 
@@ -206,8 +206,9 @@ struct PlanOutputs {
   std::string report_file;      // the SVG report (docs/planning.md §6), as `--report`
 };
 
-// Before the search: InputError("--out" / "--report", "cannot write '<path>': ...") when a path is
-// a folder, or a folder on its way is not one (a regular file used as a folder) or not writable.
+// Before the search: InputError::option("trajectory_file" / "report_file", "cannot write
+// '<path>': ...") when a path is a folder, or a folder on its way is not one (a regular file used
+// as a folder) or not writable.
 // Creates nothing.
 void checkPlanOutputs(const PlanOutputs& outputs);
 

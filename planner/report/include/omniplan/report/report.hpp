@@ -42,7 +42,8 @@ struct ReportOptions {
 std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
                                 const VerificationReport& verification,
                                 const ReportOptions& options = {});
-// Atomic (temporary file + rename); InputError("--report", ...) when it cannot be written.
+// Atomic (temporary file + rename); InputError::option("report_file", ...) when it cannot be
+// written.
 void writeReport(const std::string& path, const Map& map, const Trajectory& trajectory,
                  const VerificationReport& verification, const ReportOptions& options = {});
 
