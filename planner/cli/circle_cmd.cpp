@@ -11,11 +11,8 @@
 #include "omniplan/core/map_io.hpp"
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
-#include "omniplan/dynamics/file_io.hpp"
-#include "omniplan/dynamics/simulate.hpp"
 #include "omniplan/dynamics/vehicle_io.hpp"
-#include "omniplan/profile/circle_profile.hpp"
-#include "omniplan/report/profile_report.hpp"
+#include "omniplan/planner/profile_jobs.hpp"
 
 namespace omniplan::cli {
 namespace {
@@ -114,18 +111,6 @@ void printAnalysis(const CircleAnalysis& a, const std::string& vehicle_name) {
                  "rate (it is above the lap-wide limit)\n";
 }
 
-// verifyProfile, with a profile too long to replay (more samples or steps than allowed)
-// refused as out of the options' range.
-ProfileVerification replayChecked(const Vehicle& vehicle, const ProfileLimits& limits,
-                                  const SpeedProfile& profile) {
-  try {
-    return verifyProfile(vehicle, limits, profile);
-  } catch (const SimulationError& e) {
-    throw InputError("--radius", "the profile takes " + fmt::format("{:.6g}", profile.duration()) +
-                                     " s, too long to verify by replay (" + e.what() + ")");
-  }
-}
-
 int runCircle(const CircleOptions& o) {
   namespace ranges = input_ranges;
   // Ranges that keep every grid and run finite (docs/formats.md §9).
@@ -142,72 +127,36 @@ int runCircle(const CircleOptions& o) {
   if (!(o.uniform_accel > 0 && o.uniform_accel <= 1000))
     throw InputError("--uniform-accel", "must be in (0, 1000] rev/s^2");
   ranges::inRange(o.knot_interval, 1e-5, 0.1, "--knot-interval", "s");
-  checkOutputPath(o.out, "--out");  // before the work, so that a failed run replaces nothing
-  checkOutputPath(o.report, "--report");
+  const ProfileJobOutputs outputs{o.out, o.report};
+  checkProfileJobOutputs(outputs);  // before the work, so that a failed run replaces nothing
 
   const std::string vehicle_file =
       o.vehicle.empty() ? defaultMapDir() + "/vehicles/paper_symmetric.json" : o.vehicle;
   const Vehicle vehicle = loadVehicle(vehicle_file);
   ranges::reactionMargin(o.margin, vehicle, "--margin");
-  CircleSpec spec;
-  spec.radius = o.radius;
-  spec.clockwise = o.direction == "cw";
-  spec.heading = o.heading == "tangent" ? CircleHeading::Tangent : CircleHeading::Fixed;
-  spec.course_angle = o.course_angle;
-  ProfileLimits limits;
-  limits.voltage_limit = o.voltage_limit;
-  limits.reaction_margin = o.margin;
-  limits.friction = o.friction;
-  CircleAnalysisOptions analysis_options;
-  analysis_options.uniform_accel = 2 * kPi * o.uniform_accel;
-  const CircleAnalysis analysis = [&] {
-    try {
-      return analyzeCircle(vehicle, spec, limits, analysis_options);
-    } catch (const SimulationError& e) {  // a speed-up too slow to run in time
-      throw InputError("--radius", std::string(e.what()) + ": too slow to analyse");
-    }
-  }();
-  if (analysis.status != ProfileStatus::kSolved) {
-    std::cerr << "omniplan circle: " << analysis.message << "\n";
-    return kNoSolution;
+  CircleJobInput input;
+  input.spec.radius = o.radius;
+  input.spec.clockwise = o.direction == "cw";
+  input.spec.heading = o.heading == "tangent" ? CircleHeading::Tangent : CircleHeading::Fixed;
+  input.spec.course_angle = o.course_angle;
+  input.limits.voltage_limit = o.voltage_limit;
+  input.limits.reaction_margin = o.margin;
+  input.limits.friction = o.friction;
+  input.analysis.uniform_accel = 2 * kPi * o.uniform_accel;
+  input.laps = o.laps;
+  input.lap_options.samples_per_lap = o.samples;
+  input.lap_options.knot_interval = o.knot_interval;
+  input.outputs = outputs;
+  const CircleJobResult r = circleJob(vehicle, input);
+  if (r.status != ProfileJobStatus::kVerified) {
+    std::cerr << "omniplan circle: " << r.message << "\n";
+    return r.status == ProfileJobStatus::kNoProfile ? kNoSolution : kVerificationFailed;
   }
-
-  // Every profile output is verified by re-simulating its voltages: the speed-up too.
-  const ProfileVerification speedup_check = replayChecked(vehicle, limits, analysis.speedup);
-  std::optional<LapProfile> laps;
-  std::optional<ProfileVerification> check;
-  if (o.laps) {
-    LapProfileOptions lap_options;
-    lap_options.samples_per_lap = o.samples;
-    lap_options.knot_interval = o.knot_interval;
-    laps = minimumTimeLaps(vehicle, spec, limits, *o.laps, lap_options);
-    if (laps->status != ProfileStatus::kSolved) {
-      std::cerr << "omniplan circle: " << laps->message << "\n";
-      return kNoSolution;
-    }
-    check = replayChecked(vehicle, limits, laps->profile);
-  }
-  nlohmann::json j =
-      circleToJson(analysis, speedup_check, laps ? &*laps : nullptr, check ? &*check : nullptr);
-  j["vehicle"] = vehicle.params().name;
-  if (o.laps) j["laps"] = *o.laps;
-  // Only verified profiles are output.
-  for (const ProfileVerification* c : std::initializer_list<const ProfileVerification*>{
-           &speedup_check, check ? &*check : nullptr}) {
-    if (!c || c->passed) continue;
-    std::cerr << "omniplan circle: the " << (c == &speedup_check ? "speed-up" : "lap")
-              << " profile failed verification by re-simulation (min N - eps = "
-              << c->min_reaction_margin << " N, max |U| = " << c->max_voltage
-              << " V); nothing was written\n";
-    return kVerificationFailed;
-  }
-
-  if (!o.out.empty()) writeFileAtomically(o.out, j.dump(1) + "\n", "--out");
-  if (!o.report.empty())
-    writeFileAtomically(o.report,
-                        circleReportSvg(analysis, vehicle.params().name, laps ? &*laps : nullptr,
-                                        check ? &*check : nullptr),
-                        "--report");
+  const CircleAnalysis& analysis = r.analysis;
+  const ProfileVerification& speedup_check = *r.speedup_check;
+  const std::optional<LapProfile>& laps = r.laps;
+  const std::optional<ProfileVerification>& check = r.lap_check;
+  const nlohmann::json& j = r.json;
   if (o.json) {
     std::cout << j.dump(1) << "\n";
   } else {

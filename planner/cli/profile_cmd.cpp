@@ -9,10 +9,7 @@
 #include "commands.hpp"
 #include "omniplan/constraints/input_ranges.hpp"
 #include "omniplan/dynamics/error.hpp"
-#include "omniplan/dynamics/file_io.hpp"
-#include "omniplan/profile/path_profile_io.hpp"
-#include "omniplan/profile/verified_profile.hpp"
-#include "omniplan/report/profile_report.hpp"
+#include "omniplan/planner/profile_jobs.hpp"
 
 namespace omniplan::cli {
 namespace {
@@ -37,8 +34,8 @@ int runProfile(const ProfileOptions& o) {
                                      {&o.max_acceleration, "--max-acceleration"},
                                      {&o.max_yaw_acceleration, "--max-yaw-acceleration"}})
     if (*option) ranges::motionCap(**option, name);
-  checkOutputPath(o.out, "--out");  // before the work, so that a failed run replaces nothing
-  checkOutputPath(o.report, "--report");
+  const ProfileJobOutputs outputs{o.out, o.report};
+  checkProfileJobOutputs(outputs);  // before the work, so that a failed run replaces nothing
   PathProblem problem = loadPathProblem(o.file);
   if (o.voltage_limit) problem.limits.voltage_limit = *o.voltage_limit;
   if (o.margin)
@@ -52,51 +49,16 @@ int runProfile(const ProfileOptions& o) {
   problem.limits.max_yaw_acceleration =
       o.max_yaw_acceleration ? o.max_yaw_acceleration : problem.limits.max_yaw_acceleration;
   const Vehicle& vehicle = *problem.vehicle;
-  const Path path = Path::fromPoses(problem.samples, problem.closed, vehicle.lambda(),
-                                    problem.from_trajectory ? "trajectory.states" : "path.samples");
-  const VerifiedPathProfile verified = solveVerifiedPathProfile(
-      vehicle, path, problem.limits, problem.from_trajectory ? "trajectory" : "path");
-  const ProfileResult& solved = verified.solved;
-  if (solved.status != ProfileStatus::kSolved) {
-    std::cerr << "omniplan profile: " << solved.message << "\n";
-    return kNoSolution;
+  const ProfileJobResult r = profileJob(problem, outputs);
+  if (r.status != ProfileJobStatus::kVerified) {
+    std::cerr << "omniplan profile: " << r.message << "\n";
+    return r.status == ProfileJobStatus::kNoProfile ? kNoSolution : kVerificationFailed;
   }
-  const SpeedProfile& profile = solved.profile;
+  const Path& path = *r.path;
+  const VerifiedPathProfile& verified = r.verified;
+  const SpeedProfile& profile = verified.solved.profile;
   const ProfileVerification& check = verified.check;
-  if (!check.passed) {
-    std::cerr
-        << "omniplan profile: the profile failed verification by re-simulation (min N - eps = "
-        << check.min_reaction_margin << " N, max |U| = " << check.max_voltage << " V"
-        << (check.motion_limits_held ? "" : ", a motion limit exceeded")
-        << "); nothing was written\n";
-    return kVerificationFailed;
-  }
-  // Time share of each binding constraint (by knot intervals).
-  std::map<std::string, double> binding;
-  for (std::size_t k = 0; k + 1 < profile.t.size(); ++k)
-    binding[profile.active[k] >= 0 ? verified.constraint_names[profile.active[k]] : "none"] +=
-        profile.t[k + 1] - profile.t[k];
-
-  nlohmann::json j = {{"name", problem.name},
-                      {"vehicle", vehicle.params().name},
-                      {"samples", path.size()},
-                      {"closed", problem.closed},
-                      {"length", path.length()},
-                      {"limits", limitsToJson(problem.limits)},
-                      {"method", "discrete reachability"},
-                      {"min_time", profile.duration()},
-                      {"peak_rate", *std::max_element(profile.rate.begin(), profile.rate.end())},
-                      {"binding_time", binding},
-                      {"profile", speedProfileToJson(profile)},
-                      {"verification", verificationToJson(check)},
-                      {"reaction_margin_added", verified.margin_added}};
-  if (!o.out.empty()) writeFileAtomically(o.out, j.dump(1) + "\n", "--out");
-  if (!o.report.empty())
-    writeFileAtomically(o.report,
-                        pathProfileReportSvg("Time-optimal speed profile: " + problem.name + " (" +
-                                                 vehicle.params().name + ")",
-                                             path, profile, problem.limits, check),
-                        "--report");
+  const nlohmann::json& j = r.json;
   if (o.json) {
     std::cout << j.dump(1) << "\n";
     return kOk;
@@ -124,7 +86,7 @@ int runProfile(const ProfileOptions& o) {
         "between knots (%d solves)\n",
         verified.margin_added, verified.attempts);
   std::printf("binding constraint, share of the time:\n");
-  for (const auto& [name, time] : binding)
+  for (const auto& [name, time] : r.binding_time)
     std::printf("  %-18s %5.1f %%\n", name.c_str(), 100 * time / profile.duration());
   std::printf("replay of its voltages (%s, %zu checks at 1 ms): PASSED\n", check.control.c_str(),
               check.checks);

@@ -1,2 +1,2 @@
 omniplan_stage_library(planner PUBLIC omniplan::core omniplan::kinodynamic omniplan::collocation
-                       omniplan::report)
+                       omniplan::report PRIVATE fmt::fmt)
