@@ -36,7 +36,7 @@ double reactionMargin(double eps, const Vehicle& vehicle, const std::string& fie
   return eps;
 }
 
-double positiveNumber(double x, const std::string& field, const std::string& unit) {
+double positiveNumber(double x, const InputField& field, const std::string& unit) {
   if (!(x > 0 && std::isfinite(x)))
     throw InputError(field, "must be a positive number" + (unit.empty() ? "" : " of " + unit));
   return x;

@@ -147,8 +147,10 @@ ClosedLoopRun runClosedLoop(const Map& map, const Trajectory& tr,
 ClosedLoopReport verifyClosedLoop(const Map& map, const Trajectory& tr,
                                   const std::vector<VehicleCase>& cases,
                                   const ClosedLoopOptions& options) {
-  input_ranges::positiveNumber(options.tracking_tolerance, "--tracking-tolerance", "metres");
-  if (!options.initial_error.allFinite()) throw InputError("--initial-error", "must be finite");
+  input_ranges::positiveNumber(options.tracking_tolerance, InputField::option("tracking_tolerance"),
+                               "metres");
+  if (!options.initial_error.allFinite())
+    throw InputError::option("initial_error", "must be finite");
   ClosedLoopReport report;
   report.options = options;
   report.reaction_margin = map.limits.reaction_margin;

@@ -97,7 +97,7 @@ void takeTrajectory(PlanResult& result, const PlanOptions& o, const RouteCandida
   result.verification = *c.search_verification;
   // The first refinement that ran and failed says why none is kept.
   for (const RouteCandidate& other : result.candidates)
-    if (other.refinement && !other.refinement->success) {
+    if (other.refinement && !other.refinement->success()) {
       const RefinementResult& failed = *other.refinement;
       result.warning = "refinement failed (" + failed.ipopt_status +
                        (failed.message.empty() ? "" : ": " + failed.message) +

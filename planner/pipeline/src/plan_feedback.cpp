@@ -34,7 +34,7 @@ std::string marginsText(const ClosedLoopRetightening& r) {
 std::optional<RobustnessReport> checkRefinement(const Map& map, const PlanOptions& options,
                                                 RefinementResult& refinement,
                                                 const RetighteningMargins& applied) {
-  if (map.uncertainty.empty() || !refinement.success || !refinement.verification.passed)
+  if (map.uncertainty.empty() || !refinement.success() || !refinement.verification.passed)
     return std::nullopt;
   Trajectory tr = refinement.trajectory;
   withFeedback(map, options, tr);

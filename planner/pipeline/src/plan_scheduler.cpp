@@ -237,9 +237,7 @@ void CandidateScheduler::screen(RouteCandidate& candidate) {
   options.progress = nullptr;
   const RefinementResult coarse = refineTrajectory(map_, routeOf(candidate), options);
   candidate.screened = true;
-  if (!coarse.rounds.empty() &&
-      (coarse.rounds.front().ipopt_status == "Solve_Succeeded" ||
-       coarse.rounds.front().ipopt_status == "Solved_To_Acceptable_Level"))
+  if (!coarse.rounds.empty() && coarse.rounds.front().status == SolveStatus::kConverged)
     candidate.screen_duration = coarse.rounds.front().duration;
 }
 

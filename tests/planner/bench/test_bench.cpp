@@ -73,7 +73,8 @@ TEST_CASE("parseShard accepts I/N and names --shard otherwise", "[bench]") {
       parseShard(bad);
       FAIL("accepted");
     } catch (const InputError& e) {
-      CHECK(std::string(e.what()).rfind("--shard: ", 0) == 0);
+      CHECK(std::string(e.what()).rfind("shard: ", 0) == 0);
+      CHECK(e.kind() == InputError::Kind::kOption);
     }
   }
 }
@@ -299,7 +300,7 @@ PlanResult planResult() {
   r.search_verification->passed = true;
   r.search_verification->min_reaction_margin = 0.125;
   RefinementResult& refined = r.refinement.emplace();
-  refined.success = true;
+  refined.status = RefinementStatus::kVerified;
   refined.ipopt_status = "Solve_Succeeded";
   refined.solve_time = 4.5;
   refined.iterations = 80;
@@ -383,7 +384,7 @@ TEST_CASE("recordFromProcess takes every field the log needs from plan --json", 
   }
   SECTION("the refinement failed: its status and reason, no refined numbers") {
     PlanResult kept = planResult();
-    kept.refinement->success = false;
+    kept.refinement->status = RefinementStatus::kIterationLimit;
     kept.refinement->ipopt_status = "Maximum_Iterations_Exceeded";
     kept.refinement->message = "Ipopt failed: Maximum_Iterations_Exceeded";
     kept.refinement->solve_time = 7.5;
@@ -433,10 +434,10 @@ TEST_CASE("validate takes planner names as plan does, and names --planners", "[b
     FAIL("no error");
   } catch (const InputError& e) {
     CHECK(std::string(e.what()) ==
-          "--planners: unknown planner 'RRTstar' (SST, RRT, KPIECE1, EST, PDST)");
+          "planners: unknown planner 'RRTstar' (SST, RRT, KPIECE1, EST, PDST)");
   }
   options.planners = {"SST", "sst"};
-  CHECK_THROWS_WITH(validate(options), "--planners: 'sst' given twice");
+  CHECK_THROWS_WITH(validate(options), "planners: 'sst' given twice");
 }
 
 TEST_CASE("planCommand: summary on stdout, no report, no progress, the plan arguments last",

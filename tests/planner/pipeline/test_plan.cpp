@@ -50,8 +50,8 @@ void requireNoLimitReached(const PlanResult& r) {
     if (candidate.refinement->coarse_start) solves.push_back(*candidate.refinement->coarse_start);
     for (const RefinementRound& solve : solves) {
       INFO("K = " << solve.intervals << ": " << solve.ipopt_status);
-      CHECK(solve.ipopt_status != "Maximum_CpuTime_Exceeded");
-      CHECK(solve.ipopt_status != "Maximum_Iterations_Exceeded");
+      CHECK(solve.status != SolveStatus::kTimeLimit);
+      CHECK(solve.status != SolveStatus::kIterationLimit);
     }
   }
 }
@@ -99,7 +99,7 @@ TEST_CASE("planTrajectory: search, verify, refine, and the refined trajectory ke
   CHECK(r.search_verification->passed);
   CHECK(r.search.trajectory.verification.at("passed") == true);
   REQUIRE(r.refinement);
-  CHECK(r.refinement->success);
+  CHECK(r.refinement->success());
   CHECK(r.trajectory.stage == "refined");
   CHECK(r.verification.passed);
   CHECK(r.trajectory.duration() < r.search.trajectory.duration());
@@ -157,7 +157,7 @@ TEST_CASE("planTrajectory: a failed verification and no solution are statuses", 
 
   PlanOptions bad = budget;
   bad.intervals = 1;
-  CHECK_THROWS_WITH(planTrajectory(walled, bad), "--nodes: must be at least 2");
+  CHECK_THROWS_WITH(planTrajectory(walled, bad), "intervals: must be at least 2");
   bad = budget;
   bad.planner = "RRTstar";
   CHECK_THROWS_AS(planTrajectory(walled, bad), InputError);
@@ -197,11 +197,11 @@ TEST_CASE("writePlanOutputs writes a verified result only, checkPlanOutputs refu
 
   // A regular file used as a folder, and a folder used as a file.
   const std::string not_a_folder = outputs.trajectory_file + "/x.json";
-  CHECK_THROWS_WITH(checkPlanOutputs({not_a_folder, ""}), "--out: cannot write '" + not_a_folder +
-                                                              "': '" + outputs.trajectory_file +
-                                                              "' is not a folder");
+  CHECK_THROWS_WITH(checkPlanOutputs({not_a_folder, ""}),
+                    "trajectory_file: cannot write '" + not_a_folder + "': '" +
+                        outputs.trajectory_file + "' is not a folder");
   CHECK_THROWS_WITH(checkPlanOutputs({"", (dir / "sub").string()}),
-                    "--report: cannot write '" + (dir / "sub").string() + "': it is a folder");
+                    "report_file: cannot write '" + (dir / "sub").string() + "': it is a folder");
   CHECK_NOTHROW(checkPlanOutputs({"", ""}));
   fs::remove_all(dir);
 }
@@ -261,7 +261,7 @@ TEST_CASE("readPlanSummary reads what toJson writes (plan --json)", "[pipeline][
   }
   SECTION("the refinement failed: its status and reason, the search's trajectory kept") {
     PlanResult r = refinedRun();
-    r.refinement->success = false;
+    r.refinement->status = RefinementStatus::kIterationLimit;
     r.refinement->ipopt_status = "Maximum_Iterations_Exceeded";
     r.refinement->message = "Ipopt failed: Maximum_Iterations_Exceeded";
     r.trajectory = r.search.trajectory;

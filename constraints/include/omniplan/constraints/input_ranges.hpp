@@ -7,6 +7,7 @@
 #include <string>
 
 #include "omniplan/constraints/motion_limits.hpp"
+#include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/json_fields.hpp"
 #include "omniplan/dynamics/vehicle.hpp"
 
@@ -30,7 +31,7 @@ double reactionMargin(double eps, const Vehicle& vehicle, const std::string& fie
 
 // x when positive and finite, else InputError(field, "must be a positive number"), with
 // " of <unit>" when a unit is given ("must be a positive number of metres").
-double positiveNumber(double x, const std::string& field, const std::string& unit = "");
+double positiveNumber(double x, const InputField& field, const std::string& unit = "");
 // A motion cap (max_speed, max_yaw_rate, ...): positiveNumber. Map, path, profile options and the
 // profile's constraint set all check through this one.
 double motionCap(double cap, const std::string& field);

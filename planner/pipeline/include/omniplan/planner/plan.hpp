@@ -135,7 +135,7 @@ struct RouteCandidate {
   bool chosen = false;                               // its trajectory is the result's
   // The refinement ran and its trajectory passed dense verification (RefinementResult::success
   // means both); keepsRefinement in plan.cpp adds the robust checks.
-  bool refined() const { return refinement && refinement->success; }
+  bool refined() const { return refinement && refinement->success(); }
 };
 
 // Why a refined candidate is no answer under an uncertainty block: its open-loop corner check or
@@ -165,7 +165,7 @@ struct PlanResult {
 // one. planTrajectory checks them itself.
 void validate(const PlanOptions& options);
 
-// "exact" / "ball" and back (InputError("--condition", ...) for anything else).
+// "exact" / "ball" and back (InputError::option("condition", ...) for anything else).
 ReactionConstraintKind reactionConstraintFromName(const std::string& name);
 std::string reactionConstraintName(ReactionConstraintKind kind);
 
@@ -193,8 +193,9 @@ struct PlanOutputs {
   std::string report_file;      // the SVG report (docs/planning.md §6), as `--report`
 };
 
-// Before the search: InputError("--out" / "--report", "cannot write '<path>': ...") when a path is
-// a folder, or a folder on its way is not one (a regular file used as a folder) or not writable.
+// Before the search: InputError::option("trajectory_file" / "report_file", "cannot write
+// '<path>': ...") when a path is a folder, or a folder on its way is not one (a regular file used
+// as a folder) or not writable.
 // Creates nothing.
 void checkPlanOutputs(const PlanOutputs& outputs);
 
