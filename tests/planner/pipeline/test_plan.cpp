@@ -120,7 +120,7 @@ TEST_CASE("planTrajectory is deterministic for a fixed seed", "[pipeline]") {
   requireNoLimitReached(refinedRun());
   requireNoLimitReached(again);
   REQUIRE(again.refinement);
-  REQUIRE(again.refinement->success);
+  REQUIRE(again.refinement->success());
   CHECK(withoutTimes(again.trajectory) == withoutTimes(refinedRun().trajectory));
   CHECK(withoutTimes(again.search.trajectory) == withoutTimes(refinedRun().search.trajectory));
   PlanOptions other = quickOptions();
