@@ -179,15 +179,10 @@ BenchmarkResult mergeLogs(const std::vector<std::string>& logs, const std::strin
   return result;
 }
 
-BenchmarkResult runBenchmark(
-    const BenchmarkOptions& options_in, const std::string& executable,
-    const std::function<void(const RunRecord&, std::size_t, std::size_t)>& on_run) {
-  BenchmarkOptions options = options_in;
-  validate(options);
-  for (auto& p : options.planners) p = benchPlannerName(p);
+namespace {
 
-  // Every map is loaded (and so validated) before the first run starts.
-  BenchmarkResult result;
+// Every map loaded (and so validated) before the first run starts, one experiment each.
+std::vector<Experiment> loadExperiments(const BenchmarkOptions& options) {
   std::vector<Experiment> experiments;
   std::map<std::string, std::string> file_of_name;
   for (std::size_t i = 0; i < options.maps.size(); ++i) {
@@ -203,6 +198,70 @@ BenchmarkResult runBenchmark(
     file_of_name[e.name] = file;
     experiments.push_back(e);
   }
+  return experiments;
+}
+
+// A temporary folder for the runs' trajectory files, removed with everything in it.
+class ScratchFolder {
+ public:
+  ScratchFolder() {
+    std::string pattern = (fs::temp_directory_path() / "omniplan_bench_XXXXXX").string();
+    if (!::mkdtemp(pattern.data())) throw std::runtime_error("cannot create a temporary folder");
+    path_ = pattern;
+  }
+  ~ScratchFolder() {
+    std::error_code ignored;
+    fs::remove_all(path_, ignored);
+  }
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+// The log header every experiment of a benchmark shares, and each one's setup text.
+std::vector<LoggedExperiment> loggedExperiments(const std::vector<Experiment>& experiments,
+                                                const BenchmarkOptions& options, double watchdog,
+                                                const std::string& start_time, double total_time) {
+  LogHeader header;
+  header.host = hostName();
+  header.start_time = start_time;
+  header.cpu_info = machineInfo();
+  header.time_limit = options.time_limit;
+  header.runs_per_planner = options.runs;
+  header.total_time = total_time;
+  header.plan_arguments = joined(options.plan_arguments, " ");
+  header.shard = options.shard;
+  std::vector<LoggedExperiment> logged;
+  for (const auto& e : experiments) {
+    std::ostringstream setup;
+    setup << "omniplan " << version() << " bench\n"
+          << "command: " << options.command_line << "\n"
+          << "map: " << e.map_file << "\n"
+          << "planners: " << joined(options.planners, ",") << "\n"
+          << "runs: seeds 1.." << options.runs << ", shard " << options.shard.index << "/"
+          << options.shard.count << ", " << options.jobs << " in parallel\n"
+          << "time limit: " << options.time_limit << " s (planner); watchdog " << watchdog
+          << " s per run\n"
+          << "plan arguments: " << header.plan_arguments << "\n";
+    header.setup = setup.str();
+    logged.push_back({e, header});
+  }
+  return logged;
+}
+
+}  // namespace
+
+BenchmarkResult runBenchmark(
+    const BenchmarkOptions& options_in, const std::string& executable,
+    const std::function<void(const RunRecord&, std::size_t, std::size_t)>& on_run) {
+  BenchmarkOptions options = options_in;
+  validate(options);
+  for (auto& p : options.planners) p = benchPlannerName(p);
+  BenchmarkResult result;
+  std::vector<Experiment> experiments = loadExperiments(options);
   std::vector<std::string> names;
   for (const Experiment& e : experiments) names.push_back(e.name);
   checkResultPaths(names, options.out);
@@ -212,22 +271,11 @@ BenchmarkResult runBenchmark(
   const double watchdog = options.watchdog > 0
                               ? options.watchdog
                               : options.time_limit + kRefinementAllowance + kWatchdogSlack;
-
-  std::string pattern = (fs::temp_directory_path() / "omniplan_bench_XXXXXX").string();
-  if (!::mkdtemp(pattern.data())) throw std::runtime_error("cannot create a temporary folder");
-  const fs::path scratch = pattern;
-  struct RemoveScratch {
-    fs::path path;
-    ~RemoveScratch() {
-      std::error_code ignored;
-      fs::remove_all(path, ignored);
-    }
-  } remove_scratch{scratch};
-
+  const ScratchFolder scratch;
   std::vector<ProcessJob> jobs;
   std::vector<std::string> trajectory_files;
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    trajectory_files.push_back((scratch / ("run" + std::to_string(i) + ".json")).string());
+    trajectory_files.push_back((scratch.path() / ("run" + std::to_string(i) + ".json")).string());
     jobs.push_back({planCommand(executable, experiments[runs[i].map].map_file, runs[i], options,
                                 trajectory_files.back()),
                     watchdog});
@@ -253,31 +301,9 @@ BenchmarkResult runBenchmark(
       },
       environment);
   result.runs = runs.size();
-
-  LogHeader header;
-  header.host = hostName();
-  header.start_time = start_time;
-  header.cpu_info = machineInfo();
-  header.time_limit = options.time_limit;
-  header.runs_per_planner = options.runs;
-  header.total_time =
+  const double total_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  header.plan_arguments = joined(options.plan_arguments, " ");
-  header.shard = options.shard;
-  for (const auto& e : experiments) {
-    std::ostringstream setup;
-    setup << "omniplan " << version() << " bench\n"
-          << "command: " << options.command_line << "\n"
-          << "map: " << e.map_file << "\n"
-          << "planners: " << joined(options.planners, ",") << "\n"
-          << "runs: seeds 1.." << options.runs << ", shard " << options.shard.index << "/"
-          << options.shard.count << ", " << options.jobs << " in parallel\n"
-          << "time limit: " << options.time_limit << " s (planner); watchdog " << watchdog
-          << " s per run\n"
-          << "plan arguments: " << header.plan_arguments << "\n";
-    header.setup = setup.str();
-    result.experiments.push_back({e, header});
-  }
+  result.experiments = loggedExperiments(experiments, options, watchdog, start_time, total_time);
   result.files = writeResults(result.experiments, options.out);
   return result;
 }

@@ -374,6 +374,119 @@ std::string multiline(LineReader& r) {
   }
 }
 
+// "<n> experiment properties" and the n lines after it (map_file, shard_index, shard_count are
+// read; the others skipped); `line` is then the "Running on" line.
+void readExperimentProperties(LineReader& r, std::string& line, LoggedExperiment& x) {
+  const int n = leadingCount(r, line, "experiment properties");
+  for (int i = 0; i < n; ++i) {
+    line = r.require("an experiment property");
+    const auto eq = line.find(" = ");
+    const auto name =
+        eq == std::string::npos ? decltype(tokens(line))() : tokens(line.substr(0, eq));
+    if (name.empty()) r.fail("expected '<name> <TYPE> = <value>'");  // also " = x"
+    const std::string key = name.front(), value = line.substr(eq + 3);
+    try {
+      if (key == "map_file") x.experiment.map_file = value == "-" ? "" : value;
+      if (key == "shard_index") x.header.shard.index = static_cast<int>(readInteger(value, 1));
+      if (key == "shard_count") x.header.shard.count = static_cast<int>(readInteger(value, 1));
+    } catch (const std::exception& e) {
+      r.fail(e.what());
+    }
+  }
+  line = r.require("Running on");
+}
+
+// From "Running on" to "seconds spent to collect the data"; `line` is then the line after it.
+void readRunHeader(LineReader& r, std::string& line, LoggedExperiment& x) {
+  x.header.host = afterPrefix(r, line, "Running on ");
+  x.header.start_time = afterPrefix(r, r.require("Starting at"), "Starting at ");
+  if (r.require("<<<|") != "<<<|") r.fail("expected '<<<|' (the setup)");
+  x.header.setup = multiline(r);
+  line = r.require("the random seed");
+  if (line == "<<<|") {
+    x.header.cpu_info = multiline(r);
+    line = r.require("the random seed");
+  }
+  if (!endsWith(line, " is the random seed")) r.fail("expected '<seed> is the random seed'");
+  x.header.time_limit = leadingNumber(r, r.require("seconds per run"), "seconds per run");
+  leadingNumber(r, r.require("MB per run"), "MB per run");
+  line = r.require("runs per planner");
+  if (endsWith(line, " runs per planner")) {
+    x.header.runs_per_planner = leadingCount(r, line, "runs per planner");
+    line = r.require("seconds spent to collect the data");
+  }
+  x.header.total_time = leadingNumber(r, line, "seconds spent to collect the data");
+  line = r.require("planners");
+}
+
+// The "<n> enum types" block when `line` starts it; `line` is then the "planners" line.
+EnumLists readEnums(LineReader& r, std::string& line) {
+  EnumLists enums;
+  if (tokens(line).size() >= 2 && tokens(line)[1] == "enum") {
+    const int n = leadingCount(r, line, tokens(line).back());
+    for (int i = 0; i < n; ++i) {
+      std::istringstream fields(r.require("an enum"));
+      std::string name, value;
+      std::getline(fields, name, '|');
+      auto& list = enums[name];
+      while (std::getline(fields, value, '|')) list.push_back(value);
+    }
+    line = r.require("planners");
+  }
+  return enums;
+}
+
+// The run lines of one planner, in the order of `columns` (null: a column not read).
+void readRuns(LineReader& r, const std::string& planner, std::size_t map,
+              const std::vector<const RunProperty*>& columns, const EnumLists& enums,
+              LoggedExperiment& x) {
+  const int runs = leadingCount(r, r.require("runs"), "runs");
+  for (int i = 0; i < runs; ++i) {
+    const std::string line = r.require("a run");
+    RunRecord record;
+    record.planner = planner;
+    record.map = map;
+    std::size_t start = 0;
+    for (const RunProperty* column : columns) {
+      const auto end = line.find("; ", start);
+      if (end == std::string::npos) r.fail("a run with fewer values than properties");
+      try {
+        if (column) column->set(record, line.substr(start, end - start), enums);
+      } catch (const std::exception& e) {
+        r.fail(std::string(column->name) + ": " + e.what());
+      }
+      start = end + 2;
+    }
+    if (record.outcome != Outcome::Verified) record.message = outcomeName(record.outcome);
+    x.experiment.runs.push_back(record);
+  }
+}
+
+// One planner's block: its name, common properties, run properties, runs and the closing '.'.
+void readPlanner(LineReader& r, std::size_t map, const EnumLists& enums, LoggedExperiment& x) {
+  std::string planner = r.require("a planner name");
+  if (planner.rfind("control_", 0) == 0) planner = planner.substr(8);
+  x.experiment.planners.push_back(planner);
+  const int common = leadingCount(r, r.require("common properties"), "common properties");
+  for (int i = 0; i < common; ++i) {
+    const std::string line = r.require("a common property");
+    if (line.rfind("plan_arguments = ", 0) == 0) x.header.plan_arguments = line.substr(17);
+    if (line == "plan_arguments =") x.header.plan_arguments.clear();
+  }
+  const int count =
+      leadingCount(r, r.require("properties for each run"), "properties for each run");
+  std::vector<const RunProperty*> columns;
+  for (int i = 0; i < count; ++i) {
+    const std::string line = r.require("a run property");
+    const RunProperty* known = nullptr;
+    for (const auto& property : kRunProperties)
+      if (line == property.name) known = &property;
+    columns.push_back(known);  // unknown columns are skipped
+  }
+  readRuns(r, planner, map, columns, enums, x);
+  if (r.require("'.'") != ".") r.fail("expected '.' after the runs (progress data is not read)");
+}
+
 }  // namespace
 
 std::vector<LoggedExperiment> readOmplLog(std::istream& in, const std::string& source) {
@@ -386,100 +499,11 @@ std::vector<LoggedExperiment> readOmplLog(std::istream& in, const std::string& s
     if (isVersionLine(r, line)) line = r.require("Experiment");
     x.experiment.name = afterPrefix(r, line, "Experiment ");
     line = r.require("Running on");
-    if (endsWith(line, " experiment properties")) {
-      const int n = leadingCount(r, line, "experiment properties");
-      for (int i = 0; i < n; ++i) {
-        line = r.require("an experiment property");
-        const auto eq = line.find(" = ");
-        const auto name =
-            eq == std::string::npos ? decltype(tokens(line))() : tokens(line.substr(0, eq));
-        if (name.empty()) r.fail("expected '<name> <TYPE> = <value>'");  // also " = x"
-        const std::string key = name.front(), value = line.substr(eq + 3);
-        try {
-          if (key == "map_file") x.experiment.map_file = value == "-" ? "" : value;
-          if (key == "shard_index") x.header.shard.index = static_cast<int>(readInteger(value, 1));
-          if (key == "shard_count") x.header.shard.count = static_cast<int>(readInteger(value, 1));
-        } catch (const std::exception& e) {
-          r.fail(e.what());
-        }
-      }
-      line = r.require("Running on");
-    }
-    x.header.host = afterPrefix(r, line, "Running on ");
-    x.header.start_time = afterPrefix(r, r.require("Starting at"), "Starting at ");
-    if (r.require("<<<|") != "<<<|") r.fail("expected '<<<|' (the setup)");
-    x.header.setup = multiline(r);
-    line = r.require("the random seed");
-    if (line == "<<<|") {
-      x.header.cpu_info = multiline(r);
-      line = r.require("the random seed");
-    }
-    if (!endsWith(line, " is the random seed")) r.fail("expected '<seed> is the random seed'");
-    x.header.time_limit = leadingNumber(r, r.require("seconds per run"), "seconds per run");
-    leadingNumber(r, r.require("MB per run"), "MB per run");
-    line = r.require("runs per planner");
-    if (endsWith(line, " runs per planner")) {
-      x.header.runs_per_planner = leadingCount(r, line, "runs per planner");
-      line = r.require("seconds spent to collect the data");
-    }
-    x.header.total_time = leadingNumber(r, line, "seconds spent to collect the data");
-    line = r.require("planners");
-    EnumLists enums;
-    if (tokens(line).size() >= 2 && tokens(line)[1] == "enum") {
-      const int n = leadingCount(r, line, tokens(line).back());
-      for (int i = 0; i < n; ++i) {
-        std::istringstream fields(r.require("an enum"));
-        std::string name, value;
-        std::getline(fields, name, '|');
-        auto& list = enums[name];
-        while (std::getline(fields, value, '|')) list.push_back(value);
-      }
-      line = r.require("planners");
-    }
+    if (endsWith(line, " experiment properties")) readExperimentProperties(r, line, x);
+    readRunHeader(r, line, x);
+    const EnumLists enums = readEnums(r, line);
     const int planners = leadingCount(r, line, "planners");
-    for (int p = 0; p < planners; ++p) {
-      std::string planner = r.require("a planner name");
-      if (planner.rfind("control_", 0) == 0) planner = planner.substr(8);
-      x.experiment.planners.push_back(planner);
-      const int common = leadingCount(r, r.require("common properties"), "common properties");
-      for (int i = 0; i < common; ++i) {
-        line = r.require("a common property");
-        if (line.rfind("plan_arguments = ", 0) == 0) x.header.plan_arguments = line.substr(17);
-        if (line == "plan_arguments =") x.header.plan_arguments.clear();
-      }
-      const int count =
-          leadingCount(r, r.require("properties for each run"), "properties for each run");
-      std::vector<const RunProperty*> columns;
-      for (int i = 0; i < count; ++i) {
-        line = r.require("a run property");
-        const RunProperty* known = nullptr;
-        for (const auto& property : kRunProperties)
-          if (line == property.name) known = &property;
-        columns.push_back(known);  // unknown columns are skipped
-      }
-      const int runs = leadingCount(r, r.require("runs"), "runs");
-      for (int i = 0; i < runs; ++i) {
-        line = r.require("a run");
-        RunRecord record;
-        record.planner = planner;
-        record.map = result.size();
-        std::size_t start = 0;
-        for (const RunProperty* column : columns) {
-          const auto end = line.find("; ", start);
-          if (end == std::string::npos) r.fail("a run with fewer values than properties");
-          try {
-            if (column) column->set(record, line.substr(start, end - start), enums);
-          } catch (const std::exception& e) {
-            r.fail(std::string(column->name) + ": " + e.what());
-          }
-          start = end + 2;
-        }
-        if (record.outcome != Outcome::Verified) record.message = outcomeName(record.outcome);
-        x.experiment.runs.push_back(record);
-      }
-      if (r.require("'.'") != ".")
-        r.fail("expected '.' after the runs (progress data is not read)");
-    }
+    for (int p = 0; p < planners; ++p) readPlanner(r, result.size(), enums, x);
     result.push_back(std::move(x));
   }
   return result;

@@ -134,7 +134,7 @@ struct RouteCandidate {
   std::string skipped;                               // why it was not refined ("" when it was)
   bool chosen = false;                               // its trajectory is the result's
   // The refinement ran and its trajectory passed dense verification (RefinementResult::success
-  // means both); keepsRefinement in plan.cpp adds the robust checks.
+  // means both); keepsRefinement (plan_choice.cpp) adds the robust checks.
   bool refined() const { return refinement && refinement->success(); }
 };
 
