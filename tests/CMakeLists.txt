@@ -66,7 +66,7 @@ omniplan_folder_tests(cli DATA ${planner_data} LIBS omniplan::core)
 # Cross-references in the sources and docs/ (reads the source tree; links no library).
 omniplan_folder_tests(docs)
 # GCC 12 warns inside std::regex under the sanitizers (a false maybe-uninitialized in libstdc++).
-target_compile_options(test_docs PRIVATE -Wno-maybe-uninitialized)
+target_compile_options(test_docs PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 # Every test name must be one that CTest can run (check_test_names.sh says why).
 get_property(test_programs GLOBAL PROPERTY omniplan_test_programs)
