@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "omniplan/constraints/concise_conditions.hpp"
+#include "omniplan/constraints/distance_field.hpp"
 #include "omniplan/constraints/no_slip_condition.hpp"
 #include "omniplan/constraints/reaction_condition.hpp"
 #include "omniplan/constraints/robust_conditions.hpp"
@@ -217,6 +218,26 @@ TEST_CASE("the robust rows at a state allocate nothing", "[constraints][allocati
     double reaction = 0, voltage = 0;
     robust.worstMargins(vs[s], vdot(vehicle, vs[s], Us[s]), reaction, voltage);
     sum += rows.value[0] + reaction + voltage;
+  }
+  CHECK(counter.count() == 0);
+  CHECK(std::isfinite(sum));
+}
+
+TEST_CASE("the distance field's value allocates nothing", "[constraints][allocation]") {
+  std::mt19937 rng(93);
+  std::uniform_int_distribution<int> cell(0, 1);
+  std::vector<std::uint8_t> blocked(30 * 20);
+  for (auto& b : blocked) b = static_cast<std::uint8_t>(cell(rng) * cell(rng));
+  const DistanceField field(30, 20, 0.1, Eigen::Vector2d(-1, 2), blocked);
+  // Inside the grid, in the spline's margin and beyond it (the Lipschitz extension).
+  std::uniform_real_distribution<double> x(-3, 5), y(0, 6);
+  std::vector<Eigen::Vector2d> points;
+  for (int s = 0; s < 200; ++s) points.emplace_back(x(rng), y(rng));
+  double sum = 0;
+  AllocationCounter counter;
+  for (const Eigen::Vector2d& p : points) {
+    const FieldValue f = field.value(p);
+    sum += f.value + f.gradient.sum() + f.hessian.sum();
   }
   CHECK(counter.count() == 0);
   CHECK(std::isfinite(sum));
