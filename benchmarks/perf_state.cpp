@@ -1,12 +1,17 @@
 // Per-state evaluation cost: reactions with both Jacobians, v̇ with its Jacobian, traction with
 // its Jacobians, and the concise radii of Theorems 2–4. Inputs change every call (a table of
 // random states cycled through), results go through doNotOptimize; medians over repetitions.
+// Also the occupancy-grid distance field: its construction and one value() (with gradient and
+// Hessian) at random points and along a path.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <random>
 #include <vector>
 
 #include "omniplan/constraints/concise_conditions.hpp"
+#include "omniplan/constraints/distance_field.hpp"
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "timing.hpp"
@@ -109,10 +114,61 @@ void measureVehicle(const Vehicle& vehicle) {
               1e9, "ns");
 }
 
+// A width × height grid with `count` random blocked rectangles of 1 to 40 cells a side.
+std::vector<std::uint8_t> randomRectangles(int width, int height, int count, std::mt19937& rng) {
+  std::vector<std::uint8_t> blocked(static_cast<std::size_t>(width) * height, 0);
+  std::uniform_int_distribution<int> x(0, width - 1), y(0, height - 1), side(1, 40);
+  for (int r = 0; r < count; ++r) {
+    const int x0 = x(rng), y0 = y(rng), w = side(rng), h = side(rng);
+    for (int cy = y0; cy < std::min(height, y0 + h); ++cy)
+      for (int cx = x0; cx < std::min(width, x0 + w); ++cx)
+        blocked[static_cast<std::size_t>(cy) * width + cx] = 1;
+  }
+  return blocked;
+}
+
+void measureDistanceField() {
+  std::printf("distance field (5 cm cells, 800 random blocked rectangles)\n");
+  std::mt19937 rng(3);
+  const double cell_m = 0.05;
+  const Eigen::Vector2d origin_m(-25, -42.5);
+  const std::vector<std::uint8_t> slam_sized = randomRectangles(1006, 1674, 800, rng);
+  printFigure("  DistanceField constructor, 1006 x 1674",
+              measureEach(
+                  [&] {
+                    const DistanceField field(1006, 1674, cell_m, origin_m, slam_sized);
+                    doNotOptimize(field.errorBound());
+                  },
+                  7),
+              1e3, "ms");
+  const DistanceField field(1000, 1700, cell_m, origin_m, randomRectangles(1000, 1700, 800, rng));
+  // 2^16 points: their nodes (≈ 30 MB of cache lines) do not stay in cache between passes.
+  constexpr int kPoints = 1 << 16;
+  const Eigen::Vector2d size_m(1000 * cell_m, 1700 * cell_m);
+  std::uniform_real_distribution<double> unit(0, 1), step(-0.02, 0.02);
+  std::vector<Eigen::Vector2d> random_points, path_points;
+  Eigen::Vector2d walker = origin_m + 0.5 * size_m;
+  for (int k = 0; k < kPoints; ++k) {
+    random_points.push_back(origin_m + Eigen::Vector2d(unit(rng), unit(rng)).cwiseProduct(size_m));
+    // A random walk of 2 cm steps, kept inside the grid: the coherent queries of a planner.
+    walker += Eigen::Vector2d(step(rng), step(rng));
+    walker = walker.cwiseMax(origin_m).cwiseMin(origin_m + size_m);
+    path_points.push_back(walker);
+  }
+  unsigned k = 0;
+  auto next = [&k] { return (k++) & (kPoints - 1); };
+  printFigure("  DistanceField::value, random points",
+              measurePerCall([&] { doNotOptimize(field.value(random_points[next()])); }), 1e9,
+              "ns");
+  printFigure("  DistanceField::value, along a path",
+              measurePerCall([&] { doNotOptimize(field.value(path_points[next()])); }), 1e9, "ns");
+}
+
 }  // namespace
 
 int main() {
   measureVehicle(Vehicle(paperSymmetricParams()));  // Theorem 4: hard case above H*
   measureVehicle(Vehicle(genericParams()));         // Theorem 4: generic case
+  measureDistanceField();
   return 0;
 }
