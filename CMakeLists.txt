@@ -37,6 +37,7 @@ find_package(Boost 1.71 REQUIRED)
 find_package(ompl REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)  # number formatting (fmt::format) in the sources, never in headers
+find_package(PNG REQUIRED)  # occupancy-grid images (omniplan::core, privately)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 

@@ -1,1 +1,1 @@
-omniplan_stage_library(core PUBLIC omniplan::constraints PRIVATE fmt::fmt)
+omniplan_stage_library(core PUBLIC omniplan::constraints PRIVATE fmt::fmt PNG::PNG)
