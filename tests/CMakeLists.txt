@@ -41,7 +41,8 @@ endfunction()
 omniplan_folder_tests(dynamics LIBS omniplan::dynamics)
 omniplan_folder_tests(constraints LIBS omniplan::constraints)
 set(planner_data planner/data)
-omniplan_folder_tests(planner/core DATA ${planner_data} LIBS omniplan::core)
+# zlib: the grid tests write their PNGs by hand (test_occupancy_grid_io.cpp).
+omniplan_folder_tests(planner/core DATA ${planner_data} LIBS omniplan::core ZLIB::ZLIB)
 omniplan_folder_tests(planner/profile DATA ${planner_data} LIBS omniplan::profile)
 omniplan_folder_tests(planner/report DATA ${planner_data} LIBS omniplan::report)
 omniplan_folder_tests(planner/kinodynamic DATA ${planner_data} LIBS omniplan::kinodynamic
