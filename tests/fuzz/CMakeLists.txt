@@ -7,11 +7,13 @@ set(fuzz_libs_scenario omniplan::constraints)
 set(fuzz_libs_map omniplan::core)
 set(fuzz_libs_trajectory omniplan::core)
 set(fuzz_libs_path omniplan::profile)
+# The occupancy-grid loader; zlib recomputes the CRCs of a fuzzed PNG.
+set(fuzz_libs_occupancy_grid omniplan::core ZLIB::ZLIB)
 # The bench log reader alone (omniplan::bench would pull in the whole planner): its source,
 # the bench header and the installed OMPL (PlannerStatus names).
 set(fuzz_libs_bench_log omniplan::core fmt::fmt ${OMPL_LIBRARIES})
 add_custom_target(omniplan_fuzzers)
-foreach(loader vehicle scenario map trajectory path bench_log)
+foreach(loader vehicle scenario map trajectory path bench_log occupancy_grid)
   add_executable(fuzz_${loader} fuzz_${loader}.cpp)
   target_link_libraries(fuzz_${loader} PRIVATE ${fuzz_libs_${loader}} omniplan_warnings)
   target_link_options(fuzz_${loader} PRIVATE -fsanitize=fuzzer)

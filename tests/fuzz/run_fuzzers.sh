@@ -11,7 +11,7 @@ cd "$(dirname "$0")/../.."
 root=$PWD
 options=("$@")
 ((${#options[@]})) || options=(-max_total_time=60)
-read -r -a targets <<< "${FUZZ_TARGETS:-vehicle map scenario path trajectory bench_log}"
+read -r -a targets <<< "${FUZZ_TARGETS:-vehicle map scenario path trajectory bench_log occupancy_grid}"
 launcher=()
 command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
@@ -31,6 +31,7 @@ seed scenario benchmarks/paper/*.json
 seed path maps/paths/*.json
 seed trajectory tests/fuzz/seeds/*.json
 seed bench_log benchmarks/results/*.log
+seed occupancy_grid tests/fuzz/seeds/grid/*.bin  # YAML, a NUL byte, the image (make_grid_seeds.py)
 
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
@@ -40,6 +41,7 @@ for target in "${targets[@]}"; do
   started=$SECONDS
   dict=()
   [[ $target != bench_log ]] && dict=(-dict="$root/tests/fuzz/omniplan.dict")
+  [[ $target == occupancy_grid ]] && dict=(-dict="$root/tests/fuzz/grid.dict")
   if ! (cd build-fuzz && "./tests/fuzz/fuzz_$target" "corpus/$target" "${dict[@]}" \
           -max_len=16384 -timeout="${FUZZ_TIMEOUT:-10}" -rss_limit_mb=2048 -print_final_stats=1 \
           -artifact_prefix="$root/build-fuzz/crash-$target-" "${options[@]}" \
