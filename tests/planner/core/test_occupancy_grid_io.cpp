@@ -404,7 +404,6 @@ TEST_CASE("a refused image names grid.image and the file", "[grid]") {
     INFO(text);
     CHECK(text.find(part) != std::string::npos);
   };
-  Scratch scratch;
   const InputError missing =
       loadError(yaml({{"image", "gone.pgm"}}), "image.pgm", pgm5(1, 1, 255, {0}));
   has(missing.what(), "grid.image: cannot read file '");
