@@ -96,13 +96,15 @@ ClearanceValue signedDistance(const PolygonObstacle& polygon, const Vector2d& p)
 ClearanceCondition::ClearanceCondition(double footprint_radius, std::vector<CircleObstacle> circles,
                                        std::vector<BoxObstacle> boxes,
                                        std::vector<PolygonObstacle> polygons,
-                                       Eigen::Vector2d bounds_min, Eigen::Vector2d bounds_max)
+                                       Eigen::Vector2d bounds_min, Eigen::Vector2d bounds_max,
+                                       std::shared_ptr<const DistanceField> grid)
     : footprint_radius_(footprint_radius),
       circles_(std::move(circles)),
       boxes_(std::move(boxes)),
       polygons_(std::move(polygons)),
       bounds_min_(std::move(bounds_min)),
-      bounds_max_(std::move(bounds_max)) {}
+      bounds_max_(std::move(bounds_max)),
+      grid_(std::move(grid)) {}
 
 ClearanceValue ClearanceCondition::obstacleValue(const Vector2d& p) const {
   ClearanceValue best;
@@ -110,6 +112,10 @@ ClearanceValue ClearanceCondition::obstacleValue(const Vector2d& p) const {
   for (const CircleObstacle& c : circles_) keepSmaller(best, signedDistance(c, p));
   for (const BoxObstacle& b : boxes_) keepSmaller(best, signedDistance(b, p));
   for (const PolygonObstacle& g : polygons_) keepSmaller(best, signedDistance(g, p));
+  if (grid_) {
+    const FieldValue f = grid_->value(p);
+    keepSmaller(best, ClearanceValue{f.value, f.gradient});
+  }
   best.value -= footprint_radius_;
   return best;
 }

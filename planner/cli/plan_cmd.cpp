@@ -1,10 +1,13 @@
 // omniplan plan [MAP.json]: the whole planning job (planTrajectory, docs/planning.md §1); here
 // only its options and what it prints. Without a map it plans on the slalom map.
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 
 #include "commands.hpp"
 #include "omniplan/core/map_io.hpp"
+#include "omniplan/core/map_overrides.hpp"
 #include "omniplan/core/trajectory_io.hpp"
 #include "omniplan/dynamics/json_fields.hpp"
 #include "omniplan/dynamics/parameter_uncertainty.hpp"
@@ -20,8 +23,26 @@ struct PlanArguments {
   std::string uncertainty;       // a JSON object as the map's "uncertainty" block; "": the map's
   PlanOptions plan;
   PlanOutputs outputs{"out/trajectory.json", "out/report.svg"};
+  std::string start, goal;  // "X,Y,THETA" over the map's ("": the map's)
+  MapOverrides overrides;   // --vehicle, --voltage, --margin; start and goal from the above
   bool no_refine = false, json = false, quiet = false;
 };
+
+// "X,Y,THETA" [m, m, rad] → the pose.
+Eigen::Vector3d parsePose(const std::string& text, const std::string& option) {
+  Eigen::Vector3d pose;
+  const char* p = text.c_str();
+  for (int k = 0; k < 3; ++k) {
+    char* end = nullptr;
+    pose(k) = std::strtod(p, &end);
+    const char expected = k < 2 ? ',' : '\0';
+    if (end == p || *end != expected || !std::isfinite(pose(k)))
+      throw InputError(option,
+                       "must be X,Y,THETA (three finite numbers, m, m, rad), is '" + text + "'");
+    p = end + (k < 2 ? 1 : 0);
+  }
+  return pose;
+}
 
 void printVerification(const char* what, const std::string& text) {
   std::cout << what << ": " << text << (text.empty() || text.back() != '\n' ? "\n" : "");
@@ -119,7 +140,9 @@ int runPlan(PlanArguments& a) {
         "--feedback-weights");
   validate(o);
   checkPlanOutputs(a.outputs);  // before the search: a refused path costs no planning
-  const Map map = loadMap(resolveMapFile(a.map));
+  if (!a.start.empty()) a.overrides.start = parsePose(a.start, "--start");
+  if (!a.goal.empty()) a.overrides.goal = parsePose(a.goal, "--goal");
+  const Map map = loadMapWith(resolveMapFile(a.map), a.overrides);
   if (!a.quiet) {
     o.search_progress = [](const KinodynamicProgress& p) {
       std::cerr << "plan: " << fixed(p.elapsed, 1) << " s, " << p.iterations << " iterations, "
@@ -156,7 +179,20 @@ void addPlanCommand(CLI::App& app, Runner& run) {
   PlanOptions& o = a->plan;
   CLI::App* sub = app.add_subcommand(
       "plan", "Plan a time-optimal, no-overturn trajectory on a map (default: the slalom map)");
-  sub->add_option("MAP", a->map, "map file, or the name of a shipped map (default slalom)");
+  sub->add_option("MAP", a->map,
+                  "map file (JSON, or a map_server YAML occupancy grid), or the name of a shipped "
+                  "map (default slalom)");
+  sub->add_option("--start", a->start,
+                  "start pose X,Y,THETA [m, m, rad], at rest, instead of the map's (a bare grid "
+                  "needs it)");
+  sub->add_option("--goal", a->goal,
+                  "goal pose X,Y,THETA [m, m, rad] instead of the map's (a bare grid needs it)");
+  sub->add_option("--vehicle", a->overrides.vehicle_file,
+                  "vehicle file instead of the map's (a bare grid: the paper vehicle)");
+  sub->add_option("--voltage", a->overrides.voltage,
+                  "voltage limit U_max [V] instead of the map's (a bare grid: 40)");
+  sub->add_option("--margin", a->overrides.reaction_margin,
+                  "reaction margin eps [N] of N_i >= eps instead of the map's (a bare grid: 1)");
   sub->add_option("--planner", o.planner, "SST (default), RRT, KPIECE1, EST or PDST");
   sub->add_option("--time-limit", o.time_limit,
                   "wall-clock limit of the searches, all routes together [s] (30)");

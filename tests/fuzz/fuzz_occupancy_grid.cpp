@@ -1,4 +1,4 @@
-// The occupancy-grid loader (docs/formats.md §10): the input is a YAML text, a NUL byte, then
+// The occupancy-grid loader (docs/grids.md): the input is a YAML text, a NUL byte, then
 // the image's bytes. Both are written to a scratch folder, the YAML as map.yaml and the image as
 // "i" (the seeds say `image: i`), and loaded by loadOccupancyGrid. A PNG image gets its chunk
 // CRCs recomputed first, so that mutations reach past libpng's CRC checks into the decoder.

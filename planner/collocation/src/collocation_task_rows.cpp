@@ -8,12 +8,15 @@ namespace omniplan {
 CollocationTaskRows::CollocationTaskRows(const Map& map, double clearance_margin, int points,
                                          const std::vector<int>& point_segments)
     : vehicle_(map.vehicle),
-      active_(!isSingleMove(map)),
+      active_(!isSingleMove(map) || map.grid),
       max_speed_(map.limits.motion.max_speed.value_or(0)),
       max_acceleration_(map.limits.motion.max_acceleration.value_or(0)),
       max_yaw_acceleration_(map.limits.motion.max_yaw_acceleration.value_or(0)),
       clearance_margin_(clearance_margin),
-      point_segments_(point_segments) {
+      point_segments_(point_segments),
+      grid_(map.grid ? map.grid->field : nullptr),
+      footprint_radius_(map.vehicle->params().footprint_radius) {
+  if (grid_) pose_curvature_ = true;  // the field's x–y Hessian
   if (!point_segments_.empty() && static_cast<int>(point_segments_.size()) != points)
     throw InputError("refinement.point_segments", "needs one segment per point (2K+1)");
   for (std::size_t s = 0; s < segmentCount(map); ++s) {
@@ -31,7 +34,7 @@ int CollocationTaskRows::rowCount(int p) const {
   const int s = segmentOf(p);
   return (max_speed_ > 0 ? 1 : 0) + (max_acceleration_ > 0 ? 1 : 0) +
          (max_yaw_acceleration_ > 0 ? 1 : 0) + headingRowCount(headings_[s]) +
-         (p > 0 ? keep_in_[s].rowCount() : 0);
+         (p > 0 ? keep_in_[s].rowCount() + (grid_ ? 1 : 0) : 0);
 }
 
 CollocationTaskRows::Row CollocationTaskRows::row(int p, int r, const CollocationPoint& z) const {
@@ -91,6 +94,14 @@ CollocationTaskRows::Row CollocationTaskRows::row(int p, int r, const Collocatio
     return out;
   }
   r -= headingRowCount(rule);
+  if (grid_ && r == keep_in_[s].rowCount()) {
+    // The grid's blocked cells: S(p) − footprint − margin ≥ 0, S ≤ the true distance.
+    const FieldValue f = grid_->value(z.head<2>());
+    out.value = f.value - footprint_radius_ - clearance_margin_;
+    add(kX, f.gradient(0));
+    add(kY, f.gradient(1));
+    return out;
+  }
   const ClearanceValue e = keep_in_[s].row(r, z.head<2>());
   out.value = e.value - clearance_margin_;
   add(kX, e.gradient(0));
@@ -117,7 +128,11 @@ void CollocationTaskRows::addHessian(int p, const CollocationPoint& z, const dou
   const HeadingRule& rule = headings_[segmentOf(p)];
   for (int r = 0; r < headingRowCount(rule); ++r, ++l)
     H.topLeftCorner<3, 3>() += *l * headingRowHessian(rule, r, z.head<3>());
-  // Keep-in edges are linear.
+  // Keep-in edges are linear; the grid row comes after them (points p ≥ 1).
+  if (grid_ && p > 0) {
+    l += keep_in_[segmentOf(p)].rowCount();
+    H.topLeftCorner<2, 2>() += *l * grid_->value(z.head<2>()).hessian;
+  }
 }
 
 }  // namespace omniplan

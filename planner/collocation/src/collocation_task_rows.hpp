@@ -2,8 +2,9 @@
 // The task rows of the transcription (docs/planning.md §4): at every point the motion limits
 // (max_speed, max_acceleration and max_yaw_acceleration as rows, the last two from v̇(v, U);
 // max_yaw_rate is a bound on v3, see bounds()), the segment's heading rule and, at points p ≥ 1,
-// its keep-in edges, all ≥ 0 where they hold, from the one copy in constraints/ (motion_limits,
-// heading_rule, keep_in). A map that is a single move has none, and its transcription is the same
+// its keep-in edges and the occupancy grid's distance field (S − footprint − margin, docs/grids.md
+// §5), all ≥ 0 where they hold, from the one copy in constraints/ (motion_limits, heading_rule,
+// keep_in, distance_field). A map that is a single move has none, and its transcription is the same
 // as before these rows existed. Private to the stage.
 #include <memory>
 #include <vector>
@@ -50,6 +51,8 @@ class CollocationTaskRows {
   std::vector<HeadingRule> headings_;     // per segment
   std::vector<KeepInCondition> keep_in_;  // per segment
   std::vector<int> point_segments_;
+  std::shared_ptr<const DistanceField> grid_;  // null: no grid row
+  double footprint_radius_ = 0;                // [m]
 };
 
 }  // namespace omniplan

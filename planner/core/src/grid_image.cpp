@@ -1,4 +1,4 @@
-// PGM and PNG decoding for map_server grids (docs/formats.md §10.2). Samples are put on the
+// PGM and PNG decoding for map_server grids (docs/grids.md §2). Samples are put on the
 // 16-bit scale of GraphicsMagick's Q16 quanta, the scale nav2's map_server computes on.
 #include "grid_image.hpp"
 

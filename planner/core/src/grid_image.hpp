@@ -1,5 +1,5 @@
 #pragma once
-// The images of map_server grids (docs/formats.md §10.2): binary and ASCII PGM (P5, P2, 8 or 16
+// The images of map_server grids (docs/grids.md §2): binary and ASCII PGM (P5, P2, 8 or 16
 // bits per sample) and PNG (libpng: gray, gray + alpha, RGB, RGBA, palettes, 1…16 bits).
 #include <cstdint>
 #include <string>

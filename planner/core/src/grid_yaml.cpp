@@ -1,4 +1,4 @@
-// The map_server YAML subset (docs/formats.md §10.1). No YAML library: a strict line parser for
+// The map_server YAML subset (docs/grids.md §1). No YAML library: a strict line parser for
 // what map_saver writes and people type — flat `key: value` lines, `#` comments, plain or quoted
 // scalars, one-line flow sequences — and the checks of nav2's loadMapYaml and map_saver.
 #include "grid_yaml.hpp"

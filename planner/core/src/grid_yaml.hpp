@@ -1,5 +1,5 @@
 #pragma once
-// The map_server YAML subset (docs/formats.md §10.1): flat `key: value` lines, `#` comments,
+// The map_server YAML subset (docs/grids.md §1): flat `key: value` lines, `#` comments,
 // plain, single- or double-quoted scalars and one-line flow sequences. Unknown keys are skipped
 // (map_server ignores them), with whatever nested block follows them; a repeated key is refused.
 #include <Eigen/Core>

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "map_grid.hpp"
 #include "omniplan/constraints/input_ranges.hpp"
 #include "omniplan/constraints/keep_in.hpp"
 #include "omniplan/constraints/no_slip_condition.hpp"
@@ -33,9 +34,9 @@ using jf::requireKnownKeys;  // a typo ("frction") is refused, not silently igno
 
 // The keys of each map object (other keys are refused); a new map key is added here, in
 // maps/schema/map.schema.json and in docs/formats.md.
-const jf::KeyList kMapKeys = {"name",      "description", "vehicle",   "bounds",
-                              "obstacles", "start",       "waypoints", "goal",
-                              "limits",    "heading",     "keep_in",   "uncertainty"};
+const jf::KeyList kMapKeys = {"name",    "description", "vehicle",        "bounds", "obstacles",
+                              "start",   "waypoints",   "goal",           "limits", "heading",
+                              "keep_in", "uncertainty", "occupancy_grid", "unknown"};
 const jf::KeyList kMapBoundsKeys = {"x", "y"};
 const jf::KeyList kMapLimitsKeys =
     ranges::limitsKeys({"voltage", "reaction_margin", "friction"});  // and the motion caps
@@ -275,6 +276,7 @@ void checkPose(const std::string& path, const Vector2d& p, const Map& map,
                                  " m) overlaps " + which + " by " +
                                  fmt::format("{:.6g}", radius - d.value) + " m");
   }
+  checkGridPose(path, p, map);
 }
 
 // The start state is infeasible when no voltage in the box gives N_i ≥ ε (and, with friction,
@@ -361,7 +363,10 @@ void parseMapVehicle(const json& j, const std::string& base_dir, Map& map) {
   }
 }
 
+// With an occupancy grid the bounds default to its rectangle.
 void parseBounds(const json& j, Map& map) {
+  if (map.grid && !jf::has(j, "bounds"))
+    return gridExtent(*map.grid, map.bounds_min, map.bounds_max);
   const json& bounds = jf::member(j, "map", "bounds");
   jf::requireObject(bounds, "map.bounds");
   requireKnownKeys(bounds, "map.bounds", kMapBoundsKeys);
@@ -471,6 +476,7 @@ Map mapFromJson(const json& j, const std::string& base_dir) {
   if (map.name.empty()) throw InputError("map.name", "must not be empty");
   if (jf::has(j, "description")) map.description = jf::string(j["description"], "map.description");
   parseMapVehicle(j, base_dir, map);
+  parseMapGrid(j, base_dir, map);
   parseBounds(j, map);
   const std::vector<std::pair<int, int>> order = parseObstacles(j, map);
   parseLimits(j, map);
@@ -553,6 +559,7 @@ json mapToJson(const Map& map) {
   if (!map.goal.keep_in.empty()) j["goal"]["keep_in"] = keepInToJson(map.goal.keep_in);
   if (!map.uncertainty.empty() || map.uncertainty.voltage_reserve)
     j["uncertainty"] = toJson(map.uncertainty);
+  gridToJson(map, j);
   return j;
 }
 
@@ -566,7 +573,8 @@ Map withUncertainty(const Map& map, const ParameterUncertainty& uncertainty,
 
 ClearanceCondition clearanceCondition(const Map& map) {
   return ClearanceCondition(map.vehicle->params().footprint_radius, map.circles, map.boxes,
-                            map.polygons, map.bounds_min, map.bounds_max);
+                            map.polygons, map.bounds_min, map.bounds_max,
+                            map.grid ? map.grid->field : nullptr);
 }
 
 std::string defaultMapDir() {

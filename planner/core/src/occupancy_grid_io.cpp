@@ -1,5 +1,5 @@
 // map_server grids: the YAML keys (grid_yaml.cpp), the image (grid_image.cpp) and the pixel
-// conversion of nav2's map_server (docs/formats.md §10.3).
+// conversion of nav2's map_server (docs/grids.md §3).
 #include "omniplan/core/occupancy_grid_io.hpp"
 
 #include <fmt/core.h>

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "omniplan/core/map_io.hpp"
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/model.hpp"
 
@@ -19,8 +20,7 @@ KinodynamicModel::KinodynamicModel(const Map& map, double substep, const Kinodyn
     : map_(&map),
       substep_(substep),
       slack_(slack),
-      clearance_(map.vehicle->params().footprint_radius, map.circles, map.boxes, map.polygons,
-                 map.bounds_min, map.bounds_max),
+      clearance_(clearanceCondition(map)),  // the one the refinement and verification use
       reaction_(*map.vehicle, map.limits.reaction_margin),
       box_(map.limits.voltage),
       has_friction_(map.limits.friction.has_value()),

@@ -1,4 +1,4 @@
-// map_server occupancy grids (docs/formats.md §10): small PGM and PNG images written by hand
+// map_server occupancy grids (docs/grids.md): small PGM and PNG images written by hand
 // (the PNGs with zlib alone, not libpng), checked cell by cell against values worked out from
 // nav2's map_server formulas; every refused file names its key; the shipped maps/grid/ maps,
 // against pixel counts and cells read from the PGMs independently (python3).

@@ -23,8 +23,9 @@ const std::string kMaps = std::string(OMNIPLAN_SOURCE_DIR) + "/maps";
 const std::string kSchemas = kMaps + "/schema";
 
 // A small subset of JSON Schema 2020-12, enough for these two schemas: $ref (local and to the
-// vehicle schema), oneOf, type, const, properties/required/additionalProperties, items,
-// minItems/maxItems, minimum/exclusiveMinimum/maximum, minLength.
+// vehicle schema), oneOf, anyOf of "required" lists, type, const,
+// properties/required/additionalProperties, items, minItems/maxItems,
+// minimum/exclusiveMinimum/maximum, minLength.
 class Checker {
  public:
   Checker()
@@ -61,6 +62,15 @@ class Checker {
       if (matches.size() != 1)
         errors.push_back(path + ": matches " + std::to_string(matches.size()) + " oneOf branches");
       return;
+    }
+    if (node.contains("anyOf") && value.is_object()) {  // of "required" lists only
+      bool any = false;
+      for (const json& branch : node["anyOf"]) {
+        bool all = true;
+        for (const json& key : branch.at("required")) all = all && value.contains(key);
+        any = any || all;
+      }
+      if (!any) errors.push_back(path + ": has none of the anyOf key sets");
     }
     if (node.contains("type") && !typeMatches(value, node["type"]))
       return errors.push_back(path + ": type " + std::string(value.type_name()) + " not " +
@@ -161,6 +171,24 @@ std::string loaderPath(const json::json_pointer& pointer) {
   return path;
 }
 
+// Whether `key` is required in `object` by the node's anyOf: it is in a branch, and no branch
+// without it is met (bounds, unless there is an occupancy_grid).
+bool requiredByAnyOf(const json& node, const json& object, const std::string& key) {
+  if (!node.contains("anyOf")) return false;
+  bool in_a_branch = false;
+  for (const json& branch : node["anyOf"]) {
+    const json& keys = branch.at("required");
+    if (std::find(keys.begin(), keys.end(), key) != keys.end()) {
+      in_a_branch = true;
+      continue;
+    }
+    bool all = true;
+    for (const json& k : keys) all = all && object.contains(k);
+    if (all) return false;
+  }
+  return in_a_branch;
+}
+
 // Every object in `value` with the schema node that describes it, by JSON pointer.
 void objectsWithSchemas(
     const Checker& checker, const json& value, const json& node_in, const json* doc,
@@ -258,7 +286,8 @@ TEST_CASE("the schemas' required keys are exactly the loader's", "[schema]") {
       without.at(pointer).erase(key);
       const std::string field = loaderPath(pointer / key);
       INFO("removing " << field);
-      const bool is_required = std::find(required.begin(), required.end(), key) != required.end();
+      const bool is_required = std::find(required.begin(), required.end(), key) != required.end() ||
+                               requiredByAnyOf(*node, object, key);
       if (is_required) {
         try {
           mapFromJson(without, kMaps);

@@ -3,7 +3,10 @@
 // Clearance from an obstacle = signed distance from S to the obstacle − footprint radius
 // (negative when they overlap), with its gradient in (x, y).
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
+
+#include "omniplan/constraints/distance_field.hpp"
 
 namespace omniplan {
 
@@ -33,12 +36,14 @@ class ClearanceCondition {
  public:
   ClearanceCondition(double footprint_radius, std::vector<CircleObstacle> circles,
                      std::vector<BoxObstacle> boxes, std::vector<PolygonObstacle> polygons,
-                     Eigen::Vector2d bounds_min, Eigen::Vector2d bounds_max);
+                     Eigen::Vector2d bounds_min, Eigen::Vector2d bounds_max,
+                     std::shared_ptr<const DistanceField> grid = nullptr);
   double footprintRadius() const { return footprint_radius_; }
   // Minimum over all obstacles and the bounds' walls, with the gradient of the active one.
   ClearanceValue value(const Eigen::Vector2d& p) const;
   bool holds(const Eigen::Vector2d& p) const { return value(p).value >= 0; }
-  // The two parts of value(): obstacles only (+∞ when there are none) and the bounds' walls
+  // The two parts of value(): obstacles only, the occupancy grid's blocked cells included
+  // (through the distance field's lower bound S ≤ D; +∞ when there are none), and the bounds' walls
   // only (distance inside the bounds rectangle, negative outside), each minus the footprint radius.
   ClearanceValue obstacleValue(const Eigen::Vector2d& p) const;
   ClearanceValue boundsValue(const Eigen::Vector2d& p) const;
@@ -47,6 +52,7 @@ class ClearanceCondition {
   const std::vector<CircleObstacle>& circles() const { return circles_; }
   const std::vector<BoxObstacle>& boxes() const { return boxes_; }
   const std::vector<PolygonObstacle>& polygons() const { return polygons_; }
+  const DistanceField* grid() const { return grid_.get(); }  // null: no occupancy grid
 
  private:
   double footprint_radius_;
@@ -54,6 +60,7 @@ class ClearanceCondition {
   std::vector<BoxObstacle> boxes_;
   std::vector<PolygonObstacle> polygons_;
   Eigen::Vector2d bounds_min_, bounds_max_;
+  std::shared_ptr<const DistanceField> grid_;
 };
 
 }  // namespace omniplan

@@ -1,5 +1,5 @@
 #pragma once
-// An occupancy grid as ROS's nav_msgs/OccupancyGrid holds one (docs/formats.md §10): pure data,
+// An occupancy grid as ROS's nav_msgs/OccupancyGrid holds one (docs/grids.md): pure data,
 // no I/O (planner/core/…/occupancy_grid_io.hpp reads the map_server files). Cell (c, r) covers
 // [origin_x + c res, origin_x + (c + 1) res] × [origin_y + r res, origin_y + (r + 1) res].
 #include <Eigen/Core>

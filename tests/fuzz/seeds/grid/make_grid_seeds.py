@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes the seed corpus of fuzz_occupancy_grid beside this script: each seed is a map_server
-YAML text naming the image "i", a NUL byte, then a small PGM or PNG image (docs/formats.md §10).
+YAML text naming the image "i", a NUL byte, then a small PGM or PNG image (docs/grids.md).
 Run it again after changing a seed; the .bin files are committed."""
 import os
 import struct

@@ -9,8 +9,10 @@
 #include <Eigen/Core>
 
 #include "omniplan/constraints/clearance.hpp"
+#include "omniplan/constraints/distance_field.hpp"
 #include "omniplan/constraints/heading_rule.hpp"
 #include "omniplan/constraints/motion_limits.hpp"
+#include "omniplan/constraints/occupancy_grid.hpp"
 #include "omniplan/dynamics/parameter_uncertainty.hpp"
 #include "omniplan/dynamics/vehicle.hpp"
 
@@ -49,6 +51,15 @@ struct MapLimits {
   MotionLimits motion;             // max_speed, max_yaw_rate, ... (none: unlimited)
 };
 
+// An occupancy grid the map plans on besides its obstacles (docs/grids.md).
+struct MapGrid {
+  std::string file;                 // the map_server YAML file, absolute
+  bool unknown_is_obstacle = true;  // "unknown": "obstacle" (default) or "free"
+  std::shared_ptr<const OccupancyGrid> cells;
+  std::shared_ptr<const std::vector<std::uint8_t>> blocked;  // blockedCells(cells, unknown…)
+  std::shared_ptr<const DistanceField> field;                // built once at load from `blocked`
+};
+
 struct Map {
   std::string name;
   std::string source;        // file it was loaded from, if any
@@ -59,6 +70,7 @@ struct Map {
   std::vector<CircleObstacle> circles;
   std::vector<BoxObstacle> boxes;
   std::vector<PolygonObstacle> polygons;
+  std::optional<MapGrid> grid;  // "occupancy_grid": blocked cells besides the obstacles
   MapStart start;
   std::vector<MapWaypoint> waypoints;  // in order; segment k ends at waypoint k (or the goal)
   MapGoal goal;

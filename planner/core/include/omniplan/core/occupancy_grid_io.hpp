@@ -1,6 +1,6 @@
 #pragma once
 // ROS map_server occupancy grids: a YAML file and its PGM or PNG image, read as nav2's
-// map_server reads them (docs/formats.md §10). Every error is one InputError line naming the
+// map_server reads them (docs/grids.md). Every error is one InputError line naming the
 // key, e.g. "grid.free_thresh: must be below occupied_thresh (0.65), is 0.7" or
 // "grid.image: cannot read file 'maps/grid/missing.pgm'".
 #include <cstdint>
