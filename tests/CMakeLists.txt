@@ -61,7 +61,8 @@ target_include_directories(test_libc_getrusage PRIVATE ${collocation_internal})
 add_test(NAME collocation_without_ipopt_clock_keeps_libc_getrusage COMMAND test_libc_getrusage)
 omniplan_folder_tests(planner/pipeline DATA ${planner_data} LIBS omniplan::planner)
 omniplan_folder_tests(planner/bench DATA ${planner_data} LIBS omniplan::bench omniplan::planner)
-omniplan_folder_tests(planner/cli DATA ${planner_data} LIBS omniplan::core)
+# omniplan::report: svg::textWidth, to measure the report's texts.
+omniplan_folder_tests(planner/cli DATA ${planner_data} LIBS omniplan::core omniplan::report)
 # The issue-12 findings and the property test through the real program (tests/cli/).
 omniplan_folder_tests(cli DATA ${planner_data} LIBS omniplan::core)
 # Cross-references in the sources and docs/ (reads the source tree; links no library).

@@ -12,6 +12,7 @@
 #include "omniplan/dynamics/json_fields.hpp"
 #include "omniplan/dynamics/parameter_uncertainty.hpp"
 #include "omniplan/kinodynamic/ompl_messages.hpp"
+#include "omniplan/planner/homotopy.hpp"
 #include "omniplan/planner/plan_summary.hpp"
 
 namespace omniplan::cli {
@@ -57,9 +58,9 @@ void printCandidates(const PlanResult& r) {
     const bool solved = c.search.status == KinodynamicStatus::kSolved;
     std::cout << (c.chosen ? "  * " : "    ") << c.index << ": ";
     if (c.geometric)
-      std::cout << "visibility-graph route (not OMPL), [" << c.signature << "]";
+      std::cout << "visibility-graph route (not OMPL), [" << shortSignature(c.signature) << "]";
     else
-      std::cout << "seed " << c.seed << ", [" << c.signature << "], "
+      std::cout << "seed " << c.seed << ", [" << shortSignature(c.signature) << "], "
                 << fixed(c.search.planning_time, 2) << " s";
     if (solved) std::cout << ", " << fixed(c.search.trajectory.duration(), 3) << " s";
     if (c.refined()) {

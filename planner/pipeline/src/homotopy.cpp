@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 
 #include "omniplan/dynamics/angles.hpp"
 
@@ -36,13 +38,32 @@ int windingNumber(const std::vector<Eigen::Vector2d>& route, const Eigen::Vector
 
 std::string homotopySignature(const std::vector<Eigen::Vector2d>& route,
                               const std::vector<Eigen::Vector2d>& centres) {
+  if (centres.empty()) return "";
   std::string text;
   for (std::size_t j = 0; j < centres.size(); ++j) {
     const int w = windingNumber(route, centres[j]);
-    if (j > 0) text += ',';
-    text += (w > 0 ? "+" : "") + std::to_string(w);
+    if (w == 0) continue;
+    if (!text.empty()) text += ' ';
+    text += (w > 0 ? "+" : "") + std::to_string(w) + "@" + std::to_string(j);
   }
-  return text;
+  return text.empty() ? "0" : text;
+}
+
+std::string shortSignature(const std::string& signature, std::size_t max_entries) {
+  if (signature.empty() || signature == "0") return signature;
+  const std::size_t entries =
+      1 + static_cast<std::size_t>(std::count(signature.begin(), signature.end(), ' '));
+  if (entries <= max_entries) return signature;
+  // 32-bit FNV-1a, xor-folded to 24 bits: six hex digits, fixed by the text alone.
+  std::uint32_t hash = 2166136261u;
+  for (const char c : signature) {
+    hash ^= static_cast<unsigned char>(c);
+    hash *= 16777619u;
+  }
+  hash = (hash >> 24) ^ (hash & 0xffffffu);
+  char digits[7];
+  std::snprintf(digits, sizeof digits, "%06x", static_cast<unsigned>(hash));
+  return std::to_string(entries) + " obstacles #" + digits;
 }
 
 }  // namespace omniplan

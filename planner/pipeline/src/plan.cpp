@@ -9,6 +9,7 @@
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/file_io.hpp"
 #include "omniplan/planner/geometric_routes.hpp"
+#include "omniplan/planner/homotopy.hpp"
 #include "omniplan/report/report.hpp"
 #include "plan_feedback.hpp"
 #include "plan_internal.hpp"
@@ -21,7 +22,7 @@ ReportCandidate reportRow(const RouteCandidate& c) {
   ReportCandidate row;
   row.index = c.index;
   row.seed = c.seed;
-  row.signature = c.signature;
+  row.signature = shortSignature(c.signature);  // the form `plan` prints
   row.search_time = c.search.planning_time;
   if (c.search.status == KinodynamicStatus::kSolved)
     row.kinodynamic_duration = c.search.trajectory.duration();

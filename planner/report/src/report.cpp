@@ -213,16 +213,22 @@ void drawMapLabels(svg::Plot& plot, const Map& map, const std::vector<double>& p
 
 namespace {
 
-// The route candidates, one row each, the chosen one in bold (docs/planning.md §1.2).
-void drawCandidateTable(svg::Document& doc, double x, double y,
+// The route candidates, one row each, the chosen one in bold (docs/planning.md §1.2). Each cell
+// is cut to its column, the last one to the page's right edge at `right`.
+void drawCandidateTable(svg::Document& doc, double x, double y, double right,
                         const std::vector<ReportCandidate>& candidates, const TextStyle& style) {
   if (candidates.empty()) return;
   TextStyle head = style;
   head.bold = true;
-  const double columns[] = {0, 30, 90, 250, 330, 420, 510};
+  // The signature column holds six entries such as "+1@123" (longer ones are shown hashed).
+  const double columns[] = {0, 34, 104, 420, 500, 590, 680};
   const char* titles[] = {"#",       "seed",   "homotopy signature", "search", "kinodyn.",
                           "refined", "outcome"};
-  for (int k = 0; k < 7; ++k) doc.text(x + columns[k], y, titles[k], head);
+  auto cell = [&](int k, double at, const std::string& text, const TextStyle& s) {
+    const double width = (k < 6 ? x + columns[k + 1] - 4 : right) - (x + columns[k]);
+    doc.text(x + columns[k], at, svg::fitText(text, width, s.size, s.bold), s);
+  };
+  for (int k = 0; k < 7; ++k) cell(k, y, titles[k], head);
   for (const ReportCandidate& c : candidates) {
     y += 17;
     TextStyle row = c.chosen ? head : style;
@@ -234,7 +240,7 @@ void drawCandidateTable(svg::Document& doc, double x, double y,
         std::isfinite(c.kinodynamic_duration) ? figure(c.kinodynamic_duration, 3, "s") : "-",
         std::isfinite(c.refined_duration) ? figure(c.refined_duration, 3, "s") : "-",
         c.chosen ? c.outcome + " (chosen)" : c.outcome};
-    for (int k = 0; k < 7; ++k) doc.text(x + columns[k], y, cells[k], row);
+    for (int k = 0; k < 7; ++k) cell(k, y, cells[k], row);
   }
 }
 
@@ -605,7 +611,7 @@ std::string trajectoryReportSvg(const Map& map, const Trajectory& trajectory,
   const TextStyle key = keyStyle();
   const double y = drawVerification(doc, mp.frame().x, below + 68, verification,
                                     verificationRows(map, verification), key);
-  drawCandidateTable(doc, mp.frame().x, y + 30, options.candidates, key);
+  drawCandidateTable(doc, mp.frame().x, y + 30, kPageWidth - 20, options.candidates, key);
 
   drawTimePlots(doc, map, trajectory, verification, figures, options.closed_loop);
   return doc.str();

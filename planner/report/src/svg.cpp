@@ -68,6 +68,25 @@ std::string num(double value, int decimals) {
   return s;
 }
 
+double textWidth(const std::string& text, double size, bool bold) {
+  double em = 0;
+  for (const unsigned char c : text)
+    if ((c & 0xC0) != 0x80) em += c == '@' ? 1.0 : c == ' ' ? 0.32 : 0.64;
+  return em * size * (bold ? 1.09 : 1.0);
+}
+
+std::string fitText(const std::string& text, double width, double size, bool bold) {
+  if (textWidth(text, size, bold) <= width) return text;
+  const std::string ellipsis = "\u2026";
+  std::string cut = text;
+  while (!cut.empty() && textWidth(cut + ellipsis, size, bold) > width) {
+    // The last character: its continuation bytes, then its first byte.
+    while (!cut.empty() && (static_cast<unsigned char>(cut.back()) & 0xC0) == 0x80) cut.pop_back();
+    if (!cut.empty()) cut.pop_back();
+  }
+  return cut + ellipsis;
+}
+
 // ---- Style ----
 
 Style Style::line(const std::string& colour, double width) {

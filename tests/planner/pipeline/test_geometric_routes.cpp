@@ -93,7 +93,7 @@ TEST_CASE("geometric routes: round one post, both sides, against the closed form
   CHECK(routes[0].length == Approx(routes[1].length).epsilon(1e-9));  // mirror images
   // The post's centre is on the straight line start → goal: one side counts 0, the other +1 (§3.2).
   CHECK(std::set<std::string>{routes[0].signature, routes[1].signature} ==
-        std::set<std::string>{"+1", "0"});
+        std::set<std::string>{"+1@0", "0"});
   options.routes = 1;
   CHECK(geometricRoutes(map, options).size() == 1);
 }

@@ -83,9 +83,82 @@ TEST_CASE("homotopy: the side of an obstacle a route passes, against a hand coun
   CHECK(windingNumber(loop, {2, 0}) - windingNumber(below, {2, 0}) == 1);
   CHECK(windingNumber({start}, {2, 0}) == 0);
 
-  CHECK(homotopySignature(above, {{2, 0.5}, {2, -0.5}, {9, 9}}) == "-1,0,0");
-  CHECK(homotopySignature(below, {{2, 0.5}, {2, -0.5}, {9, 9}}) == "0,+1,0");
+  // Only the obstacles wound round, by index; "0" for none; "" without obstacles.
+  CHECK(homotopySignature(above, {{2, 0.5}, {2, -0.5}, {9, 9}}) == "-1@0");
+  CHECK(homotopySignature(below, {{2, 0.5}, {2, -0.5}, {9, 9}}) == "+1@1");
+  // The loop winds twice round (2, −0.2), once round (2, 0.5) (counted by hand on a sketch).
+  CHECK(homotopySignature(loop, {{9, 9}, {2, -0.2}, {2, 0.5}}) == "+2@1 +1@2");
+  CHECK(homotopySignature(above, {{9, 9}, {2, -0.5}}) == "0");
   CHECK(homotopySignature(below, {}).empty());
+}
+
+namespace {
+
+// The entries of a signature back as winding numbers per obstacle (0 where none is listed).
+std::vector<int> parseSignature(const std::string& signature, std::size_t obstacles) {
+  std::vector<int> windings(obstacles, 0);
+  if (signature == "0") return windings;
+  std::size_t at = 0;
+  long previous = -1;
+  while (at < signature.size()) {
+    std::size_t end = signature.find(' ', at);
+    if (end == std::string::npos) end = signature.size();
+    const std::string entry = signature.substr(at, end - at);
+    const std::size_t mark = entry.find('@');
+    REQUIRE(mark != std::string::npos);
+    REQUIRE((entry[0] == '+' || entry[0] == '-'));
+    const long index = std::stol(entry.substr(mark + 1));
+    CHECK(index > previous);  // ascending, each obstacle once
+    previous = index;
+    REQUIRE(index < static_cast<long>(obstacles));
+    windings[static_cast<std::size_t>(index)] = std::stoi(entry.substr(0, mark));
+    CHECK(windings[static_cast<std::size_t>(index)] != 0);
+    at = end + 1;
+  }
+  return windings;
+}
+
+}  // namespace
+
+TEST_CASE("homotopy: signatures of random routes list exactly the non-zero winding numbers",
+          "[pipeline][routes]") {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> coordinate(-3, 3);
+  std::set<std::string> seen;
+  for (int k = 0; k < 300; ++k) {
+    std::vector<Vector2d> route, centres;
+    for (int j = 0; j < 6; ++j) route.emplace_back(coordinate(rng), coordinate(rng));
+    for (int j = 0; j < 12; ++j) centres.emplace_back(coordinate(rng), coordinate(rng));
+    const std::string signature = homotopySignature(route, centres);
+    seen.insert(signature);
+    const std::vector<int> windings = parseSignature(signature, centres.size());
+    for (std::size_t j = 0; j < centres.size(); ++j)
+      CHECK(windings[j] == windingNumber(route, centres[j]));
+    CHECK((signature == "0") ==
+          std::all_of(windings.begin(), windings.end(), [](int w) { return w == 0; }));
+  }
+  CHECK(seen.count("0") == 1);
+  CHECK(seen.size() > 50);  // the random routes do wind round different obstacles
+}
+
+TEST_CASE("homotopy: the short form of long signatures is the count and a stable hash",
+          "[pipeline][routes]") {
+  // Up to six entries a signature is its own short form.
+  CHECK(shortSignature("").empty());
+  CHECK(shortSignature("0") == "0");
+  CHECK(shortSignature("+1@3 -1@17") == "+1@3 -1@17");
+  const std::string six = "+1@0 +1@1 +1@2 +1@3 +1@4 +1@5";
+  CHECK(shortSignature(six) == six);
+  CHECK(shortSignature(six, 5) != six);
+  // Seven: the hash is 32-bit FNV-1a of the text, xor-folded to 24 bits (computed separately).
+  CHECK(shortSignature(six + " +1@6") == "7 obstacles #29e0f4");
+  CHECK(shortSignature("+1@1 +1@2 +1@3 +1@4 +1@5 +1@6 +1@7") == "7 obstacles #7a226c");
+  // A 209-obstacle route winding round all of them stays short.
+  std::string long_signature;
+  for (int j = 0; j < 209; ++j)
+    long_signature += (j ? " " : "") + std::string("-1@") + std::to_string(j);
+  CHECK(shortSignature(long_signature).rfind("209 obstacles #", 0) == 0);
+  CHECK(shortSignature(long_signature).size() == std::string("209 obstacles #").size() + 6);
 }
 
 TEST_CASE("homotopy: winding numbers of random triangles, against the edge-sign test",

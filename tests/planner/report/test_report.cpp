@@ -4,10 +4,14 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <regex>
+#include <set>
 #include <sstream>
+#include <tuple>
 
 #include "omniplan/core/map_io.hpp"
 #include "omniplan/dynamics/model.hpp"
@@ -258,4 +262,59 @@ TEST_CASE("the report shows waypoints, passage times, heading rules and the caps
   // A fixed rule asks for a heading everywhere: one rule arrow per footprint.
   REQUIRE(count(doc, "#c2185b") == 17);
   REQUIRE(count(doc, "<polygon") == count(before, "<polygon") + 1);  // the keep-in outline
+}
+
+TEST_CASE("the route table keeps every cell in its column and on the page", "[report]") {
+  const Map map = loadMap(resolveMapFile("open_field"));
+  const Trajectory tr = shortRun(map, 1.0, 2.0, 0.05);
+  ReportOptions options;
+  options.footprints = 5;
+  const std::string six = "+1@101 -1@102 +1@103 -1@104 +1@105 -1@106";  // six 3-digit entries
+  const std::string wide = "+1@1001 -1@1002 +1@1003 -1@1004 +1@1005 -2@1006";
+  ReportCandidate a, b, c;
+  a.index = 0;
+  a.signature = six;
+  a.outcome = "verified";
+  b.index = 1;
+  b.signature = wide;
+  b.outcome = std::string(300, 'x');  // far longer than the page
+  c.index = 2;
+  c.signature = "209 obstacles #3fa9c2";
+  c.outcome = "verified";
+  c.chosen = true;
+  options.candidates = {a, b, c};
+  const std::string doc = trajectoryReportSvg(map, tr, verifyTrajectory(map, tr), options);
+  requireWellFormed(doc);
+  // The table's texts: the header row gives the columns' left edges.
+  const std::regex text_element(
+      "<text x=\"([0-9.]+)\" y=\"([0-9.]+)\" font-size=\"([0-9.]+)\"([^>]*)>([^<]*)</text>");
+  std::vector<std::tuple<double, double, double, bool, std::string>> texts;
+  for (std::sregex_iterator m(doc.begin(), doc.end(), text_element), end; m != end; ++m)
+    texts.emplace_back(std::stod((*m)[1]), std::stod((*m)[2]), std::stod((*m)[3]),
+                       (*m)[4].str().find("font-weight=\"bold\"") != std::string::npos, (*m)[5]);
+  const auto header = std::find_if(texts.begin(), texts.end(), [](const auto& t) {
+    return std::get<4>(t) == "homotopy signature";
+  });
+  REQUIRE(header != texts.end());
+  const double header_y = std::get<1>(*header);
+  std::vector<double> columns;  // from the header's x up to the right-hand plots at x = 860
+  for (const auto& t : texts)
+    if (std::get<1>(t) == header_y && std::get<0>(t) < 860) columns.push_back(std::get<0>(t));
+  REQUIRE(columns.size() == 7);
+  int cells = 0;
+  std::set<std::string> shown;
+  for (const auto& [x, y, size, bold, text] : texts) {
+    if (y < header_y || y > header_y + 17 * 3 + 1) continue;
+    const auto k = std::find(columns.begin(), columns.end(), x) - columns.begin();
+    if (k == 7) continue;  // not the table's
+    const double right = k + 1 < 7 ? columns[static_cast<std::size_t>(k) + 1] : 1320.0;
+    INFO(text);
+    CHECK(x + svg::textWidth(text, size, bold) <= right);
+    shown.insert(text);
+    ++cells;
+  }
+  CHECK(cells == 7 * 4);
+  CHECK(shown.count(six) == 1);                      // six entries fit whole
+  CHECK(shown.count("209 obstacles #3fa9c2") == 1);  // the hashed form, in bold, too
+  CHECK(shown.count(wide) == 0);                     // cut short, not drawn over the next column
 }

@@ -1,6 +1,7 @@
 #pragma once
 // Which way a route goes round each obstacle (docs/planning.md §3.2): the homotopy signature that
 // tells the candidate routes of `plan` apart.
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -19,9 +20,15 @@ std::vector<Eigen::Vector2d> obstacleCentres(const Map& map);
 // give the same number, the two sides differ by one. 0 for fewer than two points.
 int windingNumber(const std::vector<Eigen::Vector2d>& route, const Eigen::Vector2d& point);
 
-// The winding numbers round every obstacle centre, as text: "0,+1,-1" (one per obstacle, in
-// obstacleCentres' order; "" on a map without obstacles).
+// The obstacles the route winds round, as text (docs/planning.md §3.2): "+1@3 -1@17", one
+// entry "winding number@obstacle index" per non-zero winding number, indices in obstacleCentres'
+// order, ascending; "0" when it winds round none; "" on a map without obstacles. Two routes with
+// the same ends are in the same homotopy class exactly when their signatures are equal.
 std::string homotopySignature(const std::vector<Eigen::Vector2d>& route,
                               const std::vector<Eigen::Vector2d>& centres);
+
+// The signature as printed and drawn: itself up to `max_entries` entries, else the count and a
+// hash of it, "23 obstacles #3fa9c2" (the same signature, the same hash, on every machine).
+std::string shortSignature(const std::string& signature, std::size_t max_entries = 6);
 
 }  // namespace omniplan

@@ -22,8 +22,8 @@ namespace omniplan {
 struct ReportCandidate {
   int index = 0;
   unsigned long seed = 0;
-  std::string signature;                                                   // homotopy signature
-  double search_time = 0;                                                  // s, wall
+  std::string signature;   // homotopy signature as printed (shortSignature, docs/planning.md §3.2)
+  double search_time = 0;  // s, wall
   double kinodynamic_duration = std::numeric_limits<double>::quiet_NaN();  // s, when solved
   double refined_duration = std::numeric_limits<double>::quiet_NaN();      // s, when verified
   std::string outcome;                                                     // "verified", or why not

@@ -19,6 +19,12 @@ namespace omniplan::svg {
 std::string escape(const std::string& text);
 // A number for an SVG attribute: fixed, at most `decimals` decimals, trailing zeros dropped.
 std::string num(double value, int decimals = 2);
+// About how wide `text` is drawn at `size` px (an estimate that errs wide: DejaVu Sans, the
+// documents' first font, is the widest of those named): 0.64 em a character, '@' 1 em, a space
+// 0.32 em, bold 9 % wider; UTF-8 continuation bytes do not count.
+double textWidth(const std::string& text, double size, bool bold = false);
+// `text` when it is at most `width` px wide, else cut short and ended with "…" to fit.
+std::string fitText(const std::string& text, double width, double size, bool bold = false);
 
 struct Style {
   std::string stroke = "none";
