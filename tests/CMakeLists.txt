@@ -44,7 +44,8 @@ set(planner_data planner/data)
 # zlib: the grid tests write their PNGs by hand (test_occupancy_grid_io.cpp).
 omniplan_folder_tests(planner/core DATA ${planner_data} LIBS omniplan::core ZLIB::ZLIB)
 omniplan_folder_tests(planner/profile DATA ${planner_data} LIBS omniplan::profile)
-omniplan_folder_tests(planner/report DATA ${planner_data} LIBS omniplan::report)
+# libpng: the grid layer test decodes the report's embedded image.
+omniplan_folder_tests(planner/report DATA ${planner_data} LIBS omniplan::report PNG::PNG)
 omniplan_folder_tests(planner/kinodynamic DATA ${planner_data} LIBS omniplan::kinodynamic
                       ${OMPL_LIBRARIES})
 target_include_directories(test_planner_kinodynamic SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})

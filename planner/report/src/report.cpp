@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "grid_layer.hpp"
 #include "omniplan/dynamics/file_io.hpp"
 #include "omniplan/dynamics/model.hpp"
 
@@ -116,6 +117,7 @@ svg::Plot mapPlot(svg::Document& doc, const svg::Rect& area, const Map& map) {
 void drawMap(svg::Plot& plot, const Map& map) {
   plot.rect(map.bounds_min(0), map.bounds_min(1), map.bounds_max(0), map.bounds_max(1),
             Style::filled("#fbfbf8", "#333", 2));
+  if (map.grid) report_grid::drawGrid(plot, *map.grid);  // beneath everything else
   const Style obstacle = Style::filled(kObstacleFill, kObstacleStroke, 1.2);
   for (const CircleObstacle& c : map.circles)
     plot.circle(c.center(0), c.center(1), c.radius, obstacle);

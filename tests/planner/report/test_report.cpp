@@ -4,16 +4,22 @@
 
 #include <unistd.h>
 
+#include <png.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <regex>
 #include <set>
 #include <sstream>
 #include <tuple>
 
+#include "grid_layer.hpp"
+#include "omniplan/constraints/occupancy_grid.hpp"
 #include "omniplan/core/map_io.hpp"
+#include "omniplan/core/occupancy_grid_io.hpp"
 #include "omniplan/dynamics/model.hpp"
 #include "omniplan/dynamics/simulate.hpp"
 #include "omniplan/report/report.hpp"
@@ -262,6 +268,193 @@ TEST_CASE("the report shows waypoints, passage times, heading rules and the caps
   // A fixed rule asks for a heading everywhere: one rule arrow per footprint.
   REQUIRE(count(doc, "#c2185b") == 17);
   REQUIRE(count(doc, "<polygon") == count(before, "<polygon") + 1);  // the keep-in outline
+}
+
+namespace {
+
+// The value of attribute `name` in the element that starts at `at`.
+std::string attribute(const std::string& doc, std::size_t at, const std::string& name) {
+  const std::size_t end = doc.find('>', at);
+  const std::size_t p = doc.find(" " + name + "=\"", at);
+  REQUIRE(p < end);
+  const std::size_t from = p + name.size() + 3;
+  return doc.substr(from, doc.find('"', from) - from);
+}
+
+std::string unbase64(const std::string& text) {
+  const std::string digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string bytes;
+  unsigned bits = 0, count = 0;
+  for (char c : text) {
+    if (c == '=') break;
+    const std::size_t d = digits.find(c);
+    REQUIRE(d != std::string::npos);
+    bits = (bits << 6) | static_cast<unsigned>(d);
+    count += 6;
+    if (count >= 8) {
+      count -= 8;
+      bytes += static_cast<char>((bits >> count) & 0xff);
+    }
+  }
+  return bytes;
+}
+
+struct RgbImage {
+  int width = 0, height = 0;
+  std::vector<unsigned char> rgb;  // top row first
+  unsigned char grey(int column, int row) const {
+    const std::size_t k = 3 * (static_cast<std::size_t>(row) * width + column);
+    CHECK(rgb[k] == rgb[k + 1]);
+    CHECK(rgb[k] == rgb[k + 2]);
+    return rgb[k];
+  }
+};
+
+RgbImage decodePng(const std::string& bytes) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  REQUIRE(png_image_begin_read_from_memory(&image, bytes.data(), bytes.size()));
+  image.format = PNG_FORMAT_RGB;
+  RgbImage out;
+  out.width = static_cast<int>(image.width);
+  out.height = static_cast<int>(image.height);
+  out.rgb.resize(PNG_IMAGE_SIZE(image));
+  REQUIRE(png_image_finish_read(&image, nullptr, out.rgb.data(), 0, nullptr));
+  return out;
+}
+
+// The <image> of a drawing: where it lies (px) and its pixels.
+struct DrawnImage {
+  double x, y, width, height;
+  RgbImage pixels;
+};
+
+DrawnImage drawnImage(const std::string& doc) {
+  const std::size_t at = doc.find("<image");
+  REQUIRE(at != std::string::npos);
+  CHECK(doc.find("<image", at + 1) == std::string::npos);  // one image
+  const std::string href = attribute(doc, at, "href");
+  const std::string prefix = "data:image/png;base64,";
+  REQUIRE(href.rfind(prefix, 0) == 0);
+  return {std::stod(attribute(doc, at, "x")), std::stod(attribute(doc, at, "y")),
+          std::stod(attribute(doc, at, "width")), std::stod(attribute(doc, at, "height")),
+          decodePng(unbase64(href.substr(prefix.size())))};
+}
+
+// A 6 × 4 grid of 0.5 m cells inside open_field's bounds: cell (4, 1) occupied, (1, 2) unknown.
+Map mapWithGrid() {
+  Map map = loadMap(resolveMapFile("open_field"));
+  auto cells = std::make_shared<OccupancyGrid>();
+  cells->width = 6;
+  cells->height = 4;
+  cells->resolution = 0.5;
+  cells->origin = map.bounds_min + Eigen::Vector2d(0.25, 0.5);
+  cells->data.assign(24, OccupancyGrid::kFree);
+  cells->data[1 * 6 + 4] = OccupancyGrid::kOccupied;
+  cells->data[2 * 6 + 1] = OccupancyGrid::kUnknown;
+  MapGrid grid;
+  grid.blocked = std::make_shared<std::vector<std::uint8_t>>(blockedCells(*cells, true));
+  grid.cells = cells;
+  map.grid = grid;
+  return map;
+}
+
+}  // namespace
+
+TEST_CASE("the map's occupancy grid is drawn cell for cell on the cells' squares", "[report]") {
+  const Map map = mapWithGrid();
+  const OccupancyGrid& cells = *map.grid->cells;
+  svg::Document doc(800, 600);
+  svg::Plot plot = mapPlot(doc, {40, 30, 700, 500}, map);
+  drawMap(plot, map);
+  const std::string text = doc.str();
+  requireWellFormed(text);
+  const DrawnImage image = drawnImage(text);
+  REQUIRE(image.pixels.width == cells.width);
+  REQUIRE(image.pixels.height == cells.height);
+  const double pixel_w = image.width / cells.width, pixel_h = image.height / cells.height;
+  int dark = 0, grey = 0;
+  for (int row = 0; row < cells.height; ++row)
+    for (int column = 0; column < cells.width; ++column) {
+      // Cell (c, r) covers [origin + c res, origin + (c + 1) res] in x, likewise in y.
+      const double wx0 = cells.origin.x() + column * cells.resolution;
+      const double wy0 = cells.origin.y() + row * cells.resolution;
+      // The image's top row is the grid's top row: image row height − 1 − r.
+      const int image_row = cells.height - 1 - row;
+      INFO("cell " << column << ", " << row);
+      CHECK(image.x + column * pixel_w == Approx(plot.px(wx0)).margin(0.01));
+      CHECK(image.x + (column + 1) * pixel_w ==
+            Approx(plot.px(wx0 + cells.resolution)).margin(0.01));
+      CHECK(image.y + image_row * pixel_h == Approx(plot.py(wy0 + cells.resolution)).margin(0.01));
+      CHECK(image.y + (image_row + 1) * pixel_h == Approx(plot.py(wy0)).margin(0.01));
+      const unsigned char g = image.pixels.grey(column, image_row);
+      const std::int8_t value = cells.at(column, row);
+      if (value == OccupancyGrid::kOccupied) {
+        CHECK(g == report_grid::kBlockedGrey);
+        ++dark;
+      } else if (value == OccupancyGrid::kUnknown) {
+        CHECK(g == report_grid::kUnknownGrey);  // blocked (unknown counts as an obstacle), grey
+        ++grey;
+      } else {
+        CHECK(g == report_grid::kFreeGrey);
+      }
+    }
+  CHECK(dark == 1);
+  CHECK(grey == 1);
+  CHECK(report_grid::kBlockedGrey < report_grid::kUnknownGrey);  // dark, light, white
+  CHECK(report_grid::kUnknownGrey < report_grid::kFreeGrey);
+}
+
+TEST_CASE("the report draws the grid beneath the trajectory, and no image without one",
+          "[report]") {
+  const Map plain = loadMap(resolveMapFile("open_field"));
+  const Trajectory tr = shortRun(plain, 1.0, 2.0, 0.05);
+  const VerificationReport verification = verifyTrajectory(plain, tr);
+  ReportOptions options;
+  options.footprints = 5;
+  const std::string without = trajectoryReportSvg(plain, tr, verification, options);
+  CHECK(without.find("<image") == std::string::npos);
+  const std::string with = trajectoryReportSvg(mapWithGrid(), tr, verification, options);
+  requireWellFormed(with);
+  const std::size_t image = with.find("<image");
+  REQUIRE(image != std::string::npos);
+  CHECK(image < with.find("<title>t = "));  // drawn first: beneath the footprints and the path
+  CHECK(count(with, "href=") == 1);         // the only reference: the embedded image
+}
+
+TEST_CASE("base64 of every tail length, against the RFC 4648 examples", "[report]") {
+  CHECK(report_grid::base64("").empty());
+  CHECK(report_grid::base64("f") == "Zg==");
+  CHECK(report_grid::base64("fo") == "Zm8=");
+  CHECK(report_grid::base64("foo") == "Zm9v");
+  CHECK(report_grid::base64("foob") == "Zm9vYg==");
+  CHECK(report_grid::base64("fooba") == "Zm9vYmE=");
+  CHECK(report_grid::base64("foobar") == "Zm9vYmFy");
+  const std::string bytes("\xff\x00\x80", 3);
+  CHECK(unbase64(report_grid::base64(bytes)) == bytes);
+}
+
+TEST_CASE("the warehouse grid's report stays small: under a bit per cell", "[report]") {
+  Map map = loadMap(resolveMapFile("open_field"));
+  auto cells = std::make_shared<OccupancyGrid>(
+      loadOccupancyGrid(std::string(OMNIPLAN_SOURCE_DIR) + "/maps/grid/warehouse.yaml"));
+  MapGrid grid;
+  grid.blocked = std::make_shared<std::vector<std::uint8_t>>(blockedCells(*cells, true));
+  grid.cells = cells;
+  const Trajectory tr = shortRun(map, 1.0, 1.0, 0.05);
+  const VerificationReport verification = verifyTrajectory(map, tr);  // without the grid's field
+  map.grid = grid;
+  map.bounds_min = cells->origin;
+  map.bounds_max = cells->origin + cells->resolution * Eigen::Vector2d(cells->width, cells->height);
+  ReportOptions options;
+  options.footprints = 5;
+  const std::string doc = trajectoryReportSvg(map, tr, verification, options);
+  const DrawnImage image = drawnImage(doc);
+  CHECK(image.pixels.width == cells->width);
+  CHECK(image.pixels.height == cells->height);
+  const double cell_count = static_cast<double>(cells->width) * cells->height;
+  INFO("report " << doc.size() << " bytes for " << cell_count << " cells");
+  CHECK(static_cast<double>(doc.size()) < cell_count / 8);
 }
 
 TEST_CASE("the route table keeps every cell in its column and on the page", "[report]") {
