@@ -44,7 +44,8 @@ set(planner_data planner/data)
 # zlib: the grid tests write their PNGs by hand (test_occupancy_grid_io.cpp).
 omniplan_folder_tests(planner/core DATA ${planner_data} LIBS omniplan::core ZLIB::ZLIB)
 omniplan_folder_tests(planner/profile DATA ${planner_data} LIBS omniplan::profile)
-omniplan_folder_tests(planner/report DATA ${planner_data} LIBS omniplan::report)
+# libpng: the grid layer test decodes the report's embedded image.
+omniplan_folder_tests(planner/report DATA ${planner_data} LIBS omniplan::report PNG::PNG)
 omniplan_folder_tests(planner/kinodynamic DATA ${planner_data} LIBS omniplan::kinodynamic
                       ${OMPL_LIBRARIES})
 target_include_directories(test_planner_kinodynamic SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
@@ -61,7 +62,8 @@ target_include_directories(test_libc_getrusage PRIVATE ${collocation_internal})
 add_test(NAME collocation_without_ipopt_clock_keeps_libc_getrusage COMMAND test_libc_getrusage)
 omniplan_folder_tests(planner/pipeline DATA ${planner_data} LIBS omniplan::planner)
 omniplan_folder_tests(planner/bench DATA ${planner_data} LIBS omniplan::bench omniplan::planner)
-omniplan_folder_tests(planner/cli DATA ${planner_data} LIBS omniplan::core)
+# omniplan::report: svg::textWidth, to measure the report's texts.
+omniplan_folder_tests(planner/cli DATA ${planner_data} LIBS omniplan::core omniplan::report)
 # The issue-12 findings and the property test through the real program (tests/cli/).
 omniplan_folder_tests(cli DATA ${planner_data} LIBS omniplan::core)
 # Cross-references in the sources and docs/ (reads the source tree; links no library).
