@@ -150,8 +150,9 @@ int runPlan(PlanArguments& a) {
                 << "\n";
     };
     o.refinement_started = [&a] {
-      std::cerr << "plan: refining by collocation (K = " << a.plan.intervals << ", " << a.condition
-                << " reaction condition)\n";
+      std::cerr << "plan: refining by collocation ("
+                << (a.plan.nodes_from_route ? "K from the route, at least " : "K = ")
+                << a.plan.intervals << ", " << a.condition << " reaction condition)\n";
     };
     o.refinement_progress = [](const RefinementProgress& p) {
       std::cerr << fmt::format(
@@ -230,7 +231,9 @@ void addPlanCommand(CLI::App& app, Runner& run) {
   sub->add_option("--out", a->outputs.trajectory_file, "trajectory file (out/trajectory.json)");
   sub->add_option("--report", a->outputs.report_file, "SVG report (out/report.svg; '': none)");
   sub->add_flag("--no-refine", a->no_refine, "skip the collocation refinement");
-  sub->add_option("--nodes", o.intervals, "collocation intervals K (100)")
+  sub->add_option("--nodes", o.intervals,
+                  "collocation intervals K, the same for every route (default: from the route's "
+                  "length and turning, 100 for a short one)")
       ->check(wholeNumber(2, 10'000));
   sub->add_option("--coarse-nodes", o.coarse_intervals,
                   "K of the coarse solve the refinement starts from (30; 0: from the first "
@@ -260,7 +263,10 @@ void addPlanCommand(CLI::App& app, Runner& run) {
                   "verification: largest replay-vs-stored state difference at the knots (0.05)");
   sub->add_flag("--json", a->json, "print one JSON summary object");
   sub->add_flag("--quiet", a->quiet, "no progress lines or OMPL messages on stderr");
-  sub->callback([a, &run] { run = [a] { return runPlan(*a); }; });
+  sub->callback([a, &run, sub] {
+    a->plan.nodes_from_route = sub->count("--nodes") == 0;  // --nodes fixes K
+    run = [a] { return runPlan(*a); };
+  });
 }
 
 }  // namespace omniplan::cli

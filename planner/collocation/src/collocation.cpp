@@ -15,6 +15,7 @@
 #include "initial_guess.hpp"
 #include "mesh.hpp"
 #include "mesh_policy.hpp"
+#include "omniplan/collocation/node_count.hpp"
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/model.hpp"
@@ -239,6 +240,20 @@ bool coarseStart(const Map& map, const Trajectory& initial, const RefinementOpti
   return true;
 }
 
+// With nodes_from_route, the options grown with the first guess's route: K, the coarse K (in
+// proportion, so the coarse mesh resolves the route as a short route's does) and the per-solve
+// time limit (an iteration costs about K times as much).
+RefinementOptions scaledToRoute(const Map& map, const Trajectory& initial,
+                                const RefinementOptions& options) {
+  if (!options.nodes_from_route) return options;
+  const double scale = nodeScale(firstGuessRouteShape(map, initial, options));
+  RefinementOptions scaled = options;
+  scaled.intervals = scaledIntervals(options.intervals, scale);
+  scaled.coarse_intervals = scaledIntervals(options.coarse_intervals, scale);
+  scaled.max_cpu_time = options.max_cpu_time * scale;
+  return scaled;
+}
+
 // The refined trajectory as written: every knot and midpoint, voltages linear between them.
 Trajectory candidateTrajectory(const Map& map, const Trajectory& initial,
                                const std::vector<double>& fractions,
@@ -386,10 +401,11 @@ InitialGuessKind parseInitialGuess(const std::string& name, const std::string& f
 }
 
 RefinementResult refineTrajectory(const Map& map, const Trajectory& initial,
-                                  const RefinementOptions& options) {
-  checkRefinementInput(map, initial, options);
+                                  const RefinementOptions& requested) {
+  checkRefinementInput(map, initial, requested);
   const auto wall_start = Clock::now();
   const double cpu_start = threadCpuSeconds();
+  const RefinementOptions options = scaledToRoute(map, initial, requested);
   const FirstGuess first = firstGuess(map, initial, options);
   CollocationSetup setup = firstSetup(map, initial, options, first);
   IpoptSettings ipopt = ipoptSettings(options);  // MUMPS after an ldlt failure (solveRound)

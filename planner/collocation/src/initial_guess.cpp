@@ -162,12 +162,10 @@ void segmentMesh(const Map& map, const Trajectory& initial, int intervals, First
   for (double& f : first.fractions) f /= total;
 }
 
-// The Shortcut / Retimed guess per segment (between the initial trajectory's waypoint passages):
-// each piece shortcut (its ends kept), retimed rest-to-rest over its own slow duration with the
-// course turned the short way to the segment end's (the waypoint's theta, the goal's, else the
-// initial trajectory's there), K split in proportion to those durations.
-void segmentedRetime(const Map& map, const Trajectory& initial, const RefinementOptions& options,
-                     FirstGuess& first) {
+// The initial trajectory cut at its waypoint passages, each piece shortcut (its ends kept) for
+// the Shortcut guess.
+std::vector<Trajectory> segmentRoutes(const Map& map, const Trajectory& initial,
+                                      const RefinementOptions& options) {
   std::vector<std::size_t> ends;
   for (double t : passageTimes(map, initial))
     ends.push_back(segmentOf(initial.t, t + 1e-9 * std::max(1.0, std::abs(t))));
@@ -175,11 +173,9 @@ void segmentedRetime(const Map& map, const Trajectory& initial, const Refinement
   for (std::size_t s = 0; s < ends.size(); ++s)  // on the passage knot itself, in order
     ends[s] = std::min(std::max(ends[s], s == 0 ? std::size_t{1} : ends[s - 1] + 1),
                        initial.t.size() - 1);
-  const std::size_t segments = ends.size();
   std::vector<Trajectory> routes;
-  std::vector<double> durations;
   std::size_t begin = 0;
-  for (std::size_t s = 0; s < segments; ++s) {
+  for (std::size_t s = 0; s < ends.size(); ++s) {
     Trajectory piece = initial;
     piece.t.assign(initial.t.begin() + begin, initial.t.begin() + ends[s] + 1);
     piece.states.assign(initial.states.begin() + begin, initial.states.begin() + ends[s] + 1);
@@ -191,9 +187,21 @@ void segmentedRetime(const Map& map, const Trajectory& initial, const Refinement
     }
     routes.push_back(options.initial_guess == InitialGuessKind::Shortcut ? shortcutRoute(map, piece)
                                                                          : piece);
-    durations.push_back(slowDuration(routeLength(routes.back())));
     begin = ends[s];
   }
+  return routes;
+}
+
+// The Shortcut / Retimed guess per segment (segmentRoutes): each piece retimed rest-to-rest over
+// its own slow duration with the course turned the short way to the segment end's (the
+// waypoint's theta, the goal's, else the initial trajectory's there), K split in proportion to
+// those durations.
+void segmentedRetime(const Map& map, const Trajectory& initial, const RefinementOptions& options,
+                     FirstGuess& first) {
+  const std::vector<Trajectory> routes = segmentRoutes(map, initial, options);
+  const std::size_t segments = routes.size();
+  std::vector<double> durations;
+  for (const Trajectory& route : routes) durations.push_back(slowDuration(routeLength(route)));
   double total = 0;
   for (double d : durations) total += d;
   int used = 0;
@@ -227,7 +235,33 @@ void segmentedRetime(const Map& map, const Trajectory& initial, const Refinement
   guess.points.front().head<6>() << map.start.x, map.start.y, map.start.theta, map.start.v;
 }
 
+// The positions of a route's states.
+std::vector<Eigen::Vector2d> routePoints(const Trajectory& route) {
+  std::vector<Eigen::Vector2d> points;
+  points.reserve(route.states.size());
+  for (const PlanarState& state : route.states) points.push_back(state.head<2>());
+  return points;
+}
+
 }  // namespace
+
+RouteShape firstGuessRouteShape(const Map& map, const Trajectory& initial,
+                                const RefinementOptions& options) {
+  if (options.initial_guess == InitialGuessKind::Resampled)
+    return polylineShape(routePoints(initial));
+  if (map.waypoints.empty())
+    return polylineShape(routePoints(options.initial_guess == InitialGuessKind::Shortcut
+                                         ? shortcutRoute(map, initial)
+                                         : initial));
+  // Segment by segment: a waypoint joins two pieces that each start and end as their guess does.
+  RouteShape shape;
+  for (const Trajectory& piece : segmentRoutes(map, initial, options)) {
+    const RouteShape part = polylineShape(routePoints(piece));
+    shape.length += part.length;
+    shape.turning += part.turning;
+  }
+  return shape;
+}
 
 FirstGuess firstGuess(const Map& map, const Trajectory& initial, const RefinementOptions& options) {
   auto nearestCourse = [&](double course) {  // the goal course's representative nearest `course`

@@ -4,6 +4,7 @@
 
 #include "collocation_problem.hpp"
 #include "omniplan/collocation/collocation.hpp"
+#include "omniplan/collocation/node_count.hpp"
 #include "omniplan/core/map.hpp"
 #include "omniplan/core/trajectory.hpp"
 
@@ -23,5 +24,10 @@ struct FirstGuess {
 // the segment mesh: the initial trajectory passed every waypoint and rule, and its timing puts
 // each waypoint at a knot.
 FirstGuess firstGuess(const Map& map, const Trajectory& initial, const RefinementOptions& options);
+
+// The route that firstGuess retimes (the shortcut one by default; with waypoints, its pieces
+// between them), or for Resampled the initial trajectory's path: what the node count looks at.
+RouteShape firstGuessRouteShape(const Map& map, const Trajectory& initial,
+                                const RefinementOptions& options);
 
 }  // namespace omniplan

@@ -49,6 +49,7 @@ KinodynamicOptions searchOptions(const PlanOptions& o, unsigned long seed, doubl
 RefinementOptions refinementOptions(const PlanOptions& o, double time_limit) {
   RefinementOptions refine;
   refine.intervals = o.intervals;
+  refine.nodes_from_route = o.nodes_from_route;
   refine.coarse_intervals = o.coarse_intervals;
   refine.condition = o.condition;
   refine.linear_solver = o.linear_solver;

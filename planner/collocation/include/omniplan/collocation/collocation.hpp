@@ -70,7 +70,11 @@ struct RefinementProgress {
 };
 
 struct RefinementOptions {
-  int intervals = 100;  // K
+  int intervals = 100;  // K (with nodes_from_route: of a short route)
+  // K from the route (docs/planning.md §4, "Node count"): intervals, coarse_intervals and
+  // max_cpu_time grown by nodeScale of the first guess's route (node_count.hpp); a short route
+  // keeps them as they are.
+  bool nodes_from_route = false;
   InitialGuessKind initial_guess = InitialGuessKind::Shortcut;
   ReactionConstraintKind condition = ReactionConstraintKind::Exact;
   bool exact_hessian = true;          // false: L-BFGS

@@ -30,7 +30,10 @@ struct PlanOptions {
   // 1.0 × iterations to the first solution), `omniplan bench`'s).
   long improvement_iterations = 0;
   bool refine = true;   // run the collocation refinement
-  int intervals = 100;  // collocation intervals K
+  int intervals = 100;  // collocation intervals K (with nodes_from_route: of a short route)
+  // K, the coarse K and the screening K grow with each route's length and turning
+  // (RefinementOptions::nodes_from_route, docs/planning.md §4 "Node count"); `--nodes` fixes K.
+  bool nodes_from_route = true;
   // K of the coarse solve the refinement's first solve starts from (docs/planning.md §4; 0: none,
   // from the first guess directly).
   int coarse_intervals = 30;
