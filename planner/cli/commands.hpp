@@ -10,6 +10,8 @@
 #include <functional>
 #include <string>
 
+#include "omniplan/core/map_io.hpp"
+#include "omniplan/core/map_overrides.hpp"
 #include "omniplan/dynamics/error.hpp"
 
 namespace omniplan::cli {
@@ -101,5 +103,14 @@ void addCircleCommand(CLI::App& app, Runner& run);
 void addProfileCommand(CLI::App& app, Runner& run);
 void addBenchCommand(CLI::App& app, Runner& run);
 void addVerifyCommand(CLI::App& app, Runner& run);
+
+// --start, --goal (text until parsed), --vehicle, --voltage and --margin (map_options.cpp).
+struct MapOverrideArguments {
+  std::string start, goal;  // "X,Y,THETA" over the map's ("": the map's)
+  MapOverrides overrides;   // --vehicle, --voltage, --margin; start and goal from the above
+};
+void addMapOverrideOptions(CLI::App* sub, MapOverrideArguments& arguments);
+// The map file or shipped map's name, with the overrides (the poses parsed here).
+Map loadMapWith(const std::string& file, MapOverrideArguments& arguments);
 
 }  // namespace omniplan::cli

@@ -24,26 +24,9 @@ struct PlanArguments {
   std::string uncertainty;       // a JSON object as the map's "uncertainty" block; "": the map's
   PlanOptions plan;
   PlanOutputs outputs{"out/trajectory.json", "out/report.svg"};
-  std::string start, goal;  // "X,Y,THETA" over the map's ("": the map's)
-  MapOverrides overrides;   // --vehicle, --voltage, --margin; start and goal from the above
+  MapOverrideArguments map_overrides;  // --start, --goal, --vehicle, --voltage, --margin
   bool no_refine = false, json = false, quiet = false;
 };
-
-// "X,Y,THETA" [m, m, rad] → the pose.
-Eigen::Vector3d parsePose(const std::string& text, const std::string& option) {
-  Eigen::Vector3d pose;
-  const char* p = text.c_str();
-  for (int k = 0; k < 3; ++k) {
-    char* end = nullptr;
-    pose(k) = std::strtod(p, &end);
-    const char expected = k < 2 ? ',' : '\0';
-    if (end == p || *end != expected || !std::isfinite(pose(k)))
-      throw InputError(option,
-                       "must be X,Y,THETA (three finite numbers, m, m, rad), is '" + text + "'");
-    p = end + (k < 2 ? 1 : 0);
-  }
-  return pose;
-}
 
 void printVerification(const char* what, const std::string& text) {
   std::cout << what << ": " << text << (text.empty() || text.back() != '\n' ? "\n" : "");
@@ -58,7 +41,7 @@ void printCandidates(const PlanResult& r) {
     const bool solved = c.search.status == KinodynamicStatus::kSolved;
     std::cout << (c.chosen ? "  * " : "    ") << c.index << ": ";
     if (c.geometric)
-      std::cout << "visibility-graph route (not OMPL), [" << shortSignature(c.signature) << "]";
+      std::cout << c.route.planner << " route (not OMPL), [" << shortSignature(c.signature) << "]";
     else
       std::cout << "seed " << c.seed << ", [" << shortSignature(c.signature) << "], "
                 << fixed(c.search.planning_time, 2) << " s";
@@ -88,10 +71,12 @@ void printResult(const PlanResult& r, const PlanOutputs& outputs, bool written) 
               << "\nkinodynamic trajectory: " << fixed(s.trajectory.duration()) << " s, "
               << s.trajectory.t.size() << " knots (zero-order hold)\n";
     printVerification("verification (kinodynamic)", r.search_verification->summaryText());
-  } else {  // a visibility-graph route's refinement (docs/planning.md §1.3)
+  } else {  // a geometric route's refinement (docs/planning.md §1.3)
+    const std::string method =
+        r.chosen >= 0 ? r.candidates[static_cast<std::size_t>(r.chosen)].route.planner : "";
     std::cout << "planner " << s.planner << ": no OMPL search succeeded (" << s.iterations
-              << " iterations in " << fixed(s.planning_time)
-              << " s); the route is a visibility-graph route, not OMPL's\n";
+              << " iterations in " << fixed(s.planning_time) << " s); the route is a " << method
+              << " route, not OMPL's\n";
   }
   if (r.refinement && r.refinement->success()) {
     const RefinementResult& f = *r.refinement;
@@ -141,9 +126,7 @@ int runPlan(PlanArguments& a) {
         "--feedback-weights");
   validate(o);
   checkPlanOutputs(a.outputs);  // before the search: a refused path costs no planning
-  if (!a.start.empty()) a.overrides.start = parsePose(a.start, "--start");
-  if (!a.goal.empty()) a.overrides.goal = parsePose(a.goal, "--goal");
-  const Map map = loadMapWith(resolveMapFile(a.map), a.overrides);
+  const Map map = loadMapWith(a.map, a.map_overrides);
   if (!a.quiet) {
     o.search_progress = [](const KinodynamicProgress& p) {
       std::cerr << "plan: " << fixed(p.elapsed, 1) << " s, " << p.iterations << " iterations, "
@@ -184,17 +167,7 @@ void addPlanCommand(CLI::App& app, Runner& run) {
   sub->add_option("MAP", a->map,
                   "map file (JSON, or a map_server YAML occupancy grid), or the name of a shipped "
                   "map (default slalom)");
-  sub->add_option("--start", a->start,
-                  "start pose X,Y,THETA [m, m, rad], at rest, instead of the map's (a bare grid "
-                  "needs it)");
-  sub->add_option("--goal", a->goal,
-                  "goal pose X,Y,THETA [m, m, rad] instead of the map's (a bare grid needs it)");
-  sub->add_option("--vehicle", a->overrides.vehicle_file,
-                  "vehicle file instead of the map's (a bare grid: the paper vehicle)");
-  sub->add_option("--voltage", a->overrides.voltage,
-                  "voltage limit U_max [V] instead of the map's (a bare grid: 40)");
-  sub->add_option("--margin", a->overrides.reaction_margin,
-                  "reaction margin eps [N] of N_i >= eps instead of the map's (a bare grid: 1)");
+  addMapOverrideOptions(sub, a->map_overrides);
   sub->add_option("--planner", o.planner, "SST (default), RRT, KPIECE1, EST or PDST");
   sub->add_option("--time-limit", o.time_limit,
                   "wall-clock limit of the searches, all routes together [s] (30)");

@@ -74,7 +74,8 @@ int runVehicle(const VehicleOptions& o) {
 
 void addVehicleCommand(CLI::App& app, Runner& run) {
   auto opts = std::make_shared<VehicleOptions>();
-  CLI::App* sub = app.add_subcommand("vehicle", "Derived matrices, det A and static margin of a vehicle");
+  CLI::App* sub =
+      app.add_subcommand("vehicle", "Derived matrices, det A and static margin of a vehicle");
   sub->add_option("VEHICLE", opts->file, "vehicle JSON file")->required();
   sub->add_flag("--json", opts->json, "print one JSON object");
   sub->callback([opts, &run] { run = [opts] { return runVehicle(*opts); }; });

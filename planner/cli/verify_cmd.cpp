@@ -27,6 +27,7 @@ namespace {
 
 struct VerifyArguments {
   std::string trajectory, map, uncertainty, initial_error, report, feedback_weights;
+  MapOverrideArguments map_overrides;  // a bare grid's --start and --goal, or any map's
   std::size_t samples = kDefaultClosedLoopSamples;
   unsigned long seed = 1;
   ClosedLoopOptions options;
@@ -88,7 +89,7 @@ int runVerify(VerifyArguments& a) {
   if (weights)  // the file's gains replaced by those of these weights, its reserve kept
     trajectory.feedback = computeFeedback(
         trajectory, *weights, trajectory.feedback ? trajectory.feedback->voltage_reserve : 0.0);
-  Map map = loadMap(resolveMapFile(a.map.empty() ? trajectory.map : a.map));
+  Map map = loadMapWith(a.map.empty() ? trajectory.map : a.map, a.map_overrides);
   if (given) map = withUncertainty(map, *given, "--uncertainty");
   if (!a.quiet)  // progress only with a box: more runs than the nominal one
     a.options.progress = [](std::size_t done, std::size_t total) {
@@ -140,7 +141,10 @@ void addVerifyCommand(CLI::App& app, Runner& run) {
       "Closed-loop verification of a trajectory with its feedback under parameter "
       "uncertainty (exit 4 when any run fails)");
   sub->add_option("TRAJ", a->trajectory, "trajectory file")->required();
-  sub->add_option("--map", a->map, "map file or shipped map name (default: the trajectory's map)");
+  sub->add_option("--map", a->map,
+                  "map file (JSON, or a map_server YAML occupancy grid with --start and --goal) "
+                  "or shipped map name (default: the trajectory's map)");
+  addMapOverrideOptions(sub, a->map_overrides);
   sub->add_option("--uncertainty", a->uncertainty,
                   "parameter tolerances as a JSON object like the map's \"uncertainty\" block "
                   "(default: the trajectory's block, else the map's, else none)");

@@ -128,7 +128,7 @@ struct TablePlace {
   std::string subcommand, page, section;
 };
 const std::vector<TablePlace> kTables = {
-    {"plan", "docs/planning.md", "2"},       {"bench", "docs/planning.md", "8"},
+    {"plan", "docs/planning.md", "2"},       {"bench", "docs/bench.md", "1"},
     {"verify", "docs/feedback.md", "3"},     {"circle", "docs/profiles.md", "3"},
     {"profile", "docs/profiles.md", "4"},    {"vehicle", "docs/formats.md", "7.1"},
     {"reactions", "docs/formats.md", "7.2"}, {"simulate", "docs/formats.md", "7.3"},

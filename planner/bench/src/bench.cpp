@@ -83,7 +83,7 @@ void validate(const BenchmarkOptions& options) {
     const std::string name = benchPlannerName(p);
     if (!seen.insert(name).second) throw InputError::option("planners", "'" + p + "' given twice");
   }
-  // Bounded so that the run list fits in memory and the benchmark ends (docs/planning.md §8).
+  // Bounded so that the run list fits in memory and the benchmark ends (docs/bench.md).
   if (options.runs < 1 || options.runs > kMaxRuns)
     throw InputError::option("runs", "must be in [1, " + std::to_string(kMaxRuns) + "]");
   if (!(options.time_limit > 0 && options.time_limit <= 86400))

@@ -251,6 +251,10 @@ RefinementOptions scaledToRoute(const Map& map, const Trajectory& initial,
   scaled.intervals = scaledIntervals(options.intervals, scale);
   scaled.coarse_intervals = scaledIntervals(options.coarse_intervals, scale);
   scaled.max_cpu_time = options.max_cpu_time * scale;
+  // More corners, more places a round's verification finds a few mm between knots: two more
+  // rounds per unit of scale (none for a short route).
+  scaled.max_mesh_rounds =
+      options.max_mesh_rounds + 2 * static_cast<int>(std::ceil(scale - 1 - 1e-12));
   return scaled;
 }
 

@@ -53,6 +53,8 @@ void parseMapGrid(const nlohmann::json& j, const std::string& base_dir, Map& map
   const OccupancyGrid& g = *grid.cells;
   grid.field = std::make_shared<const DistanceField>(g.width, g.height, g.resolution, g.origin,
                                                      *grid.blocked);
+  grid.component_points =
+      std::make_shared<const std::vector<Vector2d>>(blockedComponentPoints(g, *grid.blocked));
   map.grid = std::move(grid);
 }
 

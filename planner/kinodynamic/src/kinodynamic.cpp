@@ -4,6 +4,8 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -171,6 +173,31 @@ Map segmentMap(const Map& map, std::size_t segment, const PlanarState& start) {
   return out;
 }
 
+// The map searched through the guide's points as waypoints (no heading, no stop).
+Map guidedMap(const Map& map, const KinodynamicOptions& options) {
+  Map out = map;
+  for (const Eigen::Vector2d& p : options.guide) {
+    MapWaypoint w;
+    w.x = p.x();
+    w.y = p.y();
+    w.position_tolerance = options.guide_tolerance;
+    out.waypoints.push_back(w);
+  }
+  return out;
+}
+
+// A guided segment's positions: the rectangle of its start and end, guide_corridor wider on
+// every side, within the map's bounds.
+ko::PositionBox guidedSegmentBox(const Map& segment_map, const KinodynamicOptions& options) {
+  const Eigen::Vector2d from(segment_map.start.x, segment_map.start.y),
+      to(segment_map.goal.x, segment_map.goal.y);
+  const Eigen::Vector2d margin = Eigen::Vector2d::Constant(options.guide_corridor);
+  ko::PositionBox box;
+  box.min = (from.cwiseMin(to) - margin).cwiseMax(segment_map.bounds_min);
+  box.max = (from.cwiseMax(to) + margin).cwiseMin(segment_map.bounds_max);
+  return box;
+}
+
 // The search of one segment: its own OMPL problem, seed and budgets.
 struct SegmentSearch {
   bool solved = false;
@@ -225,14 +252,15 @@ void rolloutSolution(const ko::Problem& problem, const Map& segment_map,
 }
 
 SegmentSearch searchSegment(const Map& segment_map, const KinodynamicOptions& options,
-                            unsigned long seed, double time_limit, unsigned long max_iterations,
+                            const ko::PositionBox* box, unsigned long seed, double time_limit,
+                            unsigned long max_iterations,
                             std::chrono::steady_clock::time_point start,
                             const std::string& planner_name, double progress_offset_iterations,
                             unsigned long dead_end_iterations) {
   SegmentSearch out;
   std::unique_lock<std::mutex> construction(omplConstructionTurn());
   seedOmpl(seed);  // before any OMPL object of this segment exists
-  ko::Problem problem = ko::makeProblem(segment_map, options);
+  ko::Problem problem = ko::makeProblem(segment_map, options, box);
   ompl::base::PlannerPtr planner = ko::makePlanner(problem, planner_name, options);
 
   ko::SearchCounters& counters = *problem.counters;
@@ -365,16 +393,23 @@ SegmentBudget segmentBudget(const KinodynamicOptions& options, std::size_t k, st
 }
 
 // The search of segment k; a segment after a waypoint that cannot start from the state reached
-// there names the waypoint.
+// there names the waypoint. After a guide's point it is a dead end (the guide is no task: the
+// search backtracks).
 SegmentSearch searchSegmentAt(std::size_t k, const Map& segment_map, const SegmentBudget& budget,
-                              std::chrono::steady_clock::time_point start,
+                              bool guided, std::chrono::steady_clock::time_point start,
                               const std::string& planner_name, unsigned long iterations) {
+  const ko::PositionBox box = guidedSegmentBox(segment_map, budget.options);
   try {
-    return searchSegment(segment_map, budget.options, budget.seed, budget.time_limit,
-                         budget.max_iterations, start, planner_name,
+    return searchSegment(segment_map, budget.options, guided ? &box : nullptr, budget.seed,
+                         budget.time_limit, budget.max_iterations, start, planner_name,
                          static_cast<double>(iterations), k > 0 ? kDeadEndIterations : 0);
   } catch (const InputError& e) {
     if (k == 0) throw;
+    if (guided) {
+      SegmentSearch dead_end;
+      dead_end.dead_end = true;
+      return dead_end;
+    }
     throw InputError("waypoints[" + std::to_string(k - 1) + "]",
                      std::string("the next segment cannot start from the state reached there (") +
                          e.what() + ")");
@@ -396,15 +431,16 @@ void recordFailure(const Map& map, const Map& segment_map, const SegmentSearch& 
   }
 }
 
-// The found segments joined into the run's trajectory.
+// The found segments joined into the run's trajectory (the waypoints' passage times unless the
+// segments are a guide's).
 void recordSolution(const Map& map, const KinodynamicOptions& options,
-                    const std::vector<SegmentSearch>& found, unsigned long iterations,
+                    const std::vector<SegmentSearch>& found, bool guided, unsigned long iterations,
                     std::chrono::steady_clock::time_point start, KinodynamicResult& result) {
   Trajectory whole;
   std::vector<double> passage_times;
   for (std::size_t k = 0; k < found.size(); ++k) {
     appendPiece(whole, found[k].trajectory);
-    if (k + 1 < found.size()) passage_times.push_back(whole.t.back());
+    if (k + 1 < found.size() && !guided) passage_times.push_back(whole.t.back());
     result.segments += found[k].controls;
     result.margins.include(found[k].margins);
   }
@@ -430,7 +466,13 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
   result.planner = canonicalPlannerName(options.planner);
   OmplWarningsWhileSearching quiet;
   const auto start = std::chrono::steady_clock::now();
-  const std::size_t segments = segmentCount(map);
+  const bool guided = !options.guide.empty() && map.waypoints.empty();
+  const Map guided_map = guided ? guidedMap(map, options) : Map{};
+  const Map& route = guided ? guided_map : map;  // the segments' ends
+  const std::size_t segments = segmentCount(route);
+  // A guide's many short segments may each need a retry.
+  const int max_backtracks =
+      guided ? std::max(kMaxBacktracks, static_cast<int>(segments)) : kMaxBacktracks;
   PlanarState start_state;
   start_state << map.start.x, map.start.y, map.start.theta, map.start.v;
   std::vector<SegmentSearch> found;
@@ -440,12 +482,16 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
   result.goal_distance = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < segments;) {
     const PlanarState from = k == 0 ? start_state : found[k - 1].trajectory.states.back();
-    const Map segment_map = segmentMap(map, k, from);
-    const bool can_backtrack = k > 0 && backtracks < kMaxBacktracks;
-    const SegmentBudget budget =
+    const Map segment_map = segmentMap(route, k, from);
+    const bool can_backtrack = k > 0 && backtracks < max_backtracks;
+    SegmentBudget budget =
         segmentBudget(options, k, segments, can_backtrack, iterations, attempts[k], start);
+    if (guided && can_backtrack && options.guide_segment_iterations > 0)
+      budget.max_iterations = budget.max_iterations > 0 ? std::min(budget.max_iterations,
+                                                                   options.guide_segment_iterations)
+                                                        : options.guide_segment_iterations;
     SegmentSearch search =
-        searchSegmentAt(k, segment_map, budget, start, result.planner, iterations);
+        searchSegmentAt(k, segment_map, budget, guided, start, result.planner, iterations);
     if (search.first_solution_iteration > 0 && k + 1 == segments) {
       result.first_solution_iteration = iterations + search.first_solution_iteration;
       result.first_solution_time = search.first_solution_time;
@@ -455,7 +501,7 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
     result.goal_distance = search.goal_distance;
     if (search.dead_end) ++result.dead_ends;
     const bool retry =
-        search.dead_end ? dead_end_backtracks < kMaxDeadEndBacktracks : backtracks < kMaxBacktracks;
+        search.dead_end ? dead_end_backtracks < kMaxDeadEndBacktracks : backtracks < max_backtracks;
     if (!search.solved && k > 0 && retry && secondsSince(start) < options.time_limit) {
       ++(search.dead_end ? dead_end_backtracks : backtracks);
       --k;
@@ -470,7 +516,7 @@ KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& opti
     found.push_back(std::move(search));
     ++k;
   }
-  recordSolution(map, options, found, iterations, start, result);
+  recordSolution(map, options, found, guided, iterations, start, result);
   return result;
 }
 

@@ -503,12 +503,13 @@ namespace {
 // metric); `planar_speed` is the box's planar limit.
 std::shared_ptr<KinodynamicStateSpace> makeStateSpace(const Map& map,
                                                       const KinodynamicOptions& options,
+                                                      const PositionBox* box,
                                                       double& planar_speed) {
   auto se2 = std::make_shared<ob::SE2StateSpace>();
   ob::RealVectorBounds position(2);
   for (int i = 0; i < 2; ++i) {
-    position.setLow(i, map.bounds_min(i));
-    position.setHigh(i, map.bounds_max(i));
+    position.setLow(i, box ? box->min(i) : map.bounds_min(i));
+    position.setHigh(i, box ? box->max(i) : map.bounds_max(i));
   }
   se2->setBounds(position);
   double yaw_speed;
@@ -615,7 +616,7 @@ ob::ProblemDefinitionPtr makeProblemDefinition(const Map& map, const Kinodynamic
 
 }  // namespace
 
-Problem makeProblem(const Map& map, const KinodynamicOptions& options) {
+Problem makeProblem(const Map& map, const KinodynamicOptions& options, const PositionBox* box) {
   validateOptions(options);
   if (!map.vehicle) throw InputError("vehicle", "missing");
   Problem problem;
@@ -624,8 +625,10 @@ Problem makeProblem(const Map& map, const KinodynamicOptions& options) {
   problem.counters = std::make_shared<SearchCounters>();
 
   double planar_speed;
-  const std::shared_ptr<KinodynamicStateSpace> space = makeStateSpace(map, options, planar_speed);
-  const double extent = (map.bounds_max - map.bounds_min).maxCoeff();
+  const std::shared_ptr<KinodynamicStateSpace> space =
+      makeStateSpace(map, options, box, planar_speed);
+  const double extent =
+      box ? (box->max - box->min).maxCoeff() : (map.bounds_max - map.bounds_min).maxCoeff();
   space->registerDefaultProjection(std::make_shared<PlanarProjection>(
       space.get(), std::vector<double>{extent / 20, extent / 20, planar_speed / 5}));
   const auto controls = makeControlSpace(space, map, options, model);

@@ -201,9 +201,16 @@ struct Problem {
   std::shared_ptr<SearchCounters> counters;
 };
 
+// A rectangle the search's positions stay in (a guided segment's, docs/grids.md §7).
+struct PositionBox {
+  Eigen::Vector2d min, max;  // m
+};
+
 // Builds the spaces, propagator, checker, samplers, goal and objective. `map` must outlive it.
-// Throws InputError("start", ...) when the start state is not valid.
-Problem makeProblem(const Map& map, const KinodynamicOptions& options);
+// Throws InputError("start", ...) when the start state is not valid. With `box`, the state
+// space's (x, y) bounds are the box instead of the map's (the velocity box stays the map's).
+Problem makeProblem(const Map& map, const KinodynamicOptions& options,
+                    const PositionBox* box = nullptr);
 
 // One of kinodynamicPlannerNames(), configured from the options and set up.
 ob::PlannerPtr makePlanner(const Problem& problem, const std::string& name,

@@ -6,6 +6,7 @@
 #include <map>
 #include <queue>
 
+#include "grid_routes.hpp"
 #include "omniplan/core/map_io.hpp"
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/planner/homotopy.hpp"
@@ -90,6 +91,7 @@ bool segmentClear(const ClearanceCondition& condition, const Point& a, const Poi
 std::vector<GeometricRoute> geometricRoutes(const Map& map, const GeometricRouteOptions& options) {
   std::vector<GeometricRoute> routes;
   if (!isSingleMove(map) || options.routes < 1) return routes;
+  if (map.grid) return gridRoutes(map, options);
   const ClearanceCondition condition = clearanceCondition(map);
   const Point start(map.start.x, map.start.y), goal(map.goal.x, map.goal.y);
   std::vector<Point> nodes = {start, goal};
@@ -180,7 +182,7 @@ std::vector<GeometricRoute> geometricRoutes(const Map& map, const GeometricRoute
 
 Trajectory geometricRouteTrajectory(const Map& map, const GeometricRoute& route) {
   Trajectory out = trajectoryHeader(map, "route", ControlInterpolation::ZeroOrderHold);
-  out.planner = "visibility-graph";
+  out.planner = route.method;
   const double turn = map.goal.theta - map.start.theta;
   double along = 0;
   for (std::size_t k = 0; k < route.points.size(); ++k) {

@@ -19,6 +19,9 @@ std::vector<Eigen::Vector2d> obstacleCentres(const Map& map) {
     for (const Eigen::Vector2d& v : p.vertices) sum += v;
     centres.push_back(sum / static_cast<double>(std::max<std::size_t>(1, p.vertices.size())));
   }
+  if (map.grid && map.grid->component_points)
+    centres.insert(centres.end(), map.grid->component_points->begin(),
+                   map.grid->component_points->end());
   return centres;
 }
 

@@ -27,8 +27,8 @@ ReportCandidate reportRow(const RouteCandidate& c) {
   if (c.search.status == KinodynamicStatus::kSolved)
     row.kinodynamic_duration = c.search.trajectory.duration();
   if (c.refined()) row.refined_duration = c.refinement->trajectory.duration();
-  row.outcome = c.refined()
-                    ? (c.geometric ? "verified (visibility-graph route, not OMPL)" : "verified")
+  row.outcome = c.refined()    ? (c.geometric ? "verified (" + c.route.planner + " route, not OMPL)"
+                                              : "verified")
                 : c.refinement ? "refinement failed (" + c.refinement->ipopt_status + ")"
                                : c.skipped;
   row.chosen = c.chosen;

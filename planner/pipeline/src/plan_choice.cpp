@@ -74,8 +74,8 @@ const RouteCandidate& resultSearch(PlanResult& result, const RouteCandidate& cho
   if (fallback < 0)
     result.warning = "no OMPL search succeeded (" + searched.search.planner + ", seed " +
                      std::to_string(searched.seed) + ": " + searched.skipped +
-                     "); the trajectory is the refinement of a visibility-graph route, not of "
-                     "an OMPL one (docs/planning.md §1.3)";
+                     "); the trajectory is the refinement of a " + chosen.route.planner +
+                     " route, not of an OMPL one (docs/planning.md §1.3)";
   return searched;
 }
 

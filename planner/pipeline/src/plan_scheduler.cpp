@@ -96,6 +96,7 @@ void CandidateScheduler::run() {
   searchAndRefine();
   if (screening_) refineScreened();
   rerunCappedSearches();
+  refineBesideFailedRoutes();
 }
 
 std::function<void()> CandidateScheduler::guarded(std::function<void()> task) {
@@ -122,7 +123,9 @@ void CandidateScheduler::searchAndRefine() {
     RouteCandidate& candidate = candidates_[k];
     candidate.index = static_cast<int>(k);
     candidate.seed = o_.seed + k;
-    if (!geometric_.empty()) candidate.search_cap = o_.geometric_search_iterations;
+    // A guided search is no fallback: it has the whole budget (docs/grids.md §7).
+    if (!geometric_.empty() && guide().empty())
+      candidate.search_cap = o_.geometric_search_iterations;
     tasks.push(guarded([this, k] {
       search(candidates_[k]);
       {
@@ -176,6 +179,7 @@ void CandidateScheduler::search(RouteCandidate& candidate) {
   else
     candidate.search_cap = 0;  // --max-iterations is the tighter cap
   options.progress = inTurn(options.progress);
+  options.guide = guide();
   candidate.search = planKinodynamic(map_, options);
   if (candidate.search.status != KinodynamicStatus::kSolved) {
     candidate.skipped = candidate.search_cap > 0 && !candidate.search.stopped_by_time_limit
@@ -309,6 +313,21 @@ void CandidateScheduler::rerunCappedSearches() {
     if (!candidate.skipped.empty()) continue;
     assignClass(candidate, k);
     if (candidate.same_class_as < 0) refine(candidate);
+  }
+}
+
+// No refinement kept: a verified search skipped as the class of a geometric route whose
+// refinement failed is refined from its own trajectory, in seed order, on this thread.
+void CandidateScheduler::refineBesideFailedRoutes() {
+  if (std::any_of(candidates_.begin(), candidates_.end(), keepsRefinement)) return;
+  for (std::size_t k = 0; k < searches_; ++k) {
+    RouteCandidate& candidate = candidates_[k];
+    if (candidate.same_class_as < static_cast<int>(searches_) || candidate.refinement) continue;
+    const RouteCandidate& route = candidates_[static_cast<std::size_t>(candidate.same_class_as)];
+    if (!route.geometric || route.refined()) continue;
+    candidate.skipped.clear();
+    refine(candidate);
+    if (keepsRefinement(candidate)) return;
   }
 }
 

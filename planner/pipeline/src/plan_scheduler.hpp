@@ -32,6 +32,7 @@ class CandidateScheduler {
   void searchAndRefine();      // the searches, the first passes, the verified searches' classes
   void refineScreened();       // screening's second pass (§1.4)
   void rerunCappedSearches();  // without the fallback cap, when no geometric route is kept (§1.3)
+  void refineBesideFailedRoutes();  // a search of a failed geometric route's class (§1.3)
 
   void search(RouteCandidate& candidate);
   void refine(RouteCandidate& candidate);
@@ -41,6 +42,11 @@ class CandidateScheduler {
   // routes and the earlier searches (then it is not refined again).
   void assignClass(RouteCandidate& candidate, std::size_t k);
 
+  // The searches' guide: the first geometric route's (a grid route's), else none.
+  const std::vector<Eigen::Vector2d>& guide() const {
+    static const std::vector<Eigen::Vector2d> none;
+    return geometric_.empty() ? none : geometric_.front().guide;
+  }
   // s left of the refinements' budget, which starts with the first refinement or screening;
   // announces a refinement that has time through PlanOptions::refinement_started.
   double refinementTimeLeft(bool announce);

@@ -59,7 +59,7 @@ json routesJson(const PlanResult& result, const PlanOptions& options) {
       failure = robustRejection(c);
     candidates.push_back(
         {{"index", c.index},
-         {"source", c.geometric ? "visibility-graph" : "ompl"},
+         {"source", c.geometric ? c.route.planner : "ompl"},
          {"seed", c.seed},
          {"solved", solved},
          {"search_time", c.search.planning_time},

@@ -32,4 +32,10 @@ struct OccupancyGrid {
 // between the thresholds count as free; in raw mode the pixel value itself must be 100.
 std::vector<std::uint8_t> blockedCells(const OccupancyGrid& grid, bool unknown_is_obstacle);
 
+// One point per connected component of the blocked cells (8-neighbour connectivity, so that a
+// diagonal wall is one obstacle): the centre of the component's first cell in index order, a
+// point inside it for the homotopy signatures (docs/grids.md §6). `blocked` as blockedCells'.
+std::vector<Eigen::Vector2d> blockedComponentPoints(const OccupancyGrid& grid,
+                                                    const std::vector<std::uint8_t>& blocked);
+
 }  // namespace omniplan

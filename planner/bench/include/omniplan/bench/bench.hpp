@@ -1,5 +1,5 @@
 #pragma once
-// Planner benchmark (docs/planning.md §8): every (map, planner, seed) run is one `omniplan plan`
+// Planner benchmark (docs/bench.md): every (map, planner, seed) run is one `omniplan plan`
 // subprocess (OMPL's RNG seed is process-global, and a crash or hang must cost one run, not the
 // benchmark). Results are written in OMPL's benchmark log format, one experiment per map, so that
 // `ompl_benchmark_statistics` loads them into SQLite.

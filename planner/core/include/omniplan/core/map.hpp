@@ -58,6 +58,9 @@ struct MapGrid {
   std::shared_ptr<const OccupancyGrid> cells;
   std::shared_ptr<const std::vector<std::uint8_t>> blocked;  // blockedCells(cells, unknown…)
   std::shared_ptr<const DistanceField> field;                // built once at load from `blocked`
+  // A point in each connected component of `blocked` (blockedComponentPoints): the obstacles of
+  // the homotopy signatures.
+  std::shared_ptr<const std::vector<Eigen::Vector2d>> component_points;
 };
 
 struct Map {

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "omniplan/core/map.hpp"
 #include "omniplan/core/trajectory.hpp"
 #include "omniplan/kinodynamic/kinodynamic_model.hpp"
@@ -51,6 +53,17 @@ struct KinodynamicOptions {
   double selection_radius = 0.2;
   double pruning_radius = 0.1;
   double velocity_weight = 0.5;
+  // A route to follow (docs/grids.md §7): points between start and goal that a map without
+  // waypoints is searched through segment by segment, as through waypoints without a heading
+  // or a stop (guide_tolerance m round each), each segment's positions kept within guide_corridor
+  // m of the rectangle of its ends. Empty: one search over the whole map. Ignored on a map with
+  // waypoints. The result has no waypoint_times: the guide is no task of the map's.
+  std::vector<Eigen::Vector2d> guide;
+  double guide_tolerance = 0.4;  // m
+  double guide_corridor = 2.0;   // m
+  // A guided segment that can backtrack gives up after this many iterations (most take a few
+  // thousand; one that takes far more started from a poor state: the one before it is re-planned).
+  unsigned long guide_segment_iterations = 100000;
   // Progress callback, called about every progress_interval seconds of planning.
   std::function<void(const KinodynamicProgress&)> progress;
   double progress_interval = 2.0;

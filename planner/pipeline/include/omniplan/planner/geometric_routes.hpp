@@ -19,12 +19,22 @@ struct GeometricRouteOptions {
   double edge_clearance = 0.01;   // m of footprint clearance every edge keeps (the shortcut's)
   int circle_sides = 12;          // nodes round a circle (a circumscribed regular polygon)
   double max_length_ratio = 1.2;  // longer than this × the shortest route: not a candidate
+  // On a map with an occupancy grid: the A* lattice's step, and its cost's pull to the middle of
+  // passages narrower than 2 × preferred_clearance (grid_routes.hpp).
+  double grid_step = 0.05;           // m
+  double preferred_clearance = 0.4;  // m of footprint clearance
+  double clearance_weight = 2.0;     // a step at no clearance costs (1 + weight) × its length
+  double guide_spacing = 2.5;        // m between the points of the OMPL search's guide
 };
 
 struct GeometricRoute {
-  std::vector<Eigen::Vector2d> points;  // start, obstacle-hugging nodes, goal
-  double length = 0;                    // m
-  std::string signature;                // homotopySignature of the points
+  std::vector<Eigen::Vector2d> points;      // start, obstacle-hugging nodes, goal
+  double length = 0;                        // m
+  std::string signature;                    // homotopySignature of the points
+  std::string method = "visibility-graph";  // or "grid-search" (a map with an occupancy grid)
+  // Points along the route's middle for the OMPL search to pass (KinodynamicOptions::guide);
+  // grid routes only, empty for visibility-graph ones.
+  std::vector<Eigen::Vector2d> guide;
 };
 
 // Whether the footprint keeps `clearance` along the whole segment a–b (sphere tracing on the
@@ -35,14 +45,16 @@ bool segmentClear(const ClearanceCondition& condition, const Eigen::Vector2d& a,
 // The routes from the map's start to its goal position: a label-setting search over the
 // visibility graph that keeps, per node, the cheapest path of each net-crossing vector of the
 // obstacles' upward rays (no obstacle passed round more than once), so the goal's labels are the
-// shortest route of each class. Empty when the map is not a single move (waypoints, keep-in,
-// heading rules or motion limits: the search handles those) or no route exists.
+// shortest route of each class. On a map with an occupancy grid instead: one route, an A*
+// search over footprint-clear lattice points pulled taut, with a guide (grid_routes.hpp). Empty
+// when the map is not a single move (waypoints, keep-in, heading rules or motion limits: the
+// search handles those) or no route exists.
 std::vector<GeometricRoute> geometricRoutes(const Map& map,
                                             const GeometricRouteOptions& options = {});
 
 // The route as a trajectory the refinement can start from (geometry only): the map's start
 // state, the points with zero velocities, the goal pose at rest; t by arc length at 1 m/s,
-// controls zero, stage "route", planner "visibility-graph". Not dynamically feasible: never
+// controls zero, stage "route", planner the route's method. Not dynamically feasible: never
 // verified or output, only refined.
 Trajectory geometricRouteTrajectory(const Map& map, const GeometricRoute& route);
 

@@ -12,7 +12,8 @@
 namespace omniplan {
 
 // One point inside each obstacle, in the map's order: circles, boxes, polygons (centre, box
-// centre, vertex mean of the convex polygon).
+// centre, vertex mean of the convex polygon), then one per connected component of the
+// occupancy grid's blocked cells (MapGrid::component_points).
 std::vector<Eigen::Vector2d> obstacleCentres(const Map& map);
 
 // How often the closed loop "route, then the straight line from its end back to its start" winds

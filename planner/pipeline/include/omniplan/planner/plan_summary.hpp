@@ -21,9 +21,10 @@ struct CandidateSummary {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   int index = -1;
   unsigned long seed = 0;
-  std::string source = "ompl";         // "ompl" (the search of `seed`) or "visibility-graph"
-  std::string signature;               // homotopy signature ("" when unsolved)
-  double search_time = kNaN;           // s, wall
+  std::string source =
+      "ompl";                 // "ompl" (the search of `seed`), "visibility-graph" or "grid-search"
+  std::string signature;      // homotopy signature ("" when unsolved)
+  double search_time = kNaN;  // s, wall
   double kinodynamic_duration = kNaN;  // s, when solved
   double refine_time = kNaN;           // s, wall, when refined
   double refined_duration = kNaN;      // s, when verified
