@@ -212,7 +212,8 @@ double obstacleDistance(const Map& map, int o, const Eigen::Vector2d& position);
 // point of [first_point, last_point] of `selection` (false when none is that near). The
 // refinement asks this of a clearance violation of the replay: covered, it is the mesh's (between
 // nodes) and a finer mesh fixes it; not covered, the answer may run through a left-out obstacle
-// and the refinement solves again from the first guess with every obstacle.
+// and the refinement solves again from the first guess with every obstacle. Within `band` of an
+// occupancy grid's blocked cells the point is covered: the grid's row is at every point.
 bool clearanceRowsCover(const Map& map, const std::vector<std::vector<int>>& selection,
                         const Eigen::Vector2d& position, int first_point, int last_point,
                         double band);

@@ -132,7 +132,10 @@ bool clearanceRowsCover(const Map& map, const std::vector<std::vector<int>>& sel
       if (std::find(rows.begin(), rows.end(), o) == rows.end()) return false;
     }
   }
-  return any;  // none near: cannot tell which, so not covered
+  // The occupancy grid's row is at every point (collocation_task_rows.hpp): near its blocked
+  // cells, the point is covered.
+  const bool grid_near = map.grid && map.grid->field->value(position).value - footprint < band;
+  return any || grid_near;  // none near: cannot tell which, so not covered
 }
 
 }  // namespace omniplan
