@@ -87,7 +87,7 @@ struct RefinementOptions {
   bool user_scaling = false;          // Ipopt user scaling (see collocation_problem.hpp)
   // A solve that fails with ldlt is retried once with MUMPS (RefinementResult::mumps_fallback).
   LinearSolverKind linear_solver = LinearSolverKind::Ldlt;
-  // ldlt's two departures from a plain LDLᵀ (docs/planning.md §4.1): −1e-8 on pivots
+  // ldlt's two departures from a plain LDLᵀ (docs/kkt.md): −1e-8 on pivots
   // whose diagonal entry is ≤ 0, and the δ_w = 0 trial skipped after two rejections in a row.
   bool ldlt_static_regularisation = true;
   bool ldlt_skip_doomed_trial = true;
