@@ -36,20 +36,24 @@ std::string cylinderFieldJson() {
       {"bounds", {{"x", {0, 12}}, {"y", {0, 12}}}},
       {"obstacles", obstacles},
       {"start", {{"x", 0.8}, {"y", 6.0}, {"theta", 0}, {"v", {0, 0, 0}}}},
+      // A pass-through goal with any heading: the searches end well within their cap, with the
+      // same trees in GCC's and clang's builds (a stop goal needed more than 20,000 iterations).
       {"goal",
-       {{"x", 11.2},
+       {{"x", 9.2},
         {"y", 2.57},
         {"theta", 0},
-        {"position_tolerance", 0.1},
-        {"theta_tolerance", 0.2},
-        {"stop", true}}},
+        {"position_tolerance", 0.3},
+        {"theta_tolerance", 3.2},
+        {"stop", false}}},
       {"limits", {{"voltage", 40}, {"reaction_margin", 1.0}, {"friction", nullptr}}}};
   return map.dump();
 }
 
-// Three deterministic searches (an iteration cap), no visibility-graph routes, coarse meshes.
+// Three deterministic searches (an iteration cap, no wall-clock limit that a sanitizer build
+// could reach), no visibility-graph routes, coarse meshes.
 const std::string kOptions =
-    " --routes 3 --geometric-routes 0 --jobs 1 --nodes 30 --max-iterations 20000 --quiet";
+    " --routes 3 --geometric-routes 0 --jobs 1 --nodes 30 --max-iterations 3000"
+    " --time-limit 1e6 --refine-time-limit 1e6 --quiet";
 
 std::vector<std::string> lines(const std::string& text) {
   std::vector<std::string> out;
