@@ -14,6 +14,11 @@ option(OMNIPLAN_SANITIZE "Build with address and undefined-behaviour sanitizers"
 option(OMNIPLAN_BUILD_TESTS "Build the tests" ON)
 option(OMNIPLAN_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(OMNIPLAN_FUZZ "Build the libFuzzer targets of the loaders (clang; tests/fuzz/)" OFF)
+option(OMNIPLAN_PYTHON "Build the Python module (planner/python/; needs pybind11 and NumPy)" ON)
+if(OMNIPLAN_PYTHON)
+  # The static libraries are linked into the Python extension, a shared object.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 add_library(omniplan_warnings INTERFACE)
 target_compile_options(omniplan_warnings INTERFACE -Wall -Wextra -Wpedantic

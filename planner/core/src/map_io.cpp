@@ -7,6 +7,7 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "map_grid.hpp"
 #include "omniplan/constraints/input_ranges.hpp"
@@ -577,8 +578,21 @@ ClearanceCondition clearanceCondition(const Map& map) {
                             map.grid ? map.grid->field : nullptr);
 }
 
+namespace {
+// Set once by a host that is not the omniplan program (the Python module, at import).
+std::string& hostMapDir() {
+  static std::string dir;
+  return dir;
+}
+}  // namespace
+
+void setDefaultMapDir(std::string dir) {
+  hostMapDir() = std::move(dir);
+}
+
 std::string defaultMapDir() {
   if (const char* dir = std::getenv("OMNIPLAN_MAP_DIR")) return dir;
+  if (!hostMapDir().empty()) return hostMapDir();
   // The program's own data: <prefix>/bin/omniplan finds <prefix>/share/omniplan/maps, and a
   // program in the build tree, build/<folder>/<program>, the copy in build/share/omniplan/maps.
   std::error_code ec;

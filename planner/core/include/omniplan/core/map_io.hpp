@@ -32,8 +32,12 @@ ClearanceCondition clearanceCondition(const Map& map);
 // A map argument as a user gives it: an existing file, or the name of a shipped map
 // ("slalom" → <maps dir>/slalom.json). Throws InputError("map", ...) when neither exists.
 std::string resolveMapFile(const std::string& file_or_name);
-// Folder of the shipped maps: OMNIPLAN_MAP_DIR when set, else share/omniplan/maps beside the
-// running program's bin folder (installed, or the build tree's copy).
+// Folder of the shipped maps: OMNIPLAN_MAP_DIR when set, else the folder a host program set with
+// setDefaultMapDir, else share/omniplan/maps beside the running program's bin folder (installed,
+// or the build tree's copy).
 std::string defaultMapDir();
+// For a host whose executable is not omniplan's (python3): where its shipped maps are. Call it
+// before any other thread reads defaultMapDir(); an empty string restores the default.
+void setDefaultMapDir(std::string dir);
 
 }  // namespace omniplan
