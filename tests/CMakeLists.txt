@@ -77,3 +77,6 @@ add_test(NAME test_names_are_ctest_safe
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_test_names.sh ${test_programs})
 
 add_subdirectory(install)
+if(TARGET omniplan_python)
+  add_subdirectory(python)
+endif()

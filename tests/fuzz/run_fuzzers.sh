@@ -16,7 +16,7 @@ launcher=()
 command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
   -DOMNIPLAN_FUZZ=ON -DOMNIPLAN_WERROR=ON -DOMNIPLAN_BUILD_TESTS=OFF \
-  -DOMNIPLAN_BUILD_BENCHMARKS=OFF "${launcher[@]}" > /dev/null
+  -DOMNIPLAN_BUILD_BENCHMARKS=OFF -DOMNIPLAN_PYTHON=OFF "${launcher[@]}" > /dev/null
 cmake --build build-fuzz -j2 --target omniplan_fuzzers
 
 seed() {  # seed TARGET FILES...: a fresh corpus folder of copies (libFuzzer adds to it)

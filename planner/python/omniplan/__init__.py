@@ -47,3 +47,9 @@ plan.__signature__ = _inspect.Signature(
        for name, value in _omniplan._plan_defaults().items()])
 
 __all__ = sorted(name for name in dir(_omniplan) if not name.startswith("_")) + ["plan"]
+
+# The classes and the error under the package's name (omniplan.Map, not omniplan._omniplan.Map).
+for _name in __all__:
+    _value = globals()[_name]
+    if isinstance(_value, type):
+        _value.__module__ = __name__

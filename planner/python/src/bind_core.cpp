@@ -40,7 +40,7 @@ Vehicle perturbedVehicle(const Vehicle& vehicle, const py::kwargs& changes) {
 void bindVehicle(py::module_& m) {
   py::class_<VehicleParams>(m, "VehicleParams",
                             "A vehicle's parameters (docs/formats.md §1), read-only; SI units.")
-      .def_readonly("name", &VehicleParams::name)
+      .def_readonly("name", &VehicleParams::name, "The vehicle's name.")
       .def_readonly("mass", &VehicleParams::mass, "m [kg]")
       .def_readonly("com_height", &VehicleParams::com_height, "h [m]")
       .def_readonly("com_offset", &VehicleParams::com_offset, "Δ_η [m], S along Qη")
@@ -164,9 +164,9 @@ py::dict mapStart(const Map& map) {
 
 void bindMap(py::module_& m) {
   py::class_<Map>(m, "Map", "A validated map (load_map makes one).")
-      .def_readonly("name", &Map::name)
+      .def_readonly("name", &Map::name, "The map's name.")
       .def_readonly("source", &Map::source, "The file it was read from ('' for a dict).")
-      .def_readonly("description", &Map::description)
+      .def_readonly("description", &Map::description, "What the map is for.")
       .def_property_readonly(
           "vehicle", [](const Map& map) { return *map.vehicle; }, "The map's Vehicle.")
       .def_property_readonly("start", &mapStart, "{'x', 'y', 'theta', 'v'}: the start state.")
@@ -244,8 +244,8 @@ void bindTrajectory(py::module_& m) {
           "vehicle", [](const Trajectory& tr) { return Vehicle(tr.vehicle); },
           "The trajectory's Vehicle.")
       .def_readonly("map", &Trajectory::map, "The map's name.")
-      .def_readonly("planner", &Trajectory::planner)
-      .def_readonly("seed", &Trajectory::seed)
+      .def_readonly("planner", &Trajectory::planner, "The planner that made it.")
+      .def_readonly("seed", &Trajectory::seed, "The seed of its search (--seed reproduces it).")
       .def_readonly("reaction_margin", &Trajectory::reaction_margin, "ε [N]")
       .def_readonly("voltage_limit", &Trajectory::voltage_limit, "U_max [V]")
       .def_property_readonly(
@@ -296,12 +296,13 @@ void bindPath(py::module_& m) {
   py::class_<PathProblem>(m, "Path",
                           "A path for profile(): poses along it, the vehicle and the limits "
                           "(docs/formats.md §5).")
-      .def_readonly("name", &PathProblem::name)
+      .def_readonly("name", &PathProblem::name, "The path's name.")
       .def_property_readonly(
           "samples", [](const PathProblem& p) { return rowsToArray<3>(p.samples); },
           "(n, 3): x, y, θ of the samples.")
-      .def_readonly("closed", &PathProblem::closed)
-      .def_readonly("from_trajectory", &PathProblem::from_trajectory)
+      .def_readonly("closed", &PathProblem::closed, "The path returns to its first sample.")
+      .def_readonly("from_trajectory", &PathProblem::from_trajectory,
+                    "It was read from a trajectory file.")
       .def_property_readonly(
           "vehicle", [](const PathProblem& p) { return *p.vehicle; }, "The path's Vehicle.")
       .def_property_readonly(

@@ -214,7 +214,9 @@ struct PlanRun {
 };
 
 PlanRun runPlan(const Map& map, const py::dict& given) {
-  PlanRun run{{}, planOptions(given)};
+  PlanRun run;
+  // Not in an aggregate initialiser: there, a planOptions that threw freed memory twice (GCC 12).
+  run.options = planOptions(given);
   validate(run.options);  // before the GIL is released: InputError naming the keyword
   py::gil_scoped_release release;
   // OMPL's warnings as one line each on stderr, its informs dropped, as the program does.
@@ -299,14 +301,16 @@ void bindResult(py::module_& m) {
           "status", [](const PlanRun& r) { return statusName(r.result.status); },
           "'verified', 'no_solution' or 'verification_failed'.")
       .def_property_readonly(
-          "verified", [](const PlanRun& r) { return r.result.status == PlanStatus::kVerified; })
+          "verified", [](const PlanRun& r) { return r.result.status == PlanStatus::kVerified; },
+          "status == 'verified'.")
       .def_property_readonly(
           "message", [](const PlanRun& r) { return r.result.message; },
           "Why there is no answer, one line ('' when verified).")
       .def_property_readonly(
           "warning", [](const PlanRun& r) { return r.result.warning; },
           "Why the refinement's trajectory was not kept ('' when it was, or none ran).")
-      .def_property_readonly("map_name", [](const PlanRun& r) { return r.result.map_name; })
+      .def_property_readonly(
+          "map_name", [](const PlanRun& r) { return r.result.map_name; }, "The map's name.")
       .def_property_readonly("candidates", &candidates, "Every candidate (Candidate), in order.")
       .def_property_readonly(
           "chosen", [](const PlanRun& r) { return r.result.chosen; },

@@ -267,7 +267,8 @@ void bindProfiles(py::module_& m) {
           "'verified', 'no_profile' or 'verification_failed'.")
       .def_property_readonly(
           "verified",
-          [](const ProfileOutcome& o) { return o.status == ProfileJobStatus::kVerified; })
+          [](const ProfileOutcome& o) { return o.status == ProfileJobStatus::kVerified; },
+          "status == 'verified'.")
       .def_readonly("message", &ProfileOutcome::message, "Why it is not verified ('' when it is).")
       .def_property_readonly(
           "summary",

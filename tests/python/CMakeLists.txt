@@ -1,0 +1,15 @@
+# The Python module's tests (pytest, docs/python.md): against the module in build/python and the
+# omniplan program of the same build. Three entries, so that `ctest -j2` runs them side by side:
+# the API and plan tests, and the two halves of the program-vs-module trajectory comparison.
+set(pytest ${OMNIPLAN_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider)
+set(python_env PYTHONPATH=${PROJECT_BINARY_DIR}/python OMNIPLAN_CLI=$<TARGET_FILE:omniplan>)
+add_test(NAME python.api
+         COMMAND ${pytest} . --ignore=test_cli_equality.py
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+foreach(shard 1 2)
+  add_test(NAME python.plan_equals_cli_${shard}
+           COMMAND ${pytest} test_cli_equality.py WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(python.plan_equals_cli_${shard} PROPERTIES
+                       ENVIRONMENT "${python_env};OMNIPLAN_EQUALITY_SHARD=${shard}" TIMEOUT 900)
+endforeach()
+set_tests_properties(python.api PROPERTIES ENVIRONMENT "${python_env}" TIMEOUT 900)

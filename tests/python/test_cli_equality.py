@@ -1,0 +1,73 @@
+"""For every shipped map, seed 1: `omniplan plan MAP --seed 1 --out A.json` and
+`omniplan.plan(omniplan.load_map(MAP), seed=1).trajectory.save(B.json)` write the same trajectory
+file, but for its wall-clock fields. Two CTest entries share the maps (OMNIPLAN_EQUALITY_SHARD
+= 1 or 2) so that `ctest -j2` runs them side by side."""
+import json
+import os
+
+import pytest
+
+import omniplan
+from conftest import MAPS, run_cli
+
+# The file's fields that differ between two runs of the same plan by the program itself.
+CLOCK_FIELDS = [("planning_time",), ("verification", "refinement", "refine_time")]
+
+# gate_run's search runs until the 30 s --time-limit stops it: not reproducible (the program says
+# "time limit: not reproducible"). With an iteration cap and a limit far out of reach, both
+# sides run the same deterministic searches (225,313 iterations of 300,000 to the chosen route).
+CAPPED = {"max_iterations": 300_000, "time_limit": 1000.0}
+OPTIONS = {"gate_run.json": CAPPED, "robust/gate_run.json": CAPPED}
+
+# The second CTest entry's maps: about half of the time (robust/warehouse alone ~45 s a side).
+SHARD_2 = {"robust/warehouse.json", "robust/gate_run.json", "robust/cluttered.json",
+           "robust/hairpin.json", "grid/warehouse_north.json"}
+
+
+def shipped_maps():
+    return [p.relative_to(MAPS).as_posix()
+            for folder in (MAPS, MAPS / "robust", MAPS / "grid")
+            for p in sorted(folder.glob("*.json"))]
+
+
+def shard_maps(shard):
+    """The maps of one CTest entry (every map when shard is None)."""
+    return [n for n in shipped_maps() if shard is None or (n in SHARD_2) == (shard == "2")]
+
+
+def without_clock(trajectory_file):
+    data = json.loads(trajectory_file.read_text())
+    for path in CLOCK_FIELDS:
+        parent = data
+        for key in path[:-1]:
+            parent = parent.get(key, {})
+        parent.pop(path[-1], None)
+    return data
+
+
+def cli_flags(options):
+    flags = []
+    for key, value in options.items():
+        flags += ["--" + key.replace("_", "-"), str(value)]
+    return flags
+
+
+def test_the_shards_cover_every_shipped_map():
+    assert len(shipped_maps()) >= 25
+    assert sorted(shard_maps("1") + shard_maps("2")) == sorted(shipped_maps())
+    assert SHARD_2 <= set(shipped_maps()) and set(OPTIONS) <= set(shipped_maps())
+
+
+@pytest.mark.parametrize("name", shard_maps(os.environ.get("OMNIPLAN_EQUALITY_SHARD")))
+def test_plan_writes_the_programs_file(name, tmp_path):
+    path = MAPS / name
+    options = OPTIONS.get(name, {})
+    code, _, err = run_cli("plan", path, "--seed", "1", "--out", tmp_path / "A.json", "--report",
+                           "", "--quiet", *cli_flags(options), cwd=tmp_path)
+    assert code == 0, err
+    result = omniplan.plan(omniplan.load_map(path), seed=1, **options)
+    assert result.verified, result.message
+    # A search stopped by the wall clock is not reproducible: such a map needs an iteration cap.
+    assert not result.summary["planner"]["stopped_by_time_limit"], name
+    result.trajectory.save(tmp_path / "B.json")
+    assert without_clock(tmp_path / "B.json") == without_clock(tmp_path / "A.json")
