@@ -12,4 +12,6 @@ foreach(shard 1 2)
   set_tests_properties(python.plan_equals_cli_${shard} PROPERTIES
                        ENVIRONMENT "${python_env};OMNIPLAN_EQUALITY_SHARD=${shard}" TIMEOUT 900)
 endforeach()
-set_tests_properties(python.api PROPERTIES ENVIRONMENT "${python_env}" TIMEOUT 900)
+# The API tests install the build into a temporary prefix once (the installed package's maps).
+set_tests_properties(python.api PROPERTIES TIMEOUT 900 ENVIRONMENT
+  "${python_env};OMNIPLAN_BUILD_DIR=${PROJECT_BINARY_DIR};OMNIPLAN_CMAKE=${CMAKE_COMMAND}")

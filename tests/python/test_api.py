@@ -384,3 +384,26 @@ def test_bad_path_file_message_is_the_programs(tmp_path):
     with pytest.raises(omniplan.InputError) as e:
         omniplan.profile(bad)
     assert str(e.value) == cli_error("profile", bad, cwd=tmp_path)
+
+
+def test_installed_package_finds_its_maps(tmp_path):
+    """`cmake --install` puts the package under lib/python3.X/dist-packages and the maps under
+    share/omniplan/maps of the same prefix: the installed package finds them by itself."""
+    import os
+    import subprocess
+    import sys
+    build, cmake = os.environ.get("OMNIPLAN_BUILD_DIR"), os.environ.get("OMNIPLAN_CMAKE")
+    if not (build and cmake):
+        pytest.skip("OMNIPLAN_BUILD_DIR and OMNIPLAN_CMAKE name the build (CTest sets them)")
+    prefix = tmp_path / "prefix"
+    subprocess.run([cmake, "--install", build, "--prefix", prefix], check=True,
+                   capture_output=True)
+    site = prefix / "lib" / f"python3.{sys.version_info.minor}" / "dist-packages"
+    env = {k: v for k, v in os.environ.items() if k not in ("OMNIPLAN_MAP_DIR", "PYTHONPATH")}
+    env["PYTHONPATH"] = str(site)
+    code = ("import omniplan; print(omniplan.__file__); print(omniplan.default_map_dir()); "
+            "print(omniplan.load_map('slalom').name)")
+    out = subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path, check=True,
+                         capture_output=True, text=True).stdout.splitlines()
+    assert out == [str(site / "omniplan" / "__init__.py"),
+                   str(prefix / "share" / "omniplan" / "maps"), "slalom"]
