@@ -5,6 +5,7 @@
 
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/error.hpp"
+#include "omniplan/dynamics/model.hpp"
 
 namespace omniplan {
 
@@ -17,20 +18,74 @@ void validate(const FeedbackReference& r) {
   for (std::size_t k = 1; k < n; ++k)
     if (!(r.t[k] > r.t[k - 1])) throw InputError("feedback", "times must increase strictly");
   if (!(r.voltage_limit > 0)) throw InputError("feedback.voltage_limit", "must be positive");
+  const bool rates = !r.departure_rates.empty() || !r.arrival_rates.empty();
+  if (rates && (r.departure_rates.size() != n || r.arrival_rates.size() != n))
+    throw InputError("feedback.rates", "must have one row per time (" + std::to_string(n) + ")");
 }
+
+void setKnotRates(const Vehicle& vehicle, FeedbackReference& r) {
+  const std::size_t n = r.t.size();
+  const auto rate = [&vehicle](const Vec6& x, const Vec3& U) {
+    Vec6 d;
+    d << poseRate(vehicle, x(2), x.tail<3>()), vdot(vehicle, x.tail<3>(), U);
+    return d;
+  };
+  r.departure_rates.resize(n);
+  r.arrival_rates.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    r.departure_rates[k] = rate(r.states[k], r.controls[k]);
+    // Arriving at knot k under a held control: the previous row's.
+    const Vec3& arriving = r.hold_controls && k > 0 ? r.controls[k - 1] : r.controls[k];
+    r.arrival_rates[k] = rate(r.states[k], arriving);
+  }
+}
+
+namespace {
+
+// The knot k with t_k ≤ t < t_{k+1}, for t_0 < t < t_n.
+std::size_t intervalOf(const std::vector<double>& times, double t) {
+  return static_cast<std::size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin()) -
+         1;
+}
+
+}  // namespace
 
 ReferencePoint referenceAt(const FeedbackReference& r, double t) {
   if (t <= r.t.front()) return {r.states.front(), r.controls.front(), r.gains.front()};
   if (t >= r.t.back()) return {r.states.back(), r.controls.back(), r.gains.back()};
-  const std::size_t k =
-      static_cast<std::size_t>(std::upper_bound(r.t.begin(), r.t.end(), t) - r.t.begin()) - 1;
-  const double s = (t - r.t[k]) / (r.t[k + 1] - r.t[k]);
-  ReferencePoint p{(1 - s) * r.states[k] + s * r.states[k + 1],
-                   (1 - s) * r.controls[k] + s * r.controls[k + 1],
-                   (1 - s) * r.gains[k] + s * r.gains[k + 1]};
+  const std::size_t k = intervalOf(r.t, t);
+  const double h = r.t[k + 1] - r.t[k], s = (t - r.t[k]) / h;
+  const Vec3 control =
+      r.hold_controls ? r.controls[k] : Vec3((1 - s) * r.controls[k] + s * r.controls[k + 1]);
+  ReferencePoint p{Vec6(), control, (1 - s) * r.gains[k] + s * r.gains[k + 1]};
   // θ along the shorter way from knot k, as the file's heading is unwrapped.
-  p.state(2) = r.states[k](2) + s * wrapAngle(r.states[k + 1](2) - r.states[k](2));
+  Vec6 next = r.states[k + 1];
+  next(2) = r.states[k](2) + wrapAngle(next(2) - r.states[k](2));
+  if (r.departure_rates.empty()) {
+    p.state = (1 - s) * r.states[k] + s * next;
+  } else {
+    const double s2 = s * s, s3 = s2 * s;
+    p.state = (2 * s3 - 3 * s2 + 1) * r.states[k] + (s3 - 2 * s2 + s) * h * r.departure_rates[k] +
+              (3 * s2 - 2 * s3) * next + (s3 - s2) * h * r.arrival_rates[k + 1];
+  }
   return p;
+}
+
+Vec3 averageControl(const FeedbackReference& r, double t0, double t1) {
+  if (!(t1 > t0)) return referenceAt(r, t0).control;
+  // ∫ U_ff over [t0, t1] piece by piece: each piece within one interval (or beyond an end) is
+  // linear or held, so its integral is its length times the value at its middle.
+  Vec3 integral = Vec3::Zero();
+  double a = t0;
+  while (a < t1) {
+    double b = t1;
+    if (a >= r.t.front() && a < r.t.back()) b = std::min(t1, r.t[intervalOf(r.t, a) + 1]);
+    if (a < r.t.front()) b = std::min(t1, r.t.front());
+    const double middle = 0.5 * (a + b);
+    integral += (b - a) * referenceAt(r, middle).control;
+    a = b;
+  }
+  return integral / (t1 - t0);
 }
 
 Vec6 trackingError(const Vec6& reference, const Vec6& measured) {

@@ -103,6 +103,7 @@ void addCircleCommand(CLI::App& app, Runner& run);
 void addProfileCommand(CLI::App& app, Runner& run);
 void addBenchCommand(CLI::App& app, Runner& run);
 void addVerifyCommand(CLI::App& app, Runner& run);
+void addExportCommand(CLI::App& app, Runner& run);
 
 // --start, --goal (text until parsed), --vehicle, --voltage and --margin (map_options.cpp).
 struct MapOverrideArguments {

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   addProfileCommand(app, run);
   addBenchCommand(app, run);
   addVerifyCommand(app, run);
+  addExportCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

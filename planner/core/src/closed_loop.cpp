@@ -29,8 +29,15 @@ TrajectoryFeedback computeFeedback(const Trajectory& tr, const TrackingWeights& 
 
 FeedbackReference feedbackReference(const Trajectory& tr) {
   if (!tr.feedback) throw InputError("trajectory.feedback", "the trajectory has no feedback gains");
-  FeedbackReference r{tr.t, tr.states, tr.controls, tr.feedback->gains, tr.voltage_limit};
+  FeedbackReference r;
+  r.t = tr.t;
+  r.states = tr.states;
+  r.controls = tr.controls;
+  r.gains = tr.feedback->gains;
+  r.voltage_limit = tr.voltage_limit;
+  r.hold_controls = tr.control_interpolation == ControlInterpolation::ZeroOrderHold;
   validate(r);
+  setKnotRates(Vehicle(tr.vehicle), r);
   return r;
 }
 

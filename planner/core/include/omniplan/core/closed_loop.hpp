@@ -20,7 +20,8 @@ namespace omniplan {
 // The gains of the trajectory's time-varying LQR (docs/feedback.md §1) with `weights`.
 TrajectoryFeedback computeFeedback(const Trajectory& trajectory, const TrackingWeights& weights,
                                    double voltage_reserve);
-// The law's reference: knots, states, controls, gains (trajectory.feedback) and U_max.
+// The law's reference: knots, states, controls, gains (trajectory.feedback), U_max and the knots'
+// rates for the trajectory's vehicle (the cubic reference).
 // InputError("trajectory.feedback", ...) when the trajectory has none.
 FeedbackReference feedbackReference(const Trajectory& trajectory);
 
