@@ -15,3 +15,12 @@ endforeach()
 # The API tests install the build into a temporary prefix once (the installed package's maps).
 set_tests_properties(python.api PROPERTIES TIMEOUT 900 ENVIRONMENT
   "${python_env};OMNIPLAN_BUILD_DIR=${PROJECT_BINARY_DIR};OMNIPLAN_CMAKE=${CMAKE_COMMAND}")
+# The example: plans, tracks a heavier vehicle and writes its PNG (examples/python/); a PNG of an
+# earlier run is removed first.
+set(example_png ${CMAKE_CURRENT_BINARY_DIR}/plan_and_track.png)
+add_test(NAME python.example_plan_and_track
+         COMMAND sh -c "rm -f \"$2\" && \"$0\" \"$1\" \"$2\" && test -s \"$2\""
+                 ${OMNIPLAN_PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/plan_and_track.py
+                 ${example_png})
+set_tests_properties(python.example_plan_and_track PROPERTIES
+                     ENVIRONMENT "${python_env};MPLBACKEND=Agg" TIMEOUT 600)

@@ -1,11 +1,13 @@
 // The one-shot computations (docs/python.md §4): reactions at a state, a simulation under constant
 // voltages, a trajectory's verification open and closed loop, and the circle and path profiles
-// of `omniplan circle` and `omniplan profile`.
+// of `omniplan circle` and `omniplan profile`; and what a robot runs (§5): the trajectory
+// sampler and the tracking controller.
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -15,6 +17,8 @@
 #include "omniplan/core/closed_loop.hpp"
 #include "omniplan/core/map_io.hpp"
 #include "omniplan/core/robustness.hpp"
+#include "omniplan/core/tracking_controller.hpp"
+#include "omniplan/core/trajectory_sampler.hpp"
 #include "omniplan/core/verify.hpp"
 #include "omniplan/dynamics/angles.hpp"
 #include "omniplan/dynamics/model.hpp"
@@ -60,13 +64,13 @@ py::object simulateConstant(const Vehicle& vehicle, const py::object& state, con
   const Vec3 U = boundedVec3(u, ranges::kMaxVoltage, "u", "V");
   if (!(duration > 0 && duration <= 1e5))
     throw InputError::option("duration", "must be in (0, 1e5] s");
-  if (!(sample_interval > 0 && sample_interval <= duration))
-    throw InputError::option("sample_interval", "must be in (0, duration] s");
+  if (!(sample_interval > 0 && std::isfinite(sample_interval)))
+    throw InputError::option("sample_interval", "must be a positive number of seconds");
   SimState initial = SimState::Zero();
   initial.head<6>() = x;
   SimulationOptions options;
   options.t_end = duration;
-  options.sample_interval = samples ? sample_interval : duration;
+  options.sample_interval = samples ? std::min(sample_interval, duration) : duration;
   SimulationResult r;
   {
     py::gil_scoped_release release;
@@ -302,12 +306,133 @@ void bindProfiles(py::module_& m) {
         "the file's limits as the program's options do → ProfileResult.");
 }
 
+py::dict sampleDict(const TrajectorySample& s) {
+  py::dict d;
+  d["t"] = s.t;
+  d["state"] = toArray(Eigen::VectorXd(s.state));
+  d["control"] = toArray(Eigen::VectorXd(s.control));
+  d["gain"] = matrixToArray<3, 6>(s.gain);
+  d["pose_rate"] = toArray(Eigen::VectorXd(s.pose_rate));
+  d["wheel_rates"] = toArray(Eigen::VectorXd(s.wheel_rates));
+  d["reactions"] = toArray(Eigen::VectorXd(s.reactions));
+  return d;
+}
+
+// Samples as stacked arrays: 't' (n,), 'states' (n, 6), 'gains' (n, 3, 6), the others (n, 3).
+py::dict samplesDict(const std::vector<TrajectorySample>& samples) {
+  std::vector<double> t;
+  std::vector<Vec6> states;
+  std::vector<Vec3> controls, pose_rates, wheel_rates, reactions;
+  const auto n = static_cast<py::ssize_t>(samples.size());
+  py::array_t<double> gains({n, py::ssize_t{3}, py::ssize_t{6}});
+  auto view = gains.mutable_unchecked<3>();
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const TrajectorySample& s = samples[static_cast<std::size_t>(k)];
+    t.push_back(s.t);
+    states.push_back(s.state);
+    controls.push_back(s.control);
+    pose_rates.push_back(s.pose_rate);
+    wheel_rates.push_back(s.wheel_rates);
+    reactions.push_back(s.reactions);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 6; ++c) view(k, r, c) = s.gain(r, c);
+  }
+  py::dict d;
+  d["t"] = toArray(t);
+  d["states"] = rowsToArray<6>(states);
+  d["controls"] = rowsToArray<3>(controls);
+  d["gains"] = gains;
+  d["pose_rates"] = rowsToArray<3>(pose_rates);
+  d["wheel_rates"] = rowsToArray<3>(wheel_rates);
+  d["reactions"] = rowsToArray<3>(reactions);
+  return d;
+}
+
+void bindSampler(py::module_& m) {
+  using S = TrajectorySampler;
+  py::class_<S>(m, "TrajectorySampler",
+                "A trajectory at any time, interpolated as the verification and the closed loop "
+                "read it (docs/feedback.md §7): state, U_ff, gain, rates, wheel rates, N_i.")
+      .def(py::init<Trajectory>(), py::arg("trajectory"),
+           "InputError when the trajectory's tables are not one row per time or have fewer "
+           "than 2 times.")
+      .def(
+          "sample", [](const S& s, double t) { return sampleDict(s.sample(t)); }, py::arg("t"),
+          "The sample at t [s], held outside [start_time, end_time]: a dict of 't', 'state' "
+          "(6,), 'control' (3,) U_ff, 'gain' (3, 6), 'pose_rate' (3,), 'wheel_rates' (3,) and "
+          "'reactions' (3,).")
+      .def(
+          "sample_at_rate",
+          [](const S& s, double rate_hz) {
+            std::vector<TrajectorySample> samples;
+            {
+              py::gil_scoped_release release;
+              samples = s.samplesAtRate(rate_hz);
+            }
+            return samplesDict(samples);
+          },
+          py::arg("rate_hz"),
+          "Samples at start_time, start_time + 1/rate_hz, ... and end_time, stacked: 't' (n,), "
+          "'states' (n, 6), 'controls', 'pose_rates', 'wheel_rates', 'reactions' (n, 3), "
+          "'gains' (n, 3, 6). InputError('rate: ...') unless 0 < rate_hz and n <= 10^7.")
+      .def(
+          "samples_at_knots", [](const S& s) { return samplesDict(s.samplesAtKnots()); },
+          "The knots' samples, stacked as sample_at_rate's.")
+      .def_property_readonly("start_time", &S::startTime, "t_0 [s].")
+      .def_property_readonly("end_time", &S::endTime, "t_n [s].")
+      .def_property_readonly("has_feedback", &S::hasFeedback, "The trajectory carries gains.")
+      .def_property_readonly("trajectory", &S::trajectory, "The sampled Trajectory (a copy).")
+      .def_property_readonly("vehicle", &S::vehicle, "The trajectory's Vehicle.");
+}
+
+PlanarState measuredArgument(const py::object& measured) {
+  return vectorArgument(measured, 6, "measured");
+}
+
+void bindController(py::module_& m) {
+  using C = TrackingController;
+  py::class_<C>(m, "TrackingController",
+                "The trajectory file's feedback law on a robot (docs/feedback.md §7): U = "
+                "clamp(U_ff(t) + K(t) e, -U_max, U_max), e = x_ref(t) - x_measured.")
+      .def(py::init<const Trajectory&, double>(), py::arg("trajectory"), py::arg("period") = 0.0,
+           "InputError('trajectory.feedback: ...') without gains (only refined trajectories have "
+           "them). period [s]: how long the robot holds each command; U_ff is then the mean over "
+           "[t, t + period]. 0: U_ff(t), the closed-loop verification's law to the bit.")
+      .def(
+          "command",
+          [](const C& c, double t, const py::object& measured) {
+            const TrackingCommand cmd = c.command(t, measuredArgument(measured));
+            py::dict d;
+            d["voltages"] = toArray(Eigen::VectorXd(cmd.voltages));
+            d["feedforward"] = toArray(Eigen::VectorXd(cmd.feedforward));
+            d["error"] = toArray(Eigen::VectorXd(cmd.error));
+            d["saturated"] = cmd.saturated;
+            return d;
+          },
+          py::arg("t"), py::arg("measured"),
+          "The command at t [s] for the measured state (x, y, θ, v1, v2, v3) of the file's "
+          "centre of mass: a dict of 'voltages' (3,) after the clamp, 'feedforward' (3,), "
+          "'error' (6,) and 'saturated' (bool).")
+      .def(
+          "voltages",
+          [](const C& c, double t, const py::object& measured) {
+            return toArray(Eigen::VectorXd(c.voltages(t, measuredArgument(measured))));
+          },
+          py::arg("t"), py::arg("measured"), "command(t, measured)['voltages'] alone (3,).")
+      .def_property_readonly("voltage_limit", &C::voltageLimit, "U_max of the clamp [V].")
+      .def_property_readonly("period", &C::period, "The hold period [s] (0: none).")
+      .def_property_readonly("start_time", &C::startTime, "t_0 [s].")
+      .def_property_readonly("end_time", &C::endTime, "t_n [s].");
+}
+
 }  // namespace
 
 void bindTools(py::module_& m) {
   bindDynamics(m);
   bindVerify(m);
   bindProfiles(m);
+  bindSampler(m);
+  bindController(m);
 }
 
 }  // namespace omniplan::python
