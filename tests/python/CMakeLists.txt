@@ -1,6 +1,6 @@
 # The Python module's tests (pytest, docs/python.md): against the module in build/python and the
-# omniplan program of the same build. Three entries, so that `ctest -j2` runs them side by side:
-# the API and plan tests, and the two halves of the program-vs-module trajectory comparison.
+# omniplan program of the same build: the API, plan and tracking tests; the program-vs-module
+# trajectory comparison in two halves, so that `ctest -j2` runs them side by side; the example.
 set(pytest ${OMNIPLAN_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider)
 set(python_env PYTHONPATH=${PROJECT_BINARY_DIR}/python OMNIPLAN_CLI=$<TARGET_FILE:omniplan>)
 add_test(NAME python.api

@@ -36,6 +36,20 @@ def cli_error(*args, cwd=None):
     return lines[0][len("omniplan: "):]
 
 
+# Wall-clock fields of a plan's summary: two runs of the same plan differ only there.
+SUMMARY_CLOCK_FIELDS = {"planning_time", "first_solution_time", "search_time", "refine_time",
+                        "solve_time", "time"}
+
+
+def without_clock(value):
+    """A summary without its wall-clock fields."""
+    if isinstance(value, dict):
+        return {k: without_clock(v) for k, v in value.items() if k not in SUMMARY_CLOCK_FIELDS}
+    if isinstance(value, list):
+        return [without_clock(v) for v in value]
+    return value
+
+
 @pytest.fixture(scope="session")
 def vehicle():
     return omniplan.load_vehicle(VEHICLE)

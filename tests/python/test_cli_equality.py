@@ -1,6 +1,7 @@
 """For every shipped map, seed 1: `omniplan plan MAP --seed 1 --out A.json` and
 `omniplan.plan(omniplan.load_map(MAP), seed=1).trajectory.save(B.json)` write the same trajectory
-file, but for its wall-clock fields. Two CTest entries share the maps (OMNIPLAN_EQUALITY_SHARD
+file, but for its wall-clock fields, after the same `--json` summary (a plan that is no answer
+writes no file: the same status and message). Two CTest entries share the maps (OMNIPLAN_EQUALITY_SHARD
 = 1 or 2) so that `ctest -j2` runs them side by side."""
 import json
 import os
@@ -8,7 +9,7 @@ import os
 import pytest
 
 import omniplan
-from conftest import MAPS, run_cli
+from conftest import MAPS, run_cli, without_clock
 
 # The file's fields that differ between two runs of the same plan by the program itself.
 CLOCK_FIELDS = [("planning_time",), ("verification", "refinement", "refine_time")]
@@ -19,9 +20,8 @@ CLOCK_FIELDS = [("planning_time",), ("verification", "refinement", "refine_time"
 CAPPED = {"max_iterations": 300_000, "time_limit": 1000.0}
 OPTIONS = {"gate_run.json": CAPPED, "robust/gate_run.json": CAPPED}
 
-# The second CTest entry's maps: about half of the time (robust/warehouse alone ~45 s a side).
-SHARD_2 = {"robust/warehouse.json", "robust/gate_run.json", "robust/cluttered.json",
-           "robust/hairpin.json", "grid/warehouse_north.json"}
+# The second CTest entry's maps: about half of the time (robust/warehouse ~2 min on its own).
+SHARD_2 = {"robust/warehouse.json", "robust/hairpin.json"}
 
 
 def shipped_maps():
@@ -35,7 +35,7 @@ def shard_maps(shard):
     return [n for n in shipped_maps() if shard is None or (n in SHARD_2) == (shard == "2")]
 
 
-def without_clock(trajectory_file):
+def file_without_clock(trajectory_file):
     data = json.loads(trajectory_file.read_text())
     for path in CLOCK_FIELDS:
         parent = data
@@ -58,16 +58,28 @@ def test_the_shards_cover_every_shipped_map():
     assert SHARD_2 <= set(shipped_maps()) and set(OPTIONS) <= set(shipped_maps())
 
 
+EXIT_CODES = {"verified": 0, "no_solution": 3, "verification_failed": 4}
+
+
 @pytest.mark.parametrize("name", shard_maps(os.environ.get("OMNIPLAN_EQUALITY_SHARD")))
 def test_plan_writes_the_programs_file(name, tmp_path):
     path = MAPS / name
     options = OPTIONS.get(name, {})
-    code, _, err = run_cli("plan", path, "--seed", "1", "--out", tmp_path / "A.json", "--report",
-                           "", "--quiet", *cli_flags(options), cwd=tmp_path)
-    assert code == 0, err
+    code, out, err = run_cli("plan", path, "--seed", "1", "--out", tmp_path / "A.json",
+                             "--report", "", "--quiet", "--json", *cli_flags(options),
+                             cwd=tmp_path)
     result = omniplan.plan(omniplan.load_map(path), seed=1, **options)
-    assert result.verified, result.message
     # A search stopped by the wall clock is not reproducible: such a map needs an iteration cap.
     assert not result.summary["planner"]["stopped_by_time_limit"], name
+    # The same outcome, and the same summary but for its clock and output fields.
+    assert code == EXIT_CODES[result.status], (code, result.status, err)
+    summary, own = json.loads(out), result.summary
+    for d in (summary, own):
+        del d["out"], d["report"]
+    assert without_clock(own) == without_clock(summary)
+    if not result.verified:  # nothing written: the program prints the result's message
+        assert err.splitlines()[-1] == "omniplan plan: " + result.message
+        assert not (tmp_path / "A.json").exists()
+        return
     result.trajectory.save(tmp_path / "B.json")
-    assert without_clock(tmp_path / "B.json") == without_clock(tmp_path / "A.json")
+    assert file_without_clock(tmp_path / "B.json") == file_without_clock(tmp_path / "A.json")

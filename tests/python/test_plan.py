@@ -7,20 +7,7 @@ import threading
 import pytest
 
 import omniplan
-from conftest import MAPS, run_cli
-
-# Wall-clock fields of a plan's summary: two runs of the same plan differ only there.
-SUMMARY_CLOCK_FIELDS = {"planning_time", "first_solution_time", "search_time", "refine_time",
-                        "solve_time", "time"}
-
-
-def without_clock(value):
-    if isinstance(value, dict):
-        return {k: without_clock(v) for k, v in value.items() if k not in SUMMARY_CLOCK_FIELDS}
-    if isinstance(value, list):
-        return [without_clock(v) for v in value]
-    return value
-
+from conftest import MAPS, run_cli, without_clock
 
 def test_plan_result(slalom_plan):
     r = slalom_plan
