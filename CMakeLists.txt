@@ -63,16 +63,23 @@ if(OMNIPLAN_FUZZ)
 endif()
 
 # Installation with an exported CMake package: find_package(omniplan) gives omniplan::dynamics,
-# ::constraints, ::core, ::profile and ::report, none of which needs OMPL or Ipopt. The OMPL and
-# Ipopt stages are the omniplan program's.
+# ::constraints, ::core, ::profile and ::report, none of which needs OMPL or Ipopt, and
+# omniplan::planner (the whole plan job: planTrajectory) with ::kinodynamic and ::collocation,
+# which link OMPL and Ipopt privately (their headers include neither; the package config finds
+# both for the link). omniplan::ipopt_clock is the program's cheap clock for Ipopt's timers
+# (docs/planning.md "Ipopt's timers"), an object library a program opts into.
 include(CMakePackageConfigHelpers)
 install(TARGETS omniplan_dynamics omniplan_constraints omniplan_core omniplan_profile
-                omniplan_report omniplan_warnings EXPORT omniplanTargets
+                omniplan_report omniplan_kinodynamic omniplan_collocation omniplan_planner
+                omniplan_ipopt_clock omniplan_warnings EXPORT omniplanTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        OBJECTS DESTINATION ${CMAKE_INSTALL_LIBDIR}/omniplan-objects
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY dynamics/include/ constraints/include/ planner/core/include/
                   planner/profile/include/ planner/report/include/
+                  planner/kinodynamic/include/ planner/collocation/include/
+                  planner/pipeline/include/
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT omniplanTargets NAMESPACE omniplan:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/omniplan)
 configure_package_config_file(cmake/omniplanConfig.cmake.in

@@ -7,6 +7,7 @@ omniplan_stage_library(collocation PUBLIC omniplan::core PRIVATE PkgConfig::IPOP
 # user opts in by linking this target. Without it Ipopt's max_cpu_time counts process CPU time.
 add_library(omniplan_ipopt_clock OBJECT clock_override/getrusage_override.cpp)
 add_library(omniplan::ipopt_clock ALIAS omniplan_ipopt_clock)
+set_target_properties(omniplan_ipopt_clock PROPERTIES EXPORT_NAME ipopt_clock)
 target_include_directories(omniplan_ipopt_clock PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(omniplan_ipopt_clock PUBLIC omniplan::collocation PRIVATE omniplan_warnings)
 

@@ -69,3 +69,44 @@ execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=OMNIPLAN_MAP_DIR
 if(NOT out MATCHES "\"map_file\": \"${WORK_DIR}/prefix/share/omniplan/maps/slalom.json\"")
   message(FATAL_ERROR "installed omniplan did not plan on its own slalom map: ${rc} ${out} ${err}")
 endif()
+
+# Nothing installed names the source or the build tree: the package works with both moved away.
+file(GLOB_RECURSE installed_text ${WORK_DIR}/prefix/lib/cmake/* ${WORK_DIR}/prefix/include/*)
+foreach(f ${installed_text})
+  file(READ ${f} text)
+  foreach(tree ${SOURCE_DIR} ${BINARY_DIR})
+    string(FIND "${text}" "${tree}/" at)
+    if(NOT at EQUAL -1)
+      message(FATAL_ERROR "${f} names ${tree}")
+    endif()
+  endforeach()
+endforeach()
+
+# examples/cpp against the installed package, from a copy outside the source tree: plans the
+# installed robust open_field map with planTrajectory, writes the file, tracks it at 100 Hz with
+# a vehicle 10 % heavier (its exit is 0 only when every wheel stays on the ground).
+file(COPY ${EXAMPLE_DIR}/ DESTINATION ${WORK_DIR}/example_src)
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${WORK_DIR}/example_src -B ${WORK_DIR}/build_example
+                -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
+                RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "example configure failed: ${rc}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build_example RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "example build failed: ${rc}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=OMNIPLAN_MAP_DIR
+                ${WORK_DIR}/build_example/plan_and_track
+                ${WORK_DIR}/prefix/share/omniplan/maps/robust/open_field.json ${WORK_DIR}/run/example.json
+                WORKING_DIRECTORY ${WORK_DIR}/empty
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+message(STATUS "example printed: ${out}${err}")
+if(NOT rc EQUAL 0 OR NOT out MATCHES "plan: open_field_robust, refined")
+  message(FATAL_ERROR "the installed example failed: ${rc}")
+endif()
+file(READ ${WORK_DIR}/run/example.json written)
+string(JSON passed GET "${written}" verification passed)
+if(NOT passed)
+  message(FATAL_ERROR "the example's trajectory file is not verified")
+endif()
