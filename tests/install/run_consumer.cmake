@@ -1,3 +1,18 @@
+# build_consumer(<name> <source dir> <build dir>): configures and builds a consumer on the
+# installed prefix, or fails the test naming it.
+function(build_consumer name source build)
+  execute_process(COMMAND ${CMAKE_COMMAND} -S ${source} -B ${build}
+                  -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
+                  RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${name} configure failed: ${rc}")
+  endif()
+  execute_process(COMMAND ${CMAKE_COMMAND} --build ${build} RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${name} build failed: ${rc}")
+  endif()
+endfunction()
+
 file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR}/empty)
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${WORK_DIR}/prefix
@@ -5,16 +20,7 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${WORK
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "install failed: ${rc}")
 endif()
-execute_process(COMMAND ${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${WORK_DIR}/build
-                -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
-                RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "consumer configure failed: ${rc}")
-endif()
-execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "consumer build failed: ${rc}")
-endif()
+build_consumer("consumer" ${CONSUMER_DIR} ${WORK_DIR}/build)
 execute_process(COMMAND ${WORK_DIR}/build/consumer ${VEHICLE} RESULT_VARIABLE rc OUTPUT_VARIABLE out)
 message(STATUS "consumer printed: ${out}")
 if(NOT rc EQUAL 0)
@@ -27,16 +33,7 @@ endif()
 
 # A consumer of omniplan::profile alone: it builds, runs, and its link line has neither OMPL nor
 # Ipopt (the profile stage needs neither).
-execute_process(COMMAND ${CMAKE_COMMAND} -S ${PROFILE_CONSUMER_DIR} -B ${WORK_DIR}/build_profile
-                -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
-                RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "profile consumer configure failed: ${rc}")
-endif()
-execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build_profile RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "profile consumer build failed: ${rc}")
-endif()
+build_consumer("profile consumer" ${PROFILE_CONSUMER_DIR} ${WORK_DIR}/build_profile)
 file(GLOB_RECURSE link_files ${WORK_DIR}/build_profile/*link.txt)
 if(NOT link_files)
   message(FATAL_ERROR "profile consumer: no link.txt to inspect")
@@ -86,16 +83,7 @@ endforeach()
 # installed robust open_field map with planTrajectory, writes the file, tracks it at 100 Hz with
 # a vehicle 10 % heavier (its exit is 0 only when every wheel stays on the ground).
 file(COPY ${EXAMPLE_DIR}/ DESTINATION ${WORK_DIR}/example_src)
-execute_process(COMMAND ${CMAKE_COMMAND} -S ${WORK_DIR}/example_src -B ${WORK_DIR}/build_example
-                -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
-                RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "example configure failed: ${rc}")
-endif()
-execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build_example RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "example build failed: ${rc}")
-endif()
+build_consumer("example" ${WORK_DIR}/example_src ${WORK_DIR}/build_example)
 execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=OMNIPLAN_MAP_DIR
                 ${WORK_DIR}/build_example/plan_and_track
                 ${WORK_DIR}/prefix/share/omniplan/maps/robust/open_field.json ${WORK_DIR}/run/example.json
