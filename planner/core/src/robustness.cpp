@@ -89,11 +89,18 @@ std::optional<RetighteningMargins> nextRetightening(const ClosedLoopReport& repo
                  next.clearance_raise + kShortfallFactor * -worst.clearance + kClearanceStep);
   if (reactions_short)
     next.reaction_margin_raise += kShortfallFactor * std::max(0.0, -worst.reaction) + kReactionStep;
-  if (friction_short)  // the μ the worst run needed over the map's
-    next.friction_lowering = std::min(
-        kMaxFrictionShare * *friction,
-        next.friction_lowering +
-            kShortfallFactor * std::max(0.0, worst.friction_ratio - *friction) + kFrictionStep);
+  if (friction_short) {  // the μ the worst run needed over the map's
+    const double cap = kMaxFrictionShare * *friction;
+    if (previous.friction_lowering >= cap) {
+      // μ is as low as it goes: more load on the wheels instead, μ δ_N more of μN per wheel.
+      next.reaction_margin_raise +=
+          kShortfallFactor * std::max(0.0, -worst.friction) / *friction + kReactionStep;
+    }
+    next.friction_lowering =
+        std::min(cap, next.friction_lowering +
+                          kShortfallFactor * std::max(0.0, worst.friction_ratio - *friction) +
+                          kFrictionStep);
+  }
   return next;
 }
 

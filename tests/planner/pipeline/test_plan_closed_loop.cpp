@@ -90,6 +90,12 @@ TEST_CASE("plan: the re-tightening's margins grow from the closed-loop shortfall
   next = nextRetightening(shortfall(0.3, -20.0, 3.0), none, 0.8, tol, ctol);
   REQUIRE(next);
   CHECK(next->friction_lowering == Approx(0.4));
+  // With δ_μ at that cap, the friction shortfall raises the load instead: δ_N += 1.5 × 2 N / μ
+  // + 0.1 (μ = 0.8), δ_μ stays at the cap.
+  again = nextRetightening(shortfall(0.3, -2.0, 1.2), *next, 0.8, tol, ctol);
+  REQUIRE(again);
+  CHECK(again->reaction_margin_raise == Approx(1.5 * 2.0 / 0.8 + 0.1));
+  CHECK(again->friction_lowering == Approx(0.4));
   // Within the tolerance neither is short: the run failed on tracking or the goal, no round.
   CHECK_FALSE(nextRetightening(shortfall(-0.005, -0.005), none, 1.0, tol, ctol));
   // A friction shortfall without μ in the map is no friction check (the margin is +∞ then).
