@@ -398,9 +398,11 @@ SegmentBudget segmentBudget(const KinodynamicOptions& options, std::size_t k, st
 SegmentSearch searchSegmentAt(std::size_t k, const Map& segment_map, const SegmentBudget& budget,
                               bool guided, std::chrono::steady_clock::time_point start,
                               const std::string& planner_name, unsigned long iterations) {
-  const ko::PositionBox box = guidedSegmentBox(segment_map, budget.options);
+  const std::optional<ko::PositionBox> box =
+      guided ? std::optional<ko::PositionBox>(guidedSegmentBox(segment_map, budget.options))
+             : std::nullopt;
   try {
-    return searchSegment(segment_map, budget.options, guided ? &box : nullptr, budget.seed,
+    return searchSegment(segment_map, budget.options, box ? &*box : nullptr, budget.seed,
                          budget.time_limit, budget.max_iterations, start, planner_name,
                          static_cast<double>(iterations), k > 0 ? kDeadEndIterations : 0);
   } catch (const InputError& e) {
