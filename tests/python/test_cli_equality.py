@@ -1,8 +1,8 @@
 """For every shipped map, seed 1: `omniplan plan MAP --seed 1 --out A.json` and
 `omniplan.plan(omniplan.load_map(MAP), seed=1).trajectory.save(B.json)` write the same trajectory
 file, but for its wall-clock fields, after the same `--json` summary (a plan that is no answer
-writes no file: the same status and message). Two CTest entries share the maps (OMNIPLAN_EQUALITY_SHARD
-= 1 or 2) so that `ctest -j2` runs them side by side."""
+writes no file: the same status and message). Two CTest entries share the maps
+(OMNIPLAN_EQUALITY_SHARD = 1 or 2) so that `ctest -j2` runs them side by side."""
 import json
 import os
 
