@@ -9,8 +9,11 @@ add_test(NAME python.api
 foreach(shard 1 2)
   add_test(NAME python.plan_equals_cli_${shard}
            COMMAND ${pytest} test_cli_equality.py WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  # COST: the longest entries start first, so that the short tests fill the other core beside
+  # them (on a fresh build CTest has no timings and would start them last).
   set_tests_properties(python.plan_equals_cli_${shard} PROPERTIES
-                       ENVIRONMENT "${python_env};OMNIPLAN_EQUALITY_SHARD=${shard}" TIMEOUT 900)
+                       ENVIRONMENT "${python_env};OMNIPLAN_EQUALITY_SHARD=${shard}" TIMEOUT 900
+                       COST 1000)
 endforeach()
 # The API tests install the build into a temporary prefix once (the installed package's maps).
 set_tests_properties(python.api PROPERTIES TIMEOUT 900 ENVIRONMENT
