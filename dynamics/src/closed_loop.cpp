@@ -48,6 +48,19 @@ std::size_t intervalOf(const std::vector<double>& times, double t) {
          1;
 }
 
+// U_ff at t in interval k at fraction s (linear, or held).
+Vec3 controlIn(const FeedbackReference& r, std::size_t k, double s) {
+  return r.hold_controls ? r.controls[k] : Vec3((1 - s) * r.controls[k] + s * r.controls[k + 1]);
+}
+
+// U_ff at t, held at the ends: referenceAt's control without its state and gain.
+Vec3 controlAt(const FeedbackReference& r, double t) {
+  if (t <= r.t.front()) return r.controls.front();
+  if (t >= r.t.back()) return r.controls.back();
+  const std::size_t k = intervalOf(r.t, t);
+  return controlIn(r, k, (t - r.t[k]) / (r.t[k + 1] - r.t[k]));
+}
+
 }  // namespace
 
 ReferencePoint referenceAt(const FeedbackReference& r, double t) {
@@ -55,9 +68,7 @@ ReferencePoint referenceAt(const FeedbackReference& r, double t) {
   if (t >= r.t.back()) return {r.states.back(), r.controls.back(), r.gains.back()};
   const std::size_t k = intervalOf(r.t, t);
   const double h = r.t[k + 1] - r.t[k], s = (t - r.t[k]) / h;
-  const Vec3 control =
-      r.hold_controls ? r.controls[k] : Vec3((1 - s) * r.controls[k] + s * r.controls[k + 1]);
-  ReferencePoint p{Vec6(), control, (1 - s) * r.gains[k] + s * r.gains[k + 1]};
+  ReferencePoint p{Vec6(), controlIn(r, k, s), (1 - s) * r.gains[k] + s * r.gains[k + 1]};
   // θ along the shorter way from knot k, as the file's heading is unwrapped.
   Vec6 next = r.states[k + 1];
   next(2) = r.states[k](2) + wrapAngle(next(2) - r.states[k](2));
@@ -72,7 +83,7 @@ ReferencePoint referenceAt(const FeedbackReference& r, double t) {
 }
 
 Vec3 averageControl(const FeedbackReference& r, double t0, double t1) {
-  if (!(t1 > t0)) return referenceAt(r, t0).control;
+  if (!(t1 > t0)) return controlAt(r, t0);
   // ∫ U_ff over [t0, t1] piece by piece: each piece within one interval (or beyond an end) is
   // linear or held, so its integral is its length times the value at its middle.
   Vec3 integral = Vec3::Zero();
@@ -82,7 +93,7 @@ Vec3 averageControl(const FeedbackReference& r, double t0, double t1) {
     if (a >= r.t.front() && a < r.t.back()) b = std::min(t1, r.t[intervalOf(r.t, a) + 1]);
     if (a < r.t.front()) b = std::min(t1, r.t.front());
     const double middle = 0.5 * (a + b);
-    integral += (b - a) * referenceAt(r, middle).control;
+    integral += (b - a) * controlAt(r, middle);
     a = b;
   }
   return integral / (t1 - t0);
