@@ -109,7 +109,35 @@ VehicleParams paperSymmetricParams() {
   return p;
 }
 
-Vehicle::Vehicle(const VehicleParams& params) : params_(params) {
+namespace {
+// The model's parameters: a motor block becomes c1, c2 and the rotor's share of λ².
+VehicleParams resolveMotor(const VehicleParams& params) {
+  if (!params.motor) return params;
+  if (params.motor_c1 != 0 || params.motor_c2 != 0)
+    throw InputError("vehicle.motor",
+                     "give either the motor block or motor_c1 and motor_c2, not both");
+  const MotorConstants k = motorConstants(*params.motor);
+  VehicleParams p = params;
+  p.motor.reset();
+  p.motor_c1 = k.c1;
+  p.motor_c2 = k.c2;
+  p.wheel_spin_inertia += k.added_spin_inertia;
+  // The derived constants must lie in the ranges of the direct form.
+  auto derived = [](double x, const Range& r, const char* name, const char* unit) {
+    if (x >= r.min && x <= r.max) return;
+    char text[160];
+    std::snprintf(text, sizeof text, "gives %s = %g %s, outside %s", name, x, unit,
+                  rangeText(r).c_str());
+    throw InputError("vehicle.motor", text);
+  };
+  derived(p.motor_c1, kTorquePerVolt, "c1", "N m/V");
+  derived(p.motor_c2, kBackEmf, "c2", "N m s");
+  derived(p.wheel_spin_inertia, kSpinInertia, "wheel_spin_inertia", "kg m^2");
+  return p;
+}
+}  // namespace
+
+Vehicle::Vehicle(const VehicleParams& params) : params_(resolveMotor(params)), given_(params) {
   validate(params_);
   const VehicleParams& p = params_;
   lambda_ = std::sqrt(p.yaw_inertia);

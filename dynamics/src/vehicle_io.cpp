@@ -12,8 +12,29 @@ namespace {
 // additionalProperties: false; a new key is added here, in the schema and in docs/formats.md).
 const jf::KeyList kVehicleKeys = {"name",         "mass",        "com_height",         "com_offset",
                                   "wheel_radius", "yaw_inertia", "wheel_spin_inertia", "motor_c1",
-                                  "motor_c2",     "gravity",     "footprint_radius",   "wheels"};
+                                  "motor_c2",     "gravity",     "footprint_radius",   "wheels",
+                                  "motor",        "description"};
 const jf::KeyList kWheelKeys = {"distance", "position_angle", "axle_angle", "roller_angle"};
+const jf::KeyList kMotorKeys = {"torque_constant", "back_emf_constant", "resistance",
+                                "gear_ratio",      "gear_efficiency",   "rotor_inertia",
+                                "viscous_friction"};
+
+MotorDatasheet motorFromJson(const json& j, const std::string& path) {
+  jf::requireObject(j, path);
+  jf::requireKnownKeys(j, path, kMotorKeys);
+  MotorDatasheet m;
+  auto num = [&](const char* key, double& out) { out = jf::memberNumber(j, path, key); };
+  num("torque_constant", m.torque_constant);
+  num("back_emf_constant", m.back_emf_constant);
+  num("resistance", m.resistance);
+  num("gear_ratio", m.gear_ratio);
+  if (jf::has(j, "gear_efficiency")) num("gear_efficiency", m.gear_efficiency);
+  if (jf::has(j, "rotor_inertia")) num("rotor_inertia", m.rotor_inertia);
+  if (jf::has(j, "viscous_friction")) num("viscous_friction", m.viscous_friction);
+  validateMotor(m, path);
+  return m;
+}
+
 }  // namespace
 
 VehicleParams vehicleParamsFromJson(const json& j, const std::string& path) {
@@ -21,6 +42,8 @@ VehicleParams vehicleParamsFromJson(const json& j, const std::string& path) {
   jf::requireKnownKeys(j, path, kVehicleKeys);
   VehicleParams p;
   p.name = jf::string(jf::member(j, path, "name"), jf::join(path, "name"));
+  // For people only (a preset's sources and assumptions): checked, not kept.
+  if (jf::has(j, "description")) jf::string(j["description"], jf::join(path, "description"));
   auto num = [&](const char* key, double& out) { out = jf::memberNumber(j, path, key); };
   num("mass", p.mass);
   num("com_height", p.com_height);
@@ -31,8 +54,16 @@ VehicleParams vehicleParamsFromJson(const json& j, const std::string& path) {
   num("wheel_radius", p.wheel_radius);
   num("yaw_inertia", p.yaw_inertia);
   num("wheel_spin_inertia", p.wheel_spin_inertia);
-  num("motor_c1", p.motor_c1);
-  num("motor_c2", p.motor_c2);
+  // Exactly one of the two motor forms (docs/formats.md §1).
+  if (jf::has(j, "motor")) {
+    if (jf::has(j, "motor_c1") || jf::has(j, "motor_c2"))
+      throw InputError(jf::join(path, "motor"),
+                       "give either the motor block or motor_c1 and motor_c2, not both");
+    p.motor = motorFromJson(j["motor"], jf::join(path, "motor"));
+  } else {
+    num("motor_c1", p.motor_c1);
+    num("motor_c2", p.motor_c2);
+  }
   num("gravity", p.gravity);
   num("footprint_radius", p.footprint_radius);
   const std::string wheels_path = jf::join(path, "wheels");
@@ -54,6 +85,16 @@ VehicleParams vehicleParamsFromJson(const json& j, const std::string& path) {
   return p;
 }
 
+json motorToJson(const MotorDatasheet& m) {
+  return {{"torque_constant", m.torque_constant},
+          {"back_emf_constant", m.back_emf_constant},
+          {"resistance", m.resistance},
+          {"gear_ratio", m.gear_ratio},
+          {"gear_efficiency", m.gear_efficiency},
+          {"rotor_inertia", m.rotor_inertia},
+          {"viscous_friction", m.viscous_friction}};
+}
+
 json vehicleParamsToJson(const VehicleParams& p) {
   json wheels = json::array();
   for (const WheelParams& w : p.wheels)
@@ -68,11 +109,15 @@ json vehicleParamsToJson(const VehicleParams& p) {
             {"wheel_radius", p.wheel_radius},
             {"yaw_inertia", p.yaw_inertia},
             {"wheel_spin_inertia", p.wheel_spin_inertia},
-            {"motor_c1", p.motor_c1},
-            {"motor_c2", p.motor_c2},
             {"gravity", p.gravity},
             {"footprint_radius", p.footprint_radius},
             {"wheels", wheels}};
+  if (p.motor) {
+    j["motor"] = motorToJson(*p.motor);
+  } else {
+    j["motor_c1"] = p.motor_c1;
+    j["motor_c2"] = p.motor_c2;
+  }
   // Written only when set, so that files of today's vehicles stay byte-identical.
   if (p.com_offset_xi != 0) j["com_offset_xi"] = p.com_offset_xi;
   return j;

@@ -26,7 +26,7 @@ SHARD_2 = {"robust/warehouse.json", "robust/hairpin.json"}
 
 def shipped_maps():
     return [p.relative_to(MAPS).as_posix()
-            for folder in (MAPS, MAPS / "robust", MAPS / "grid")
+            for folder in (MAPS, MAPS / "robust", MAPS / "grid", MAPS / "robotino")
             for p in sorted(folder.glob("*.json"))]
 
 

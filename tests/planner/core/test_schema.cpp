@@ -61,7 +61,7 @@ class Checker {
       }
       if (matches.size() != 1)
         errors.push_back(path + ": matches " + std::to_string(matches.size()) + " oneOf branches");
-      return;
+      if (!node.contains("properties")) return;  // beside properties (the motor forms): go on
     }
     if (node.contains("anyOf") && value.is_object()) {  // of "required" lists only
       bool any = false;
@@ -89,10 +89,11 @@ class Checker {
     if (value.is_string() && node.contains("minLength") &&
         value.get<std::string>().size() < node["minLength"].get<std::size_t>())
       errors.push_back(path + ": too short");
-    if (value.is_object() && node.contains("properties")) {
+    if (value.is_object())
       for (const auto& key : node.value("required", json::array()))
         if (!value.contains(key.get<std::string>()))
           errors.push_back(path + ": missing required " + key.get<std::string>());
+    if (value.is_object() && node.contains("properties")) {
       for (auto it = value.begin(); it != value.end(); ++it) {
         if (!node["properties"].contains(it.key())) {
           errors.push_back(path + "." + it.key() + ": not in the schema");
@@ -174,9 +175,11 @@ std::string loaderPath(const json::json_pointer& pointer) {
 // Whether `key` is required in `object` by the node's anyOf: it is in a branch, and no branch
 // without it is met (bounds, unless there is an occupancy_grid).
 bool requiredByAnyOf(const json& node, const json& object, const std::string& key) {
-  if (!node.contains("anyOf")) return false;
+  // Beside properties, a oneOf of "required" lists (the vehicle's two motor forms) reads the same.
+  const char* keyword = node.contains("anyOf") ? "anyOf" : "oneOf";
+  if (!node.contains(keyword) || !node.contains("properties")) return false;
   bool in_a_branch = false;
-  for (const json& branch : node["anyOf"]) {
+  for (const json& branch : node[keyword]) {
     const json& keys = branch.at("required");
     if (std::find(keys.begin(), keys.end(), key) != keys.end()) {
       in_a_branch = true;
@@ -195,7 +198,7 @@ void objectsWithSchemas(
     const json::json_pointer& at,
     std::vector<std::tuple<json::json_pointer, const json*, const json*>>& out) {
   const json& node = checker.resolve(node_in, doc);
-  if (node.contains("oneOf")) {
+  if (node.contains("oneOf") && !node.contains("properties")) {
     for (const json& branch : node["oneOf"]) {
       std::vector<std::string> e;
       checker.check(value, branch, doc, "", e);

@@ -2,8 +2,10 @@
 // Vehicle description (docs/model.md §1, §7) and every constant derived from it (docs/model.md
 // §2–§4), computed once.
 #include <array>
+#include <optional>
 #include <string>
 
+#include "omniplan/dynamics/motor.hpp"
 #include "omniplan/dynamics/types.hpp"
 
 namespace omniplan {
@@ -23,11 +25,14 @@ struct VehicleParams {
   double com_offset_xi = 0;       // Δ_ξ: S along Qξ (docs/model.md §10); 0 in the paper
   double wheel_radius = 0;        // R
   double yaw_inertia = 0;         // Λ², whole system about the vertical through S
-  double wheel_spin_inertia = 0;  // λ², each wheel about its axle
-  double motor_c1 = 0;            // c1, torque per volt
-  double motor_c2 = 0;            // c2, back-EMF / viscous coefficient
-  double gravity = 9.81;          // g
-  double footprint_radius = 0;    // disk around S used for obstacle clearance
+  double wheel_spin_inertia = 0;  // λ², each wheel about its axle [kg m²]
+  double motor_c1 = 0;            // c1, torque per volt [N m/V]
+  double motor_c2 = 0;            // c2, back-EMF / viscous coefficient [N m s]
+  // The datasheet form (docs/model.md §13), instead of motor_c1/motor_c2 (which are then 0):
+  // the Vehicle derives c1, c2 and adds n² J to λ² (here the wheel's own).
+  std::optional<MotorDatasheet> motor;
+  double gravity = 9.81;        // g
+  double footprint_radius = 0;  // disk around S used for obstacle clearance
   std::array<WheelParams, 3> wheels{};
 };
 
@@ -43,7 +48,13 @@ class Vehicle {
  public:
   explicit Vehicle(const VehicleParams& params);
 
+  // The parameters the model uses: with a motor block, c1, c2 and λ² derived from it (and
+  // `motor` empty, so that Vehicle(params()) is this vehicle again).
   const VehicleParams& params() const { return params_; }
+  // The parameters as given (a motor block kept as such): what a vehicle file of it holds.
+  const VehicleParams& givenParams() const { return given_; }
+  // The datasheet the constants came from, if the vehicle was given one.
+  const std::optional<MotorDatasheet>& motor() const { return given_.motor; }
   double lambda() const { return lambda_; }  // Λ = sqrt(yaw_inertia)
 
   // Contact points relative to S: SM_i = a_i e_ξ + b_i e_η − h e_z.
@@ -80,6 +91,7 @@ class Vehicle {
 
  private:
   VehicleParams params_;
+  VehicleParams given_;
   double lambda_ = 0;
   Vec3 contact_a_, contact_b_, cos_beta_, sin_beta_, roller_scale_;
   Mat3 sigma_, sigma_t_inv_, kinetic_, kinetic_inv_, kinetic_l_, sigma_gram_;

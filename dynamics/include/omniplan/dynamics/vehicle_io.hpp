@@ -10,6 +10,8 @@ namespace omniplan {
 // Parses and validates; errors name the field under `path` (default "vehicle").
 VehicleParams vehicleParamsFromJson(const nlohmann::json& j, const std::string& path = "vehicle");
 nlohmann::json vehicleParamsToJson(const VehicleParams& p);
+// The vehicle file's motor block.
+nlohmann::json motorToJson(const MotorDatasheet& motor);
 
 // Reads, validates and builds the vehicle (throws InputError).
 Vehicle loadVehicle(const std::string& filename);
