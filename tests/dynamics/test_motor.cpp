@@ -10,6 +10,7 @@
 #include "omniplan/dynamics/motor.hpp"
 #include "omniplan/dynamics/simulate.hpp"
 #include "omniplan/dynamics/vehicle_io.hpp"
+#include "test_support/run_cli.hpp"
 
 using namespace omniplan;
 using Catch::Matchers::Contains;
@@ -181,4 +182,30 @@ TEST_CASE("a vehicle file gives exactly one of the two motor forms", "[motor]") 
   CHECK(defaults.motor->viscous_friction == 0);
   j["description"] = 3;
   CHECK(refused(j) == "vehicle.description: must be a string");
+}
+
+TEST_CASE("omniplan vehicle prints the preset's derived constants and rim figures", "[motor]") {
+  using test::runCli;
+  const test::CliResult r = runCli("vehicle '" + kVehicles + "/robotino2.json' --json");
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  CHECK(j["motor_c1"].get<double>() == Approx(0.1382).epsilon(1e-3));
+  CHECK(j["motor_c2"].get<double>() == Approx(0.1137).epsilon(1e-3));
+  CHECK(j["wheel_spin_inertia"].get<double>() == Approx(2e-4 + 256 * 7.1e-6).epsilon(1e-12));
+  CHECK(j["voltage"].get<double>() == 24);
+  CHECK(j["stall_torque"].get<double>() == Approx(3.32).epsilon(2e-3));
+  CHECK(j["no_load_speed"].get<double>() == Approx(29.2).epsilon(2e-3));
+  CHECK(j["no_load_rim_speed"].get<double>() == Approx(1.17).epsilon(3e-3));
+  CHECK(j["motor"]["gear_ratio"].get<double>() == 16);
+  // The text names the same figures; the map's voltage limit is used with --map.
+  const test::CliResult text = runCli("vehicle '" + kVehicles + "/robotino2.json' --voltage 12");
+  CHECK_THAT(text.out, Contains("at 12 V: stall torque 1.658"));
+  const std::string map = std::string(OMNIPLAN_SOURCE_DIR) + "/maps/robotino/arm_base.json";
+  const nlohmann::json arm =
+      nlohmann::json::parse(runCli("vehicle --map '" + map + "' --json").out);
+  CHECK(arm["name"] == "robotino2_arm");
+  CHECK(arm["voltage"].get<double>() == 24);
+  const test::CliResult neither = runCli("vehicle");
+  CHECK(neither.exit_code == 2);
+  CHECK(neither.err == "omniplan: --map: give a VEHICLE file or --map MAP, one of the two\n");
 }
