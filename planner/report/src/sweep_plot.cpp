@@ -19,6 +19,14 @@ const svg::Rect kFrameInPanel{80, 50, 290, 180};
 const char* const kNoValueFill = "#eeeeee";
 const char* const kMarkedFill = "#8c8c8c";
 
+// The range of the values, a span within round-off of their size taken as none: a metric that
+// does not change (9.81 and 9.809999999999999) gets one colour and plain ticks, not noise.
+svg::Range valueRange(const std::vector<double>& values) {
+  svg::Range r = svg::rangeOf(values);
+  if (r.span() <= 1e-9 * std::max(std::abs(r.lo), std::abs(r.hi))) r.hi = r.lo;
+  return r;
+}
+
 std::string withUnit(const SweepPlotSeries& s) {
   return s.unit.empty() ? s.title : s.title + " [" + s.unit + "]";
 }
@@ -41,7 +49,7 @@ void linePanel(svg::Document& doc, const svg::Rect& frame, const SweepPlotData& 
                const SweepPlotSeries& s) {
   const SweepPlotAxis& axis = data.axes[0];
   const std::vector<double> edges = cellEdges(axis.values);
-  svg::Plot plot(doc, frame, {edges.front(), edges.back()}, svg::rangeOf(s.values).padded(0.08));
+  svg::Plot plot(doc, frame, {edges.front(), edges.back()}, valueRange(s.values).padded(0.08));
   for (std::size_t k = 0; k < data.marked.size(); ++k)
     if (data.marked[k])
       plot.band(edges[k], edges[k + 1], svg::Style::filled(kMarkedFill, "none").withOpacity(0.35));
@@ -77,7 +85,7 @@ void heatPanel(svg::Document& doc, const svg::Rect& frame, const SweepPlotData& 
   std::vector<double> shown = s.values;
   for (std::size_t k = 0; k < data.marked.size(); ++k)
     if (data.marked[k]) shown[k] = std::nan("");
-  const svg::Range values = svg::rangeOf(shown);
+  const svg::Range values = valueRange(shown);
   const std::size_t n2 = ay.values.size();
   for (std::size_t k = 0; k < s.values.size(); ++k) {
     const std::size_t i = k / n2, j = k % n2;
@@ -120,10 +128,14 @@ void legend(svg::Document& doc, const SweepPlotData& data) {
     doc.text(x + 22, y, label, s);
     x += 40 + svg::textWidth(label, s.size);
   };
-  if (data.axes.size() == 2) entry(kNoValueFill, "no value", false);
+  bool missing = false;  // a cell without a value that is not marked
+  for (const SweepPlotSeries& series : data.series)
+    for (std::size_t k = 0; k < series.values.size(); ++k)
+      missing |= !std::isfinite(series.values[k]) && !(k < data.marked.size() && data.marked[k]);
+  if (data.axes.size() == 2 && missing) entry(kNoValueFill, "no value", false);
   if (std::count(data.marked.begin(), data.marked.end(), true) > 0)
     entry(kMarkedFill, data.marked_label, data.axes.size() == 2);
-  if (data.axes.size() == 1) {
+  if (data.axes.size() == 1 && missing) {
     s.fill = "#666";
     doc.text(x, y, "a gap in a line: no value there", s);
   }

@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <regex>
+#include <set>
 #include <string>
 
 #include "omniplan/report/svg.hpp"
@@ -81,6 +82,18 @@ TEST_CASE("sweep plot: two parameters, a heat map per series", "[report][sweep]"
   CHECK(c.at("a [m] = 0.2, b [kg] = 1: 10").x > lowest.x);
   CHECK(c.at("a [m] = 0.1, b [kg] = 3: 2").y < lowest.y);
   CHECK(svg.find("metric [V]") != std::string::npos);  // the colour bar's label
+}
+
+TEST_CASE("sweep plot: a series that changes only by round-off gets one colour",
+          "[report][sweep]") {
+  SweepPlotData data;
+  data.axes = {{"a", {1, 2}}, {"b", {1, 2}}};
+  data.series = {{"static_margin", "N", {9.81, 9.809999999999999, 9.81, 9.810000000000002}}};
+  const std::string svg = sweepPlotSvg(data);
+  std::set<std::string> fills;
+  for (const auto& [title, cell] : cells(svg)) fills.insert(cell.fill);
+  CHECK(fills == std::set<std::string>{svg::scaleColour(0.5)});
+  CHECK(svg.find("no value") == std::string::npos);  // no legend entry for what is not there
 }
 
 TEST_CASE("sweep plot: data of the wrong shape is refused", "[report][sweep]") {
