@@ -1,7 +1,7 @@
 #pragma once
 // The largest acceleration from rest that the vehicle can hold along every direction of travel
-// without turning: v̇ = (a cos ψ, a sin ψ, 0) in the platform frame, within the rows of a
-// ProfileConstraintSet (N_i ≥ ε, |U_i| ≤ U_max and, with μ, |F_i| ≤ μN_i).
+// without turning (docs/design.md §1.2.1): v̇ = (a cos ψ, a sin ψ, 0) in the platform frame,
+// within the rows of a ProfileConstraintSet (N_i ≥ ε, |U_i| ≤ U_max and, with μ, |F_i| ≤ μN_i).
 #include <string>
 
 #include "omniplan/profile/path_profile.hpp"
