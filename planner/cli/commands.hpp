@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 #include "omniplan/core/map_io.hpp"
 #include "omniplan/core/map_overrides.hpp"
 #include "omniplan/dynamics/error.hpp"
+#include "omniplan/dynamics/types.hpp"
 
 namespace omniplan::cli {
 
@@ -81,6 +83,55 @@ inline CLI::Validator finiteOrInf() {
       "");
 }
 
+// Parses "a,b,c" (three numbers of at most `limit` in size, spaces allowed); false if it is
+// anything else.
+inline bool parseVec3(const std::string& text, Vec3& out, double limit) {
+  const char* p = text.c_str();
+  for (int k = 0; k < 3; ++k) {
+    char* end = nullptr;
+    errno = 0;
+    const double x = std::strtod(p, &end);
+    if (end == p || errno == ERANGE || !(std::abs(x) <= limit)) return false;
+    out(k) = x;
+    p = end;
+    while (*p == ' ') ++p;
+    if (k < 2) {
+      if (*p != ',') return false;
+      ++p;
+    }
+  }
+  return *p == '\0';
+}
+
+// CLI11 check of a vector option (reactions' and sweep's --v, --u): a bad one is a usage error
+// (exit 2) raised while parsing. The ranges (docs/formats.md §9) keep N, F and f(v) finite:
+// --v 1e308,… would print inf.
+inline CLI::Validator threeNumbers(double limit, const char* unit) {
+  return CLI::Validator(
+      [limit, unit](std::string& text) {
+        Vec3 ignored;
+        return parseVec3(text, ignored, limit)
+                   ? std::string()
+                   : fmt::format(
+                         "expected 3 comma-separated numbers in [-{0:g}, {0:g}] {1} (e.g. "
+                         "0.3,-0.5,0.2), got '{2}'",
+                         limit, unit, printable(text));
+      },
+      "X,Y,Z");
+}
+
+inline CLI::Validator finiteNonNegative() {
+  return CLI::Validator(
+      [](std::string& text) {
+        char* end = nullptr;
+        const double x = std::strtod(text.c_str(), &end);
+        return end != text.c_str() && *end == '\0' && std::isfinite(x) && x >= 0
+                   ? std::string()
+                   : "expected a finite number >= 0, got '" + text + "'";
+      },
+      "E>=0");
+}
+
 // plan's and verify's --feedback-weights: the LQR weights as a JSON object into `text`; `effect`
 // ends the help with what they change there.
 inline void addFeedbackWeightsOption(CLI::App* sub, std::string& text, const std::string& effect) {
@@ -104,6 +155,7 @@ void addProfileCommand(CLI::App& app, Runner& run);
 void addBenchCommand(CLI::App& app, Runner& run);
 void addVerifyCommand(CLI::App& app, Runner& run);
 void addExportCommand(CLI::App& app, Runner& run);
+void addSweepCommand(CLI::App& app, Runner& run);
 
 // --start, --goal (text until parsed), --vehicle, --voltage and --margin (map_options.cpp).
 struct MapOverrideArguments {

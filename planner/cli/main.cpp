@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   addBenchCommand(app, run);
   addVerifyCommand(app, run);
   addExportCommand(app, run);
+  addSweepCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,6 +1,5 @@
 // omniplan reactions VEHICLE.json --v v1,v2,v3 --u U1,U2,U3 [--margin E] [--json]:
 // v̇, the normal and traction reactions, f(v), C^N and the no-overturn conditions at one state.
-#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <iomanip>
@@ -25,54 +24,6 @@ struct ReactionsOptions {
   double margin = 0;  // ε
   bool json = false;
 };
-
-// Parses "a,b,c" (three numbers of at most `limit` in size, spaces allowed); false if it is
-// anything else.
-bool parseVec3(const std::string& text, Vec3& out, double limit) {
-  const char* p = text.c_str();
-  for (int k = 0; k < 3; ++k) {
-    char* end = nullptr;
-    errno = 0;
-    const double x = std::strtod(p, &end);
-    if (end == p || errno == ERANGE || !(std::abs(x) <= limit)) return false;
-    out(k) = x;
-    p = end;
-    while (*p == ' ') ++p;
-    if (k < 2) {
-      if (*p != ',') return false;
-      ++p;
-    }
-  }
-  return *p == '\0';
-}
-
-// CLI11 check: a bad --v/--u is a usage error (exit 2) raised while parsing. The ranges
-// (docs/formats.md §9) keep N, F and f(v) finite: --v 1e308,… would print inf.
-CLI::Validator threeNumbers(double limit, const char* unit) {
-  return CLI::Validator(
-      [limit, unit](std::string& text) {
-        Vec3 ignored;
-        return parseVec3(text, ignored, limit)
-                   ? std::string()
-                   : fmt::format(
-                         "expected 3 comma-separated numbers in [-{0:g}, {0:g}] {1} (e.g. "
-                         "0.3,-0.5,0.2), got '{2}'",
-                         limit, unit, printable(text));
-      },
-      "X,Y,Z");
-}
-
-CLI::Validator finiteNonNegative() {
-  return CLI::Validator(
-      [](std::string& text) {
-        char* end = nullptr;
-        const double x = std::strtod(text.c_str(), &end);
-        return end != text.c_str() && *end == '\0' && std::isfinite(x) && x >= 0
-                   ? std::string()
-                   : "expected a finite number >= 0, got '" + text + "'";
-      },
-      "E>=0");
-}
 
 void printVector(const char* name, const Vec3& x, const char* unit) {
   std::cout << std::left << std::setw(10) << name << "= [" << x(0) << ", " << x(1) << ", " << x(2)

@@ -132,7 +132,7 @@ const std::vector<TablePlace> kTables = {
     {"verify", "docs/feedback.md", "3"},     {"circle", "docs/profiles.md", "3"},
     {"profile", "docs/profiles.md", "4"},    {"vehicle", "docs/formats.md", "7.1"},
     {"reactions", "docs/formats.md", "7.2"}, {"simulate", "docs/formats.md", "7.3"},
-    {"export", "docs/feedback.md", "7"},
+    {"export", "docs/feedback.md", "7"},     {"sweep", "docs/design.md", "1"},
 };
 
 const char* const kHelpSnippet =
