@@ -59,7 +59,7 @@ SweepInput sweepInput(const SweepArguments& a, std::string& title) {
   const std::string file =
       !a.vehicle.empty() || in.map ? a.vehicle : defaultMapDir() + "/vehicles/paper_symmetric.json";
   const Vehicle vehicle = file.empty() ? *in.map->vehicle : loadVehicle(file);
-  in.vehicle = vehicleParamsToJson(vehicle.params());
+  in.vehicle = vehicleParamsToJson(vehicle.givenParams());    // a motor block as given
   parseVec3(a.v_text, in.velocity, input_ranges::kMaxSpeed);  // validated while parsing
   in.limits.voltage_limit = a.voltage.value_or(in.map ? in.map->limits.voltage : 24.0);
   in.limits.reaction_margin = a.margin;

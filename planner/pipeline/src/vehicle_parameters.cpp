@@ -164,11 +164,17 @@ std::string vehicleParameterUnit(const std::string& name) {
       {"position_angle", "rad"},
       {"axle_angle", "rad"},
       {"roller_angle", "rad"},
+      {"torque_constant", "N m/A"},
+      {"back_emf_constant", "V s/rad"},
+      {"resistance", "Ohm"},
+      {"rotor_inertia", "kg m^2"},
+      {"viscous_friction", "N m s"},
   };
-  // wheels.distance and wheels[1].distance are a wheel's distance.
+  // wheels.distance and wheels[1].distance are a wheel's distance, motor.resistance the motor's;
+  // gear_ratio and gear_efficiency have no unit.
   const std::size_t dot = name.rfind('.');
-  const std::string key =
-      name.rfind("wheels", 0) == 0 && dot != std::string::npos ? name.substr(dot + 1) : name;
+  const bool block = name.rfind("wheels", 0) == 0 || name.rfind("motor.", 0) == 0;
+  const std::string key = block && dot != std::string::npos ? name.substr(dot + 1) : name;
   const auto found = units.find(key);
   return found == units.end() ? "" : found->second;
 }

@@ -88,6 +88,22 @@ TEST_CASE("sweep --map: the map's vehicle and voltage, VEHICLE over the vehicle"
   CHECK(row.at("plan_duration").get<double>() > 0);
 }
 
+TEST_CASE("sweep --map on a vehicle with a motor block sweeps the block", "[sweep][cli]") {
+  const std::string lab = std::string(OMNIPLAN_SOURCE_DIR) + "/maps/robotino/lab.json";
+  const CliResult r =
+      runCli("sweep --map '" + lab + "' --param motor.gear_ratio=16:16:1 --time-limit 5 --json");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const json j = json::parse(r.out);
+  CHECK(j.at("options").at("vehicle") == "robotino2");
+  REQUIRE(j.at("rows").size() == 1);
+  CHECK(j.at("rows").at(0).at("motor.gear_ratio") == 16.0);
+  CHECK(j.at("rows").at(0).at("status") == "ok");
+  // Its c1 is derived from the block: not a key of its file.
+  requireRefused(runCli("sweep --map '" + lab + "' --param motor_c1=0.1:0.2:2"), 2,
+                 "--param: 'motor_c1' is no number of the vehicle file");
+}
+
 TEST_CASE("sweep refuses bad options in one line, exit 2, writing nothing", "[sweep][cli]") {
   requireRefused(runCli("sweep --param colour=1:2:3"), 2, "--param: 'colour' is no number");
   CHECK(runCli("sweep --param colour=1:2:3").err.find("known: ") != std::string::npos);

@@ -11,10 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "omniplan/constraints/concise_conditions.hpp"
 #include "omniplan/core/map_io.hpp"
 #include "omniplan/dynamics/vehicle_io.hpp"
 #include "omniplan/planner/vehicle_sweep.hpp"
 #include "omniplan/profile/circle_profile.hpp"
+#include "omniplan/profile/straight_acceleration.hpp"
 
 using namespace omniplan;
 using nlohmann::json;
@@ -240,6 +242,45 @@ TEST_CASE("the sweep's CSV and JSON", "[sweep]") {
   for (const auto& [key, value] : last.items()) keys.insert(key);
   std::set<std::string> columns(lines[0].begin(), lines[0].end());
   CHECK(keys == columns);  // the CSV's columns, the same names
+}
+
+TEST_CASE("motor.<key> sweeps the motor block: c1, c2 and the spin inertia follow", "[sweep]") {
+  const Vehicle robotino =
+      loadVehicle(std::string(OMNIPLAN_SOURCE_DIR) + "/maps/vehicles/robotino2.json");
+  REQUIRE(robotino.motor());
+  SweepInput input;
+  input.vehicle = vehicleParamsToJson(robotino.givenParams());  // the block, as the file has it
+  input.parameters = {parseSweepParameter("motor.gear_ratio=8:32:4")};
+  input.limits.reaction_margin = 1;
+  input.jobs = 2;
+  const std::vector<std::string> names = vehicleParameterNames(input.vehicle);
+  CHECK(std::count(names.begin(), names.end(), "motor.gear_ratio") == 1);
+  CHECK(std::count(names.begin(), names.end(), "motor_c1") == 0);  // derived, not in the file
+  const SweepResult r = sweepVehicles(input);
+  REQUIRE(r.rows.size() == 4);
+  for (const SweepRow& row : r.rows) {
+    const double n = row.parameters[0];
+    INFO("gear ratio " << n);
+    REQUIRE(row.status == SweepStatus::kOk);
+    // The same vehicle with its constants from docs/model.md §13 by hand: c1 = η n k_t / R_a,
+    // c2 = η n² (k_t k_e / R_a + b), λ² + n² J.
+    const MotorDatasheet& m = *robotino.motor();
+    VehicleParams p = robotino.givenParams();
+    p.motor.reset();
+    p.motor_c1 = m.gear_efficiency * n * m.torque_constant / m.resistance;
+    p.motor_c2 = m.gear_efficiency * n * n *
+                 (m.torque_constant * m.back_emf_constant / m.resistance + m.viscous_friction);
+    p.wheel_spin_inertia += n * n * m.rotor_inertia;
+    const Vehicle by_hand(p);
+    CHECK(*row.theorem2_radius ==
+          Approx(theorem2Radius(by_hand, Vec3::Zero(), 1.0)).epsilon(1e-12));
+    CHECK(*row.max_straight_acceleration ==
+          Approx(maxStraightAcceleration(by_hand, input.limits).max_acceleration).epsilon(1e-12));
+    CHECK(*row.circle_lap_time ==
+          Approx(minimumLapTime(by_hand, CircleSpec{}, input.limits, 1.0)).epsilon(1e-12));
+  }
+  // More gear is more wheel torque per volt (c1 ∝ n): fewer volts unload a wheel, r2 shrinks.
+  CHECK(*r.rows[0].theorem2_radius > *r.rows[3].theorem2_radius);
 }
 
 TEST_CASE("a sweep with a map plans with each vehicle under the map's limits", "[sweep]") {
