@@ -13,7 +13,7 @@ namespace {
 const jf::KeyList kVehicleKeys = {"name",         "mass",        "com_height",         "com_offset",
                                   "wheel_radius", "yaw_inertia", "wheel_spin_inertia", "motor_c1",
                                   "motor_c2",     "gravity",     "footprint_radius",   "wheels",
-                                  "motor",        "description"};
+                                  "motor",        "description", "com_offset_xi"};
 const jf::KeyList kWheelKeys = {"distance", "position_angle", "axle_angle", "roller_angle"};
 const jf::KeyList kMotorKeys = {"torque_constant", "back_emf_constant", "resistance",
                                 "gear_ratio",      "gear_efficiency",   "rotor_inertia",

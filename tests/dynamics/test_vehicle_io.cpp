@@ -166,3 +166,12 @@ TEST_CASE("a centre of mass outside the support triangle loads with a negative s
   CHECK(j.at("statically_stable").get<bool>() == false);
   CHECK(j.at("static_margin").get<double>() == Approx(vehicle.staticMargin()).epsilon(1e-9));
 }
+
+TEST_CASE("a vehicle file with com_offset_xi loads and writes back the same", "[vehicle_io]") {
+  nlohmann::json j = vehicleParamsToJson(paperSymmetricParams());
+  j["com_offset_xi"] = 0.02;
+  const VehicleParams p = vehicleParamsFromJson(j);
+  CHECK(p.com_offset_xi == 0.02);
+  CHECK(vehicleParamsToJson(p) == j);
+  CHECK(Vehicle(p).contactXi()(1) == Approx(std::cos(M_PI / 2) * 0.15 - 0.02));
+}
