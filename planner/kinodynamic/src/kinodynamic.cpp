@@ -463,6 +463,10 @@ void recordSolution(const Map& map, const KinodynamicOptions& options,
 
 }  // namespace
 
+void checkStartInVelocityBox(const Map& map) {
+  ko::checkStartInVelocityBox(map);
+}
+
 KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& options) {
   KinodynamicResult result;
   result.planner = canonicalPlannerName(options.planner);

@@ -189,6 +189,24 @@ void velocityBounds(const Map& map, double& planar, double& yaw) {
   if (caps.max_yaw_rate) yaw = std::min(yaw, vehicle.lambda() * *caps.max_yaw_rate);
 }
 
+}  // namespace
+
+void checkStartInVelocityBox(const Map& map) {
+  double planar_speed, yaw_speed;
+  velocityBounds(map, planar_speed, yaw_speed);
+  for (int i = 0; i < 3; ++i) {
+    const double limit = i < 2 ? planar_speed : yaw_speed;
+    // A start outside the box would end the search after 0 iterations with "no solution".
+    if (!(std::abs(map.start.v(i)) <= limit))
+      throw InputError("map.start.v[" + std::to_string(i) + "]",
+                       fmt::format("{:.6g} is outside the planner's velocity box [-{:.6g}, {:.6g}] "
+                                   "(flat-out acceleration across the map)",
+                                   map.start.v(i), limit, limit));
+  }
+}
+
+namespace {
+
 void validateOptions(const KinodynamicOptions& o) {
   input_ranges::positiveNumber(o.time_limit, InputField::option("time_limit"));
   input_ranges::positiveNumber(o.propagation_step, InputField::option("propagation_step"));
@@ -514,18 +532,13 @@ std::shared_ptr<KinodynamicStateSpace> makeStateSpace(const Map& map,
   se2->setBounds(position);
   double yaw_speed;
   velocityBounds(map, planar_speed, yaw_speed);
+  kinodynamic_ompl::checkStartInVelocityBox(map);  // qualified: not ADL's omniplan:: one
   auto velocity_space = std::make_shared<ob::RealVectorStateSpace>(3);
   ob::RealVectorBounds speeds(3);
   for (int i = 0; i < 3; ++i) {
     const double limit = i < 2 ? planar_speed : yaw_speed;
     speeds.setLow(i, -limit);
     speeds.setHigh(i, limit);
-    // A start outside the box would end the search after 0 iterations with "no solution".
-    if (!(std::abs(map.start.v(i)) <= limit))
-      throw InputError("map.start.v[" + std::to_string(i) + "]",
-                       fmt::format("{:.6g} is outside the planner's velocity box [-{:.6g}, {:.6g}] "
-                                   "(flat-out acceleration across the map)",
-                                   map.start.v(i), limit, limit));
   }
   velocity_space->setBounds(speeds);
   auto book = std::make_shared<BookkeepingSpace>();

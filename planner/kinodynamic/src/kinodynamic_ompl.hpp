@@ -212,6 +212,9 @@ struct PositionBox {
 Problem makeProblem(const Map& map, const KinodynamicOptions& options,
                     const PositionBox* box = nullptr);
 
+// omniplan::checkStartInVelocityBox (kinodynamic.hpp): the start within the state space's box.
+void checkStartInVelocityBox(const Map& map);
+
 // One of kinodynamicPlannerNames(), configured from the options and set up.
 ob::PlannerPtr makePlanner(const Problem& problem, const std::string& name,
                            const KinodynamicOptions& options);

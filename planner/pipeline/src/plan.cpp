@@ -8,6 +8,7 @@
 #include "omniplan/core/trajectory_io.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/file_io.hpp"
+#include "omniplan/kinodynamic/kinodynamic.hpp"
 #include "omniplan/planner/geometric_routes.hpp"
 #include "omniplan/planner/homotopy.hpp"
 #include "omniplan/report/report.hpp"
@@ -80,6 +81,7 @@ PlanResult planTrajectory(const Map& map_in, const PlanOptions& o) {
   const Map map = o.uncertainty
                       ? withUncertainty(map_in, *o.uncertainty, InputField::option("uncertainty"))
                       : map_in;
+  checkStartInVelocityBox(map);  // before the routes' refinements: a bad start costs nothing
   PlanResult result;
   result.map_name = map.name;
   result.map_file = map.source;

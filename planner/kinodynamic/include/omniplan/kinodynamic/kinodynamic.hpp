@@ -118,6 +118,10 @@ std::string canonicalPlannerName(const std::string& name);
 // Determinism: the result depends only on (map, options, seed) unless stopped_by_time_limit,
 // also with searches on several threads at once (each builds its OMPL objects in its turn).
 KinodynamicResult planKinodynamic(const Map& map, const KinodynamicOptions& options = {});
+// The search's state space holds every velocity up to flat-out acceleration across the map (and
+// the map's caps); a start outside it is refused as InputError("map.start.v[i]", ...). The plan
+// job calls this first, so that such a map is refused before any work.
+void checkStartInVelocityBox(const Map& map);
 
 // The trajectory of a control sequence (controls[k] held for durations[k]) from the map's start,
 // with knots every propagation step (ZOH; the last knot repeats the last control).
