@@ -22,7 +22,7 @@ struct VehicleOptions {
 
 constexpr double kDefaultVoltage = 24;  // V: a common battery, when no map gives a limit
 
-void printMotor(const Vehicle& vehicle, double voltage) {
+void printMotor(const Vehicle& vehicle, double voltage, const WheelDriveFigures& f) {
   const VehicleParams& p = vehicle.params();
   if (const auto& m = vehicle.motor())
     std::cout << "motor (datasheet): k_t = " << m->torque_constant
@@ -33,7 +33,6 @@ void printMotor(const Vehicle& vehicle, double voltage) {
   std::cout << "motor c1 = " << p.motor_c1 << " N m/V, c2 = " << p.motor_c2
             << " N m s, wheel spin inertia lambda^2 = " << p.wheel_spin_inertia << " kg m^2"
             << (vehicle.motor() ? " (derived)" : "") << "\n";
-  const WheelDriveFigures f = wheelDriveFigures(p.motor_c1, p.motor_c2, p.wheel_radius, voltage);
   std::cout << "at " << voltage << " V: stall torque " << f.stall_torque << " N m per wheel ("
             << f.stall_force << " N at the rim), no-load speed " << f.no_load_speed << " rad/s ("
             << f.no_load_rim_speed << " m/s at the rim)\n";
@@ -97,7 +96,7 @@ int runVehicle(const VehicleOptions& o) {
   }
   std::cout << std::setprecision(8);
   std::cout << "vehicle " << vehicle.params().name << "\n";
-  printMotor(vehicle, voltage);
+  printMotor(vehicle, voltage, drive);
   std::cout << "det A = " << vehicle.supportDeterminant() << " m^2\n";
   printMatrix("A (support)", vehicle.supportMatrix());
   printMatrix("Sigma (chi_dot = Sigma v)", vehicle.sigma());
