@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "omniplan/bench/bench.hpp"
+#include "omniplan/bench/summary.hpp"
 
 namespace omniplan::cli {
 namespace {
@@ -27,6 +28,7 @@ struct BenchArguments {
   double watchdog = 0;
   std::string plan_args;
   bool merge = false;
+  bool json = false;
 };
 
 std::vector<std::string> split(const std::string& text, char separator) {
@@ -68,7 +70,7 @@ std::string describe(const bench::RunRecord& r, const std::vector<std::string>& 
   return text;
 }
 
-void printSummary(const bench::BenchmarkResult& result, double elapsed);
+void printSummary(const bench::BenchmarkResult& result, double elapsed, bool json);
 
 int runBench(const BenchArguments& a) {
   bench::BenchmarkOptions options;
@@ -114,7 +116,7 @@ int runBench(const BenchArguments& a) {
       });
   if (tty) std::cerr << "\n";
 
-  printSummary(result, elapsed());
+  printSummary(result, elapsed(), a.json);
   return kOk;
 }
 
@@ -122,16 +124,33 @@ int mergeBench(const BenchArguments& a) {
   const auto start = std::chrono::steady_clock::now();
   const auto result = bench::mergeLogs(a.maps, a.out);
   printSummary(result,
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+               a.json);
   return kOk;
 }
 
-void printSummary(const bench::BenchmarkResult& result, double elapsed) {
-  for (const auto& [e, header] : result.experiments)
-    std::cout << bench::markdownTable(e, header.time_limit) << "\n";
-  std::cout << "solved: exact planner solution within the time limit; verified: refined "
-               "trajectory passed dense verification; t1: time to first solution (runs without "
-               "one count as > time limit); margins: min over runs of min_t,i N_i - eps.\n";
+// Beyond this many maps the per-map tables are left to the logs: the family table is the view.
+constexpr std::size_t kMaxMapTables = 12;
+
+void printSummary(const bench::BenchmarkResult& result, double elapsed, bool json) {
+  const auto families = bench::summarizeFamilies(result.experiments);
+  if (json) {
+    std::cout << bench::benchmarkJson(result, families).dump(2) << "\n";
+  } else {
+    if (result.experiments.size() <= kMaxMapTables)
+      for (const auto& [e, header] : result.experiments)
+        std::cout << bench::markdownTable(e, header.time_limit) << "\n";
+    else
+      std::cout << result.experiments.size()
+                << " maps: their tables are in the logs' SQLite database; per family:\n\n";
+    std::cout << "### Per map family\n\n" << bench::familyTable(families) << "\n";
+    std::cout << "solved: exact planner solution within the time limit; verified: refined "
+                 "trajectory passed dense verification; t1: time to first solution (runs without "
+                 "one count as > time limit); t verified: the run's wall time to its verified "
+                 "trajectory (infinite for runs that did not end verified); T / best: refined "
+                 "duration over the shortest verified one on its "
+                 "map; margins: min over runs of min_t,i N_i - eps.\n";
+  }
   std::cerr << result.runs << " runs (" << result.failed << " not verified) in "
             << bench::formatDuration(elapsed) << "; wrote";
   for (const auto& f : result.files) std::cerr << " " << f;
@@ -171,6 +190,9 @@ void addBenchCommand(CLI::App& app, Runner& run) {
                 "Merge logs instead of running: the positional arguments are bench logs (shards, "
                 "or shards concatenated); writes one log per map with all their runs, the "
                 "boxplots and the tables");
+  sub->add_flag("--json", a->json,
+                "print one JSON object instead of the tables: per family and planner, and per "
+                "map (docs/bench.md §1)");
   sub->callback([&run, a] { run = [a] { return a->merge ? mergeBench(*a) : runBench(*a); }; });
 }
 

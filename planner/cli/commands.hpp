@@ -156,6 +156,7 @@ void addBenchCommand(CLI::App& app, Runner& run);
 void addVerifyCommand(CLI::App& app, Runner& run);
 void addExportCommand(CLI::App& app, Runner& run);
 void addSweepCommand(CLI::App& app, Runner& run);
+void addGenerateCommand(CLI::App& app, Runner& run);
 
 // --start, --goal (text until parsed), --vehicle, --voltage and --margin (map_options.cpp).
 struct MapOverrideArguments {

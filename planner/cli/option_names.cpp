@@ -12,18 +12,23 @@ namespace {
 // subcommand that has it). Names missing here have no option and print as they are.
 const std::map<std::string, std::string>& cliOptionNames() {
   static const std::map<std::string, std::string> names = {
+      {"check_step", "--check-step"},
+      {"clearance", "--clearance"},
       {"closed_loop_rounds", "--closed-loop-rounds"},
       {"coarse_intervals", "--coarse-nodes"},
       {"condition", "--condition"},
+      {"count", "--count"},
       {"csv_file", "--out"},
       {"geometric_routes", "--geometric-routes"},
       {"goal", "--goal"},
       {"improvement_iterations", "--improvement-iterations"},
       {"initial_error", "--initial-error"},
       {"intervals", "--nodes"},
+      {"family", "FAMILY"},
       {"format", "--format"},
       {"friction", "--friction"},
       {"jobs", "--jobs"},
+      {"max_attempts", "--max-attempts"},
       {"json_file", "--out"},
       {"out", "--out"},
       {"param", "--param"},

@@ -133,6 +133,7 @@ const std::vector<TablePlace> kTables = {
     {"profile", "docs/profiles.md", "4"},    {"vehicle", "docs/formats.md", "7.1"},
     {"reactions", "docs/formats.md", "7.2"}, {"simulate", "docs/formats.md", "7.3"},
     {"export", "docs/feedback.md", "7"},     {"sweep", "docs/design.md", "1"},
+    {"generate", "docs/bench.md", "4"},
 };
 
 const char* const kHelpSnippet =

@@ -15,11 +15,13 @@
 #include <sstream>
 
 #include "omniplan/bench/bench.hpp"
+#include "omniplan/bench/summary.hpp"
 #include "omniplan/core/map_io.hpp"
 #include "omniplan/core/version.hpp"
 #include "omniplan/dynamics/error.hpp"
 #include "omniplan/dynamics/file_io.hpp"
 #include "omniplan/kinodynamic/kinodynamic.hpp"
+#include "temporary_folder.hpp"
 
 namespace omniplan::bench {
 namespace fs = std::filesystem;
@@ -128,7 +130,11 @@ namespace {
 // Every log and boxplot that writeResults will write can be written (checked before the runs,
 // so that a bad --out loses no results).
 void checkResultPaths(const std::vector<std::string>& names, const std::string& out) {
+  checkOutputPath(summarySvgFileFor(out), InputField::option("out"));
   for (const std::string& name : names) {
+    if (svgFileFor(out, name) == summarySvgFileFor(out))
+      throw InputError("maps", "map '" + name + "': its plot would be the summary's file " +
+                                   summarySvgFileFor(out) + " (rename the map)");
     checkOutputPath(logFileFor(out, name, names.size()), InputField::option("out"));
     checkOutputPath(svgFileFor(out, name), InputField::option("out"));
   }
@@ -148,6 +154,10 @@ std::vector<std::string> writeResults(const std::vector<LoggedExperiment>& exper
     writeFileAtomically(svg_file, boxplotSvg(e, header.time_limit), InputField::option("out"));
     files.push_back(svg_file);
   }
+  const std::string summary_file = summarySvgFileFor(out);
+  writeFileAtomically(summary_file, familyBoxplotSvg(summarizeFamilies(experiments)),
+                      InputField::option("out"));
+  files.push_back(summary_file);
   return files;
 }
 
@@ -201,26 +211,6 @@ std::vector<Experiment> loadExperiments(const BenchmarkOptions& options) {
   return experiments;
 }
 
-// A temporary folder for the runs' trajectory files, removed with everything in it.
-class ScratchFolder {
- public:
-  ScratchFolder() {
-    std::string pattern = (fs::temp_directory_path() / "omniplan_bench_XXXXXX").string();
-    if (!::mkdtemp(pattern.data())) throw std::runtime_error("cannot create a temporary folder");
-    path_ = pattern;
-  }
-  ~ScratchFolder() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  ScratchFolder(const ScratchFolder&) = delete;
-  ScratchFolder& operator=(const ScratchFolder&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
 // The log header every experiment of a benchmark shares, and each one's setup text.
 std::vector<LoggedExperiment> loggedExperiments(const std::vector<Experiment>& experiments,
                                                 const BenchmarkOptions& options, double watchdog,
@@ -271,7 +261,7 @@ BenchmarkResult runBenchmark(
   const double watchdog = options.watchdog > 0
                               ? options.watchdog
                               : options.time_limit + kRefinementAllowance + kWatchdogSlack;
-  const ScratchFolder scratch;
+  const TemporaryFolder scratch(fs::temp_directory_path(), "omniplan_bench_");
   std::vector<ProcessJob> jobs;
   std::vector<std::string> trajectory_files;
   for (std::size_t i = 0; i < runs.size(); ++i) {

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "boxplot_panel.hpp"
 #include "omniplan/bench/bench.hpp"
-#include "omniplan/report/svg.hpp"
 
 namespace omniplan::bench {
 namespace {
@@ -19,22 +19,14 @@ std::string cell(double value, double limit = kNaN) {
   return fmt::format("{:.3g}", value);
 }
 
-struct Panel {
-  std::string title;                        // "Time to first solution (solved runs)"
-  std::string axis;                         // "time to first solution [s]"
-  std::vector<std::vector<double>> values;  // per planner
-  std::vector<std::string> notes;           // per planner, under the label ("7/10 solved")
-  double reference = kNaN;                  // a dashed horizontal line (the time limit)
-  std::string reference_label;
-};
+}  // namespace
 
-// One boxplot per planner (Tukey: box Q1..Q3, median, whiskers to the extreme data within
-// 1.5 IQR, outliers as circles) on a categorical x axis: planner p at x = p + 1.
 void drawPanel(svg::Document& doc, const Panel& panel, const std::vector<std::string>& planners,
                const svg::Rect& frame) {
   std::vector<double> all;
   for (const auto& v : panel.values) all.insert(all.end(), v.begin(), v.end());
-  svg::Range y = svg::rangeOf(all).including(0);
+  svg::Range y = svg::rangeOf(all);
+  if (panel.from_zero) y = y.including(0);
   if (std::isfinite(panel.reference)) y = y.including(panel.reference);
   if (!(y.span() > 0)) y.hi = y.lo + 1;
   y.hi += 0.06 * y.span();
@@ -69,8 +61,6 @@ void drawPanel(svg::Document& doc, const Panel& panel, const std::vector<std::st
     for (double o : box.outliers) plot.marker(x, o, 2.5, outline, svg::num(o, 3));
   }
 }
-
-}  // namespace
 
 // "<model name> x <count>\n<MemTotal>": what the figures depend on.
 std::string machineInfo() {

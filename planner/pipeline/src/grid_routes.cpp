@@ -180,4 +180,13 @@ std::vector<GeometricRoute> gridRoutes(const Map& map, const GeometricRouteOptio
   return {route};
 }
 
+std::vector<Point> footprintLatticePath(const Map& map, double clearance, double step) {
+  GeometricRouteOptions options;
+  options.grid_step = step;
+  options.edge_clearance = clearance;
+  options.clearance_weight = 0;  // the shortest path: only whether one exists matters
+  return latticePath(clearanceCondition(map), Point(map.start.x, map.start.y),
+                     Point(map.goal.x, map.goal.y), options);
+}
+
 }  // namespace omniplan

@@ -52,6 +52,12 @@ bool segmentClear(const ClearanceCondition& condition, const Eigen::Vector2d& a,
 std::vector<GeometricRoute> geometricRoutes(const Map& map,
                                             const GeometricRouteOptions& options = {});
 
+// The footprint's shortest lattice path (the grid routes' A* at `step`, without their pull to the
+// middle of passages) from the map's start to its goal position, every point and edge keeping
+// `clearance` m of footprint clearance; empty when there is none. It is the check that a
+// generated map is solvable (omniplan generate) before it is written.
+std::vector<Eigen::Vector2d> footprintLatticePath(const Map& map, double clearance, double step);
+
 // The route as a trajectory the refinement can start from (geometry only): the map's start
 // state, the points with zero velocities, the goal pose at rest; t by arc length at 1 m/s,
 // controls zero, stage "route", planner the route's method. Not dynamically feasible: never
