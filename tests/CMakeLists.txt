@@ -77,6 +77,7 @@ add_test(NAME test_names_are_ctest_safe
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_test_names.sh ${test_programs})
 
 add_subdirectory(install)
+add_subdirectory(slurm)
 if(TARGET omniplan_python)
   add_subdirectory(python)
 endif()
