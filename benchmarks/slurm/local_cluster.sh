@@ -2,8 +2,8 @@
 # A one-node Slurm cluster on this machine, for tests/slurm/ and for big runs without a cluster
 # (benchmarks/slurm/README.md "Local cluster and the test"). Everything lives in DIR: a munge
 # key and its own munged, slurm.conf (non-default ports picked free), state, spool, logs and pid
-# files; nothing under /etc is read or changed and no system service is touched. Needs root
-# (SlurmUser=root).
+# files (and an empty plugstack.conf instead of /etc/slurm's); nothing under /etc is changed and
+# no system service is touched. Needs root (SlurmUser=root).
 #
 #   bash benchmarks/slurm/local_cluster.sh start DIR   # then: export SLURM_CONF=DIR/slurm.conf
 #   bash benchmarks/slurm/local_cluster.sh stop DIR    # cancels its jobs, stops its daemons
@@ -82,7 +82,7 @@ start() {
   [[ -n $(cluster_processes "$dir") ]] && die "a cluster in $dir is running; stop it first"
   if [[ -n $(ls -A -- "$dir") ]]; then
     [[ -f $dir/started.pids ]] || die "$dir is not empty and holds no cluster of this script"
-    rm -rf -- "${dir:?}"/{munge,state,spool,log,run,slurm.conf,started.pids}  # an old one's files
+    rm -rf -- "${dir:?}"/{munge,state,spool,log,run,slurm.conf,plugstack.conf,started.pids}
   fi
   # munged wants its socket's folders searchable by everyone, up to /.
   chmod 755 "$dir"
@@ -94,6 +94,7 @@ start() {
   mkdir -m 755 "$dir"/munge
   mkdir "$dir"/state "$dir"/spool "$dir"/log "$dir"/run
   : >"$dir"/started.pids
+  : >"$dir"/plugstack.conf  # no SPANK plugins of the system's Slurm
   # From here a failure stops whatever was started.
   trap 'status=$?; ((status == 0)) || { log_tails "$dir"; stop "$dir" >&2 || true; }' EXIT
   trap 'exit 130' INT
@@ -131,6 +132,7 @@ SlurmctldPidFile=$dir/run/slurmctld.pid
 SlurmdPidFile=$dir/run/slurmd.pid
 SlurmctldLogFile=$dir/log/slurmctld.log
 SlurmdLogFile=$dir/log/slurmd.log
+PlugStackConfig=$dir/plugstack.conf
 # No cgroups, no accounting: nothing outside this folder is needed.
 ProctrackType=proctrack/linuxproc
 TaskPlugin=task/none
