@@ -18,10 +18,14 @@ CLOCK_FIELDS = [("planning_time",), ("verification", "refinement", "refine_time"
 # "time limit: not reproducible"). With an iteration cap and a limit far out of reach, both
 # sides run the same deterministic searches (225,313 iterations of 300,000 to the chosen route).
 CAPPED = {"max_iterations": 300_000, "time_limit": 1000.0}
-OPTIONS = {"gate_run.json": CAPPED, "robust/gate_run.json": CAPPED}
+# robust/warehouse's closed-loop rounds take 33 of its 47 s per side; the other robust maps
+# compare those rounds, this one its waypoints, limits and robust rows without them.
+OPTIONS = {"gate_run.json": CAPPED, "robust/gate_run.json": CAPPED,
+           "robust/warehouse.json": {"closed_loop_rounds": 0}}
 
-# The second CTest entry's maps: about half of the time (robust/warehouse ~2 min on its own).
-SHARD_2 = {"robust/warehouse.json", "robust/hairpin.json"}
+# The second CTest entry's maps: about half of the time (measured: 43 s, 22 s and 11 s of the
+# ~160 s, the rest 1-10 s each).
+SHARD_2 = {"robust/warehouse.json", "warehouse.json", "robust/hairpin.json"}
 
 
 def shipped_maps():
