@@ -32,7 +32,7 @@ nlohmann::json parsed(const omniplan::test::CliResult& r) {
 
 }  // namespace
 
-TEST_CASE("generate --json lists the set; bench --json summarises it per family, merged too",
+TEST_CASE("generate --json lists the set, bench --json summarises it per family, merged too",
           "[bench][cli][generate]") {
   TempDir dir;
   const std::string set = (dir.path / "set").string();

@@ -114,7 +114,7 @@ TEST_CASE("the solvability check says no when a wall of cylinders closes the way
   CHECK(footprintLatticePath(mapFromJson(j, "."), 0.12, 0.05).empty());
 }
 
-TEST_CASE("generate: a set that cannot be made leaves nothing; bad options name themselves",
+TEST_CASE("generate: a set that cannot be made leaves nothing, bad options name themselves",
           "[bench][generate]") {
   TempDir dir;
   auto o = options(MapFamily::Cylinders, 3, 1, dir.path);
