@@ -84,13 +84,11 @@ int runBench(const BenchArguments& a) {
   options.watchdog = a.watchdog;
   options.plan_arguments = words(a.plan_args);
   std::ostringstream command;
-  command << "omniplan bench";
-  for (const auto& m : a.maps) command << " " << m;
-  command << " --planners " << a.planners << " --runs " << a.runs << " --time-limit "
-          << a.time_limit << " --jobs " << a.jobs << " --shard " << a.shard << " --out " << a.out;
+  command << "--planners " << a.planners << " --runs " << a.runs << " --time-limit " << a.time_limit
+          << " --jobs " << a.jobs << " --shard " << a.shard << " --out " << a.out;
   if (a.watchdog > 0) command << " --watchdog " << a.watchdog;
   if (!a.plan_args.empty()) command << " --plan-args '" << a.plan_args << "'";
-  options.command_line = command.str();
+  options.command_line = bench::commandLineForLog(a.maps, command.str());
   bench::validate(options);
 
   // Progress lines name a map by its file's stem.

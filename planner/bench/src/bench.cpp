@@ -101,6 +101,15 @@ void validate(const BenchmarkOptions& options) {
   checkOutputPath(options.out, InputField::option("out"));
 }
 
+std::string commandLineForLog(const std::vector<std::string>& maps, const std::string& options) {
+  std::string command = "omniplan bench";
+  if (maps.size() <= kListedMaps)
+    for (const auto& m : maps) command += " " + m;
+  else
+    command += " MAP... (" + std::to_string(maps.size()) + " maps)";
+  return options.empty() ? command : command + " " + options;
+}
+
 std::string logFileFor(const std::string& out, const std::string& name, std::size_t map_count) {
   if (map_count == 1) return out;
   const fs::path p(out);

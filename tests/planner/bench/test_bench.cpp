@@ -477,3 +477,12 @@ TEST_CASE("progress text and durations", "[bench]") {
   CHECK(progressText(0, 10, 1, 4) == "[....] 0/10  elapsed 1s  left ~?");
   CHECK(progressText(10, 10, 70, 4) == "[####] 10/10  elapsed 1m10s  left ~0s");
 }
+
+TEST_CASE("the logs' command lists up to kListedMaps maps, else their count", "[bench]") {
+  std::vector<std::string> maps = {"a.json", "b.json", "c.json", "d.json"};
+  CHECK(commandLineForLog(maps, "--runs 2") ==
+        "omniplan bench a.json b.json c.json d.json --runs 2");
+  maps.push_back("e.json");
+  CHECK(commandLineForLog(maps, "--runs 2") == "omniplan bench MAP... (5 maps) --runs 2");
+  CHECK(commandLineForLog({"a.json"}, "") == "omniplan bench a.json");
+}

@@ -219,6 +219,13 @@ struct BenchmarkOptions {
 
 void validate(const BenchmarkOptions& options);  // InputError naming the option
 
+// `omniplan bench MAP... OPTIONS` as every log's setup records it (BenchmarkOptions::
+// command_line): the maps listed when there are at most kListedMaps, else only their count, as
+// each log's "map:" line names its own (a list in every map's log grows the logs with the square
+// of the map count: 20 kB per log with 350 maps).
+constexpr std::size_t kListedMaps = 4;
+std::string commandLineForLog(const std::vector<std::string>& maps, const std::string& options);
+
 // Where the results for map `name` go: with one map, `out` itself; with several, the map name
 // before the extension ("results.log" → "results.corridor.log"). The SVG is always
 // "<out stem>.<name>.svg".
