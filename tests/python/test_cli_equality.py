@@ -23,9 +23,10 @@ CAPPED = {"max_iterations": 300_000, "time_limit": 1000.0}
 OPTIONS = {"gate_run.json": CAPPED, "robust/gate_run.json": CAPPED,
            "robust/warehouse.json": {"closed_loop_rounds": 0}}
 
-# The second CTest entry's maps: about half of the time (measured: 43 s, 22 s and 11 s of the
-# ~160 s, the rest 1-10 s each).
-SHARD_2 = {"robust/warehouse.json", "warehouse.json", "robust/hairpin.json"}
+# The second CTest entry's maps: about half of the time (measured beside the first: 43 s, 22 s,
+# 11 s, 10 s and 10 s of the ~160 s, the rest 1-8 s each).
+SHARD_2 = {"robust/warehouse.json", "warehouse.json", "robust/hairpin.json",
+           "robust/cluttered.json", "robust/corridor.json"}
 
 
 def shipped_maps():
