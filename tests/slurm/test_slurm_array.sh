@@ -52,8 +52,11 @@ daemon_logs() {
 }
 
 # The daemons local_cluster.sh started (DIR/started.pids) that are no longer running.
-alive() {
-  [[ -r /proc/$1/stat && $(sed 's/.*) //' "/proc/$1/stat" | cut -d' ' -f1) != Z ]]
+alive() {  # a process can exit between the test and the read: then it is not alive
+  local stat
+  stat=$(cat "/proc/$1/stat" 2>/dev/null) || return 1
+  stat=${stat##*) }
+  [[ ${stat%% *} != Z ]]
 }
 gone_daemons() {
   while read -r name pid; do alive "$pid" || echo "$name (pid $pid)"; done <"$cluster"/started.pids
@@ -65,11 +68,15 @@ cleanup() {
   ((status == 0 || ! cluster_up)) || daemon_logs
   if [[ -f $cluster/started.pids ]]; then
     bash "$cluster_script" stop "$cluster" >/dev/null || status=1
-    # Independently of stop's own check: the recorded pids, and anything naming the folder.
-    left=$(
+    # Independently of stop's own check: the recorded pids, and anything naming the folder. A
+    # child still exiting (slurmstepd, slurmscriptd) when stop returns gets 10 s to be gone.
+    local tries=0
+    while left=$(
       while read -r _ pid; do alive "$pid" && echo "$pid"; done <"$cluster"/started.pids
       pgrep -f -- "$tmp/" || true
-    )
+    ) && [[ -n $left ]] && ((tries++ < 20)); do
+      sleep 0.5
+    done
     if [[ -n $left ]]; then
       echo "test_slurm_array: FAIL: daemons of the test still running:" >&2
       # shellcheck disable=SC2086
