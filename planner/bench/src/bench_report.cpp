@@ -10,16 +10,12 @@
 #include "omniplan/bench/bench.hpp"
 
 namespace omniplan::bench {
-namespace {
 
-// Three significant digits; "–" for no value, "> limit" for a censored percentile.
-std::string cell(double value, double limit = kNaN) {
+std::string tableCell(double value, double limit) {
   if (std::isnan(value)) return "–";
   if (std::isinf(value)) return std::isnan(limit) ? "∞" : "> " + fmt::format("{:.6g}", limit);
   return fmt::format("{:.3g}", value);
 }
-
-}  // namespace
 
 void drawPanel(svg::Document& doc, const Panel& panel, const std::vector<std::string>& planners,
                const svg::Rect& frame) {
@@ -116,10 +112,11 @@ std::string markdownTable(const Experiment& experiment, double time_limit) {
   for (const auto& planner : experiment.planners) {
     const PlannerSummary s = summarizePlanner(planner, experiment.runs);
     md << "| " << planner << " | " << s.runs << " | " << s.solved << " | " << s.verified << " | "
-       << cell(s.time_median, time_limit) << " | " << cell(s.time_p90, time_limit) << " | "
-       << cell(s.kinodynamic_duration_median) << " | " << cell(s.refined_duration_median) << " | "
-       << cell(s.refinement_time_median) << " | " << cell(s.min_margin_kinodynamic) << " | "
-       << cell(s.min_margin_refined) << " |\n";
+       << tableCell(s.time_median, time_limit) << " | " << tableCell(s.time_p90, time_limit)
+       << " | " << tableCell(s.kinodynamic_duration_median) << " | "
+       << tableCell(s.refined_duration_median) << " | " << tableCell(s.refinement_time_median)
+       << " | " << tableCell(s.min_margin_kinodynamic) << " | " << tableCell(s.min_margin_refined)
+       << " |\n";
   }
   // What became of the runs that were not verified, so that no failure hides in a rate.
   std::string outcomes;

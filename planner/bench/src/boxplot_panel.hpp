@@ -1,6 +1,6 @@
 #pragma once
-// One panel of box plots, one per planner: the per-map and the per-family plots draw them.
-// Private to the bench library.
+// What the per-map and the per-family reports share: a table cell's number, one panel of box
+// plots (one per planner). Private to the bench library.
 #include <string>
 #include <vector>
 
@@ -8,6 +8,10 @@
 #include "omniplan/report/svg.hpp"
 
 namespace omniplan::bench {
+
+// Three significant digits; "–" for no value, "> limit" for a censored percentile (∞ without a
+// limit).
+std::string tableCell(double value, double limit = kNaN);
 
 struct Panel {
   std::string title;                        // "Time to first solution (solved runs)"

@@ -39,13 +39,6 @@ void finish(FamilySummary& s, const std::vector<double>& censored_times,
   s.relative_duration_max = percentile(s.relative_durations, 1.0);
 }
 
-// Three significant digits; "–" for no value, "> limit" where censored runs reach.
-std::string cell(double value, double limit = kNaN) {
-  if (std::isnan(value)) return "–";
-  if (std::isinf(value)) return std::isnan(limit) ? "∞" : "> " + fmt::format("{:.6g}", limit);
-  return fmt::format("{:.3g}", value);
-}
-
 nlohmann::json number(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
 }
@@ -107,10 +100,11 @@ std::string familyTable(const std::vector<FamilySummary>& summaries) {
     md << "| " << s.family << " | " << s.planner << " | " << s.maps << " | " << s.runs << " | "
        << s.solved << " | " << s.verified << " | "
        << (std::isnan(s.success_rate) ? "–" : fmt::format("{:.1f} %", 100 * s.success_rate))
-       << " | " << cell(s.time_median, s.time_limit) << " | " << cell(s.time_p90, s.time_limit)
-       << " | " << cell(s.verified_time_median) << " | " << cell(s.verified_time_p90) << " | "
-       << cell(s.relative_duration_median) << " | " << cell(s.relative_duration_p90) << " | "
-       << cell(s.relative_duration_max) << " |\n";
+       << " | " << tableCell(s.time_median, s.time_limit) << " | "
+       << tableCell(s.time_p90, s.time_limit) << " | " << tableCell(s.verified_time_median) << " | "
+       << tableCell(s.verified_time_p90) << " | " << tableCell(s.relative_duration_median) << " | "
+       << tableCell(s.relative_duration_p90) << " | " << tableCell(s.relative_duration_max)
+       << " |\n";
   return md.str();
 }
 
